@@ -1,0 +1,181 @@
+"""Where robots come from: the ``robots/`` folder, packaged robots, and user URDF files.
+
+A robot *name* is a folder ``robots/NAME/`` holding a ``robot.toml``::
+
+    description = "..."
+    urdf = "arm.urdf"                     # relative to the folder, or
+                                          # "example-robot-data:robots/.../ur5_robot.urdf"
+    tcp_frame = "tool0"                   # optional; default tool0 or the last link
+    home = [0, -90, 90, -90, -90, 0]      # optional; [deg] revolute, [mm] prismatic
+    [locked_joints]                       # optional; joints held fixed [rad or m]
+    [acceleration_limits]                 # [rad/s^2 or m/s^2]: default = ..., or per joint name
+
+More folders of robots can be added with the ``PENDANT_ROBOT_PATH`` environment variable
+(``os.pathsep``-separated). ``package://PKG/...`` URIs in a URDF are resolved against the
+folders in ``PENDANT_PACKAGE_PATH`` and ``ROS_PACKAGE_PATH``, the URDF's own folder and its
+ancestors, and the share folder of example-robot-data.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from functools import cache
+from importlib import metadata
+from pathlib import Path
+
+from .errors import RobotLoadError
+
+__all__ = ["RobotSpec", "available_robots", "resolve_robot", "resolve_package_uri", "robots_dirs"]
+
+_ERD_PREFIX = "example-robot-data:"
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """Everything needed to build a robot model, before Pinocchio sees it."""
+
+    name: str
+    """Robot name (folder name, or the URDF file's stem)."""
+    urdf_path: Path
+    """The URDF file."""
+    description: str = ""
+    tcp_frame: str | None = None
+    """Frame used as the TCP, or None for the default."""
+    home_deg_mm: tuple[float, ...] | None = None
+    """Home configuration as written in robot.toml [deg or mm], or None."""
+    locked_joints: dict[str, float] = field(default_factory=dict)
+    """Joints held fixed, name -> value [rad or m]."""
+    acceleration_limits: dict[str, float] = field(default_factory=dict)
+    """'default' and/or joint name -> limit [rad/s^2 or m/s^2]."""
+
+
+def robots_dirs() -> list[Path]:
+    """The folders searched for robot names, first match wins."""
+    dirs = [Path(p) for p in os.environ.get("PENDANT_ROBOT_PATH", "").split(os.pathsep) if p]
+    dirs.append(Path(__file__).resolve().parent.parent / "robots")
+    return [d for d in dirs if d.is_dir()]
+
+
+def available_robots() -> list[str]:
+    """Sorted names accepted by :func:`resolve_robot`."""
+    names = set()
+    for d in robots_dirs():
+        names.update(p.parent.name for p in d.glob("*/robot.toml"))
+    return sorted(names)
+
+
+@cache
+def _example_robot_data_share() -> Path | None:
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        return None
+    share = Path(str(dist.locate_file("cmeel.prefix/share")))
+    return share if (share / "example-robot-data").is_dir() else None
+
+
+def resolve_robot(spec: str | os.PathLike) -> RobotSpec:
+    """Turn a robot name, a ``robot.toml``/folder path or a URDF path into a :class:`RobotSpec`.
+
+    Raises:
+        RobotLoadError: unknown name (the message lists the available names) or bad robot.toml.
+    """
+    text = os.fspath(spec)
+    path = Path(text).expanduser()
+    if path.suffix.lower() == ".urdf" or (path.is_file() and path.suffix.lower() == ".xml"):
+        if not path.is_file():
+            raise RobotLoadError(f"URDF file {text!r} does not exist", spec=text)
+        return RobotSpec(name=path.stem, urdf_path=path.resolve())
+    if path.is_file() and path.name == "robot.toml":
+        return _read_robot_toml(path)
+    if path.is_dir() and (path / "robot.toml").is_file():
+        return _read_robot_toml(path / "robot.toml")
+    for d in robots_dirs():
+        toml = d / text / "robot.toml"
+        if "/" not in text and os.sep not in text and toml.is_file():
+            return _read_robot_toml(toml)
+    raise RobotLoadError(f"Unknown robot {text!r}", spec=text, available=available_robots())
+
+
+def _read_robot_toml(toml: Path) -> RobotSpec:
+    try:
+        data = tomllib.loads(toml.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise RobotLoadError(f"{toml}: cannot read robot description: {exc}", spec=str(toml)) from exc
+    name = toml.parent.name
+    urdf = data.get("urdf")
+    if not isinstance(urdf, str):
+        raise RobotLoadError(f"{toml}: 'urdf' must name the URDF file", spec=name)
+    if urdf.startswith(_ERD_PREFIX):
+        share = _example_robot_data_share()
+        if share is None:
+            raise RobotLoadError(
+                f"{toml}: robot {name!r} needs the example-robot-data package "
+                "(pip install example-robot-data)",
+                spec=name,
+            )
+        urdf_path = share / "example-robot-data" / urdf[len(_ERD_PREFIX) :]
+    else:
+        urdf_path = (toml.parent / urdf).resolve()
+    if not urdf_path.is_file():
+        raise RobotLoadError(f"{toml}: URDF file {str(urdf_path)!r} does not exist", spec=name)
+
+    def floats(key: str) -> dict[str, float]:
+        table = data.get(key, {})
+        if not isinstance(table, dict) or not all(
+            isinstance(v, (int, float)) and math.isfinite(v) for v in table.values()
+        ):
+            raise RobotLoadError(f"{toml}: [{key}] must map names to numbers", spec=name)
+        return {k: float(v) for k, v in table.items()}
+
+    home = data.get("home")
+    if home is not None and not (
+        isinstance(home, list) and all(isinstance(v, (int, float)) for v in home)
+    ):
+        raise RobotLoadError(f"{toml}: 'home' must be a list of numbers", spec=name)
+    return RobotSpec(
+        name=name,
+        urdf_path=urdf_path,
+        description=str(data.get("description", "")),
+        tcp_frame=data.get("tcp_frame"),
+        home_deg_mm=tuple(float(v) for v in home) if home is not None else None,
+        locked_joints=floats("locked_joints"),
+        acceleration_limits=floats("acceleration_limits"),
+    )
+
+
+def package_search_path(urdf_path: Path) -> list[Path]:
+    """Folders in which ``package://PKG/...`` looks for ``PKG``, in order."""
+    dirs: list[Path] = []
+    for var in ("PENDANT_PACKAGE_PATH", "ROS_PACKAGE_PATH"):
+        dirs += [Path(p) for p in os.environ.get(var, "").split(os.pathsep) if p]
+    dirs += list(urdf_path.resolve().parents)[:4]
+    share = _example_robot_data_share()
+    if share is not None:
+        dirs.append(share)
+    return dirs
+
+
+def resolve_package_uri(uri: str, urdf_path: Path) -> Path:
+    """The file a mesh URI of the URDF at `urdf_path` points to (it may not exist).
+
+    ``package://PKG/rest`` is looked up as ``DIR/PKG/rest`` for each search folder (or
+    ``DIR/rest`` when DIR itself is named PKG); ``file://`` and plain paths are taken relative to
+    the URDF's folder.
+    """
+    if uri.startswith("package://"):
+        pkg, _, rest = uri[len("package://") :].partition("/")
+        candidates = []
+        for d in package_search_path(urdf_path):
+            candidates += [d / pkg / rest] + ([d / rest] if d.name == pkg else [])
+        for c in candidates:
+            if c.is_file():
+                return c
+        return candidates[0] if candidates else Path(rest)
+    if uri.startswith("file://"):
+        uri = uri[len("file://") :]
+    p = Path(uri)
+    return p if p.is_absolute() else (urdf_path.parent / p)

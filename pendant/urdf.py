@@ -1,0 +1,208 @@
+"""Reading a URDF safely before Pinocchio sees it.
+
+Pinocchio's URDF parser trusts its input: missing limits become zeros or infinities, a loop or a
+second root is an opaque C++ exception. This module checks the file first and reports what is
+wrong, naming the file and the joint or link. It also makes every joint one we can teach with:
+``continuous`` joints become revolute joints limited to +-360 deg, as on real controllers.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from .errors import RobotLoadError
+
+__all__ = ["UrdfJoint", "UrdfInfo", "read_urdf", "MAX_URDF_BYTES"]
+
+MAX_URDF_BYTES = 20 * 1024 * 1024
+"""URDF files larger than this are refused (a robot description is kilobytes)."""
+
+CONTINUOUS_LIMIT = 2.0 * math.pi
+"""Range given to continuous joints [rad]: -360 deg to +360 deg."""
+
+_MOVING = {"revolute", "continuous", "prismatic"}
+_KNOWN = _MOVING | {"fixed", "floating", "planar"}
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    name: str
+    type: str
+    """'revolute' or 'prismatic' (continuous joints are reported as revolute)."""
+    parent: str
+    child: str
+    mimic: str | None
+    """Name of the joint this one mimics, or None."""
+
+
+@dataclass(frozen=True)
+class UrdfInfo:
+    """A checked URDF, ready for Pinocchio."""
+
+    path: Path
+    xml: str
+    """The (possibly rewritten) URDF text."""
+    robot_name: str
+    root_link: str
+    links: tuple[str, ...]
+    joints: tuple[UrdfJoint, ...]
+    """Moving joints, in file order."""
+    mesh_uris: tuple[str, ...]
+    """Every visual mesh filename, as written."""
+
+
+def _fail(path: Path, message: str) -> RobotLoadError:
+    return RobotLoadError(f"{path}: {message}", spec=str(path))
+
+
+def read_urdf(path: Path) -> UrdfInfo:
+    """Read and check the URDF at `path`.
+
+    Raises:
+        RobotLoadError: naming the file and what is wrong with it.
+    """
+    try:
+        size = path.stat().st_size
+        if size > MAX_URDF_BYTES:
+            raise _fail(path, f"file is {size} bytes, more than the {MAX_URDF_BYTES} allowed")
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise _fail(path, f"cannot read: {exc.strerror or exc}") from exc
+    # Document type declarations allow entity expansion ("billion laughs") and external
+    # entities; no robot description needs them.
+    if b"<!DOCTYPE" in raw or b"<!ENTITY" in raw:
+        raise _fail(path, "DOCTYPE/ENTITY declarations are not allowed in a URDF")
+    try:
+        root = ET.fromstring(raw)
+    except ET.ParseError as exc:
+        line, col = exc.position
+        raise _fail(path, f"line {line}, column {col + 1}: not well-formed XML ({exc})") from exc
+    if root.tag != "robot":
+        raise _fail(path, f"the root element is <{root.tag}>, expected <robot>")
+
+    links = [el.get("name") for el in root.findall("link")]
+    if not links or any(not n for n in links):
+        raise _fail(path, "every <link> needs a name, and there must be at least one")
+    if len(set(links)) != len(links):
+        dup = sorted({n for n in links if links.count(n) > 1})
+        raise _fail(path, f"link names used twice: {', '.join(dup)}")
+    link_set = set(links)
+
+    joints: list[UrdfJoint] = []
+    child_of: dict[str, str] = {}
+    names: set[str] = set()
+    for el in root.findall("joint"):
+        name, jtype = el.get("name"), el.get("type")
+        where = f"joint {name!r}"
+        if not name:
+            raise _fail(path, "a <joint> has no name")
+        if name in names:
+            raise _fail(path, f"{where} is defined twice")
+        names.add(name)
+        if jtype not in _KNOWN:
+            raise _fail(path, f"{where} has type {jtype!r}; expected one of {sorted(_KNOWN)}")
+        parent_el, child_el = el.find("parent"), el.find("child")
+        parent = parent_el.get("link") if parent_el is not None else None
+        child = child_el.get("link") if child_el is not None else None
+        if parent not in link_set or child not in link_set:
+            raise _fail(path, f"{where} connects unknown links {parent!r} -> {child!r}")
+        if child in child_of:
+            raise _fail(
+                path,
+                f"{where}: link {child!r} is already the child of joint {child_of[child]!r} "
+                "(a kinematic loop; URDF describes trees only)",
+            )
+        child_of[child] = name
+        if jtype in ("floating", "planar"):
+            raise _fail(path, f"{where} is {jtype}; a teach pendant needs a fixed-base arm")
+        if jtype not in _MOVING:
+            continue
+        _check_limits(path, el, where, jtype)
+        axis = el.find("axis")
+        if axis is not None:
+            try:
+                xyz = [float(v) for v in axis.get("xyz", "1 0 0").split()]
+            except ValueError as exc:
+                raise _fail(path, f"{where}: axis xyz is not three numbers") from exc
+            if len(xyz) != 3 or not all(map(math.isfinite, xyz)) or math.hypot(*xyz) < 1e-9:
+                raise _fail(path, f"{where}: axis xyz must be three finite numbers, not zero")
+        if jtype == "continuous":
+            el.set("type", "revolute")
+            lim = el.find("limit")
+            lim.set("lower", repr(-CONTINUOUS_LIMIT))
+            lim.set("upper", repr(CONTINUOUS_LIMIT))
+        mimic = el.find("mimic")
+        joints.append(
+            UrdfJoint(
+                name=name,
+                type="prismatic" if jtype == "prismatic" else "revolute",
+                parent=parent,
+                child=child,
+                mimic=mimic.get("joint") if mimic is not None else None,
+            )
+        )
+
+    roots = [n for n in links if n not in child_of]
+    if len(roots) != 1:
+        raise _fail(path, f"expected one root link, found {len(roots)}: {', '.join(roots[:10])}")
+    # a cycle with no root inside it (A->B->A) leaves links unreachable from the root
+    children: dict[str, list[str]] = {}
+    for el in root.findall("joint"):
+        children.setdefault(el.find("parent").get("link"), []).append(el.find("child").get("link"))
+    seen, stack = set(), [roots[0]]
+    while stack:
+        link = stack.pop()
+        seen.add(link)
+        stack += [c for c in children.get(link, []) if c not in seen]
+    if seen != link_set:
+        raise _fail(path, f"links not connected to the root {roots[0]!r}: "
+                    f"{', '.join(sorted(link_set - seen)[:10])} (a kinematic loop?)")
+    if not joints:
+        raise _fail(path, "the robot has no moving joints")
+
+    meshes = tuple(
+        m.get("filename", "") for m in root.iterfind("link/visual/geometry/mesh")
+    )
+    return UrdfInfo(
+        path=path,
+        xml=ET.tostring(root, encoding="unicode"),
+        robot_name=root.get("name", path.stem),
+        root_link=roots[0],
+        links=tuple(links),
+        joints=tuple(joints),
+        mesh_uris=meshes,
+    )
+
+
+def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> None:
+    lim = el.find("limit")
+    if lim is None:
+        raise _fail(path, f"{where} ({jtype}) has no <limit>: position and velocity limits are "
+                    "needed to move it safely")
+
+    def number(attr: str, required: bool) -> float | None:
+        text = lim.get(attr)
+        if text is None:
+            if required:
+                raise _fail(path, f"{where}: <limit> has no {attr!r}")
+            return None
+        try:
+            value = float(text)
+        except ValueError as exc:
+            raise _fail(path, f"{where}: limit {attr}={text!r} is not a number") from exc
+        if not math.isfinite(value):
+            raise _fail(path, f"{where}: limit {attr}={text!r} is not finite")
+        return value
+
+    velocity = number("velocity", required=True)
+    if velocity <= 0:
+        raise _fail(path, f"{where}: velocity limit must be positive, got {velocity}")
+    if jtype == "continuous":
+        return
+    lower, upper = number("lower", required=True), number("upper", required=True)
+    if not lower < upper:
+        raise _fail(path, f"{where}: lower limit {lower} is not below upper limit {upper} "
+                    "(inverted or empty range)")
