@@ -92,7 +92,7 @@ def _import_rtb() -> Any:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            import roboticstoolbox as rtb
+            import roboticstoolbox as rtb  # noqa: PLC0415  (optional dependency)
     except Exception as exc:  # ImportError, or a binary extension that fails to load
         raise RuntimeError(
             "Robotics Toolbox for Python is not usable in this interpreter "
@@ -139,12 +139,14 @@ def load_rtb(
     chain order from the root, which for serial arms is Pinocchio's order too.
     """
     rtb = _import_rtb()
-    from roboticstoolbox.models.URDF.URDFRobot import URDF_file
+    from roboticstoolbox.models.URDF.URDFRobot import URDF_file  # noqa: PLC0415
 
     dirs = default_package_dirs() if package_dirs is None else package_dirs
     path = pathlib.Path(urdf_path).resolve()
     # URDF_file joins each value to RTB's own xacro root; an absolute path stays as is.
-    elinks, name, _ = URDF_file(path, extra_packages={k: str(pathlib.Path(v).resolve()) for k, v in dirs.items()})
+    elinks, name, _ = URDF_file(
+        path, extra_packages={k: str(pathlib.Path(v).resolve()) for k, v in dirs.items()}
+    )
     tcp = next((link for link in elinks if link.name == tcp_link), None)
     if tcp is None:
         raise ValueError(f"no link {tcp_link!r} in {path} (have {[lk.name for lk in elinks]})")
@@ -230,7 +232,9 @@ def solve_batch(
     finally:
         if gc_was_enabled:
             gc.enable()
-    return dict(q=q_out, times_s=times, rtb_success=ok, iterations=its, searches=searches, residual=resid)
+    return dict(
+        q=q_out, times_s=times, rtb_success=ok, iterations=its, searches=searches, residual=resid
+    )
 
 
 # --------------------------------------------------------------------------- #
@@ -242,7 +246,7 @@ class PinFk:
     """Pinocchio FK of ``tcp_link`` (world frame = URDF root, as in RTB)."""
 
     def __init__(self, urdf_path: str | os.PathLike, tcp_link: str = "tool0") -> None:
-        import pinocchio as pin
+        import pinocchio as pin  # noqa: PLC0415  (the RTB worker does not need it)
 
         self.pin = pin
         self.model = pin.buildModelFromUrdf(str(urdf_path))
@@ -275,7 +279,9 @@ def make_targets(fk: PinFk, n: int, rng: np.random.Generator) -> tuple[np.ndarra
     return qs, np.stack([fk.fk(q) for q in qs])
 
 
-def nearby_seeds(fk: PinFk, q_true: np.ndarray, rng: np.random.Generator, delta: float = 0.05) -> np.ndarray:
+def nearby_seeds(
+    fk: PinFk, q_true: np.ndarray, rng: np.random.Generator, delta: float = 0.05
+) -> np.ndarray:
     """q_true + uniform(-delta, delta) per joint, clipped to the joint limits."""
     return np.clip(q_true + rng.uniform(-delta, delta, size=q_true.shape), fk.lower, fk.upper)
 
@@ -291,7 +297,11 @@ def line_targets(
     The default rotation points tool0's z axis straight down (UR5 at
     q = [0, -pi/2, pi/2, -pi/2, -pi/2, 0]).
     """
-    R = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]) if rotation is None else rotation
+    R = (
+        np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+        if rotation is None
+        else rotation
+    )
     s = np.linspace(0.0, 1.0, n)[:, None]
     P = (1 - s) * np.asarray(start, dtype=float) + s * np.asarray(end, dtype=float)
     T = np.tile(np.eye(4), (n, 1, 1))
@@ -300,18 +310,29 @@ def line_targets(
     return T
 
 
-def verify(fk: PinFk, targets: np.ndarray, q: np.ndarray, pos_tol: float = POS_TOL, rot_tol: float = ROT_TOL,
-           check_limits: bool = True) -> dict[str, np.ndarray]:
-    """Independent success: Pinocchio FK(q) within pos_tol [m] and rot_tol [rad] (and q within limits)."""
-    errs = np.array([fk.errors(T, qi) for T, qi in zip(targets, q)]).reshape(-1, 2)
+def verify(
+    fk: PinFk,
+    targets: np.ndarray,
+    q: np.ndarray,
+    pos_tol: float = POS_TOL,
+    rot_tol: float = ROT_TOL,
+    check_limits: bool = True,
+) -> dict[str, np.ndarray]:
+    """Independent success: Pinocchio FK(q) within pos_tol [m], rot_tol [rad], q within limits."""
+    errs = np.array([fk.errors(T, qi) for T, qi in zip(targets, q, strict=True)]).reshape(-1, 2)
     ok = (errs[:, 0] <= pos_tol) & (errs[:, 1] <= rot_tol)
     if check_limits:
         ok &= np.all((q >= fk.lower - 1e-12) & (q <= fk.upper + 1e-12), axis=1)
     return dict(success=ok, pos_err=errs[:, 0], rot_err=errs[:, 1])
 
 
-def check_fk_agreement(urdf_path: str | os.PathLike, tcp_link: str = "tool0", n: int = 1000,
-                       seed: int = 1, chain: RtbChain | None = None) -> float:
+def check_fk_agreement(
+    urdf_path: str | os.PathLike,
+    tcp_link: str = "tool0",
+    n: int = 1000,
+    seed: int = 1,
+    chain: RtbChain | None = None,
+) -> float:
     """Max |T_rtb - T_pin| over ``n`` random q within limits (same joint order, same base)."""
     chain = chain or load_rtb(urdf_path, tcp_link)
     fk = PinFk(urdf_path, tcp_link)
@@ -353,50 +374,106 @@ class PeerResult:
         )
 
 
-def _solve(chain_or_python: RtbChain | str | None, urdf_path: Any, tcp_link: str, targets: np.ndarray,
-           seeds: np.ndarray, **kw: Any) -> dict[str, np.ndarray]:
+def _solve(
+    chain_or_python: RtbChain | str | None,
+    urdf_path: Any,
+    tcp_link: str,
+    targets: np.ndarray,
+    seeds: np.ndarray,
+    **kw: Any,
+) -> dict[str, np.ndarray]:
     if isinstance(chain_or_python, str):
         return solve_batch_subprocess(chain_or_python, urdf_path, tcp_link, targets, seeds, **kw)
     chain = chain_or_python or load_rtb(urdf_path, tcp_link)
     return solve_batch(chain, targets, seeds, **kw)
 
 
-def _result(name: str, fk: PinFk, targets: np.ndarray, out: dict[str, np.ndarray], **extra: Any) -> PeerResult:
+def _result(
+    name: str, fk: PinFk, targets: np.ndarray, out: dict[str, np.ndarray], **extra: Any
+) -> PeerResult:
     v = verify(fk, targets, out["q"])
-    return PeerResult(name, out["times_s"], v["success"], out["rtb_success"], out["q"], v["pos_err"],
-                      v["rot_err"], out["iterations"], out["searches"], dict(extra))
+    return PeerResult(
+        name,
+        out["times_s"],
+        v["success"],
+        out["rtb_success"],
+        out["q"],
+        v["pos_err"],
+        v["rot_err"],
+        out["iterations"],
+        out["searches"],
+        dict(extra),
+    )
 
 
-def run_nearby(urdf_path: Any, tcp_link: str, targets: np.ndarray, q_true: np.ndarray,
-               rng: np.random.Generator, *, delta: float = 0.05, slimit: int = 1,
-               chain: RtbChain | str | None = None, fk: PinFk | None = None, **kw: Any) -> PeerResult:
-    """(a) seed = q_true + uniform(+-delta) per joint.  slimit=1: one search from the seed, no random restart."""
+def run_nearby(
+    urdf_path: Any,
+    tcp_link: str,
+    targets: np.ndarray,
+    q_true: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    delta: float = 0.05,
+    slimit: int = 1,
+    chain: RtbChain | str | None = None,
+    fk: PinFk | None = None,
+    **kw: Any,
+) -> PeerResult:
+    """(a) seed = q_true + uniform(+-delta) per joint.
+
+    slimit=1: one search from the seed, no random restart.
+    """
     fk = fk or PinFk(urdf_path, tcp_link)
     seeds = nearby_seeds(fk, q_true, rng, delta)
     out = _solve(chain, urdf_path, tcp_link, targets, seeds, slimit=slimit, **kw)
     return _result("a) nearby seed", fk, targets, out)
 
 
-def run_random(urdf_path: Any, tcp_link: str, targets: np.ndarray, rng: np.random.Generator, *,
-               slimit: int = 100, chain: RtbChain | str | None = None, fk: PinFk | None = None,
-               **kw: Any) -> PeerResult:
-    """(b) seed uniform within the joint limits; RTB restarts from random q up to slimit searches."""
+def run_random(
+    urdf_path: Any,
+    tcp_link: str,
+    targets: np.ndarray,
+    rng: np.random.Generator,
+    *,
+    slimit: int = 100,
+    chain: RtbChain | str | None = None,
+    fk: PinFk | None = None,
+    **kw: Any,
+) -> PeerResult:
+    """(b) seed uniform within the joint limits; RTB restarts (random q) up to slimit."""
     fk = fk or PinFk(urdf_path, tcp_link)
     seeds = random_q(fk, len(targets), rng)
     out = _solve(chain, urdf_path, tcp_link, targets, seeds, slimit=slimit, **kw)
     return _result("b) random seed", fk, targets, out)
 
 
-def run_line(urdf_path: Any, tcp_link: str, targets: np.ndarray, q_start: np.ndarray, *, slimit: int = 1,
-             chain: RtbChain | str | None = None, fk: PinFk | None = None, **kw: Any) -> PeerResult:
-    """(c) one call per point of a path, each seeded with the previous answer (the first with q_start).
+def run_line(
+    urdf_path: Any,
+    tcp_link: str,
+    targets: np.ndarray,
+    q_start: np.ndarray,
+    *,
+    slimit: int = 1,
+    chain: RtbChain | str | None = None,
+    fk: PinFk | None = None,
+    **kw: Any,
+) -> PeerResult:
+    """(c) one call per point of a path, seeded with the previous answer (the first with q_start).
 
     slimit=1 so that a miss is not papered over by a random restart onto another branch.
     ``extra['max_joint_step_rad']`` is the largest joint change between consecutive answers.
     """
     fk = fk or PinFk(urdf_path, tcp_link)
-    out = _solve(chain, urdf_path, tcp_link, targets, np.asarray(q_start, dtype=float), warm_start=True,
-                 slimit=slimit, **kw)
+    out = _solve(
+        chain,
+        urdf_path,
+        tcp_link,
+        targets,
+        np.asarray(q_start, dtype=float),
+        warm_start=True,
+        slimit=slimit,
+        **kw,
+    )
     step = float(np.abs(np.diff(np.vstack([q_start, out["q"]]), axis=0)).max())
     return _result("c) line, warm start", fk, targets, out, max_joint_step_rad=step)
 
@@ -404,7 +481,10 @@ def run_line(urdf_path: Any, tcp_link: str, targets: np.ndarray, q_start: np.nda
 def line_start_q(fk: PinFk, T0: np.ndarray, guess: Sequence[float] | None = None) -> np.ndarray:
     """An exact IK solution of the line's first pose, by Pinocchio damped Gauss-Newton (untimed)."""
     pin = fk.pin
-    q = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0] if guess is None else guess, dtype=float)
+    q = np.array(
+        [0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0] if guess is None else guess,
+        dtype=float,
+    )
     target = pin.SE3(T0[:3, :3], T0[:3, 3])
     for _ in range(200):
         pin.framesForwardKinematics(fk.model, fk.data, q)
@@ -420,8 +500,14 @@ def line_start_q(fk: PinFk, T0: np.ndarray, guess: Sequence[float] | None = None
     return q
 
 
-def run_all(urdf_path: Any = None, tcp_link: str = "tool0", n_targets: int = 1000, seed: int = 0,
-            python: str | None = None, **kw: Any) -> list[PeerResult]:
+def run_all(
+    urdf_path: Any = None,
+    tcp_link: str = "tool0",
+    n_targets: int = 1000,
+    seed: int = 0,
+    python: str | None = None,
+    **kw: Any,
+) -> list[PeerResult]:
     """All three scenarios; targets from ``numpy.random.default_rng(seed)``.
 
     Draw order on the one generator: q_true (n x nq), then the nearby perturbations,
@@ -437,12 +523,17 @@ def run_all(urdf_path: Any = None, tcp_link: str = "tool0", n_targets: int = 100
         run_random(urdf_path, tcp_link, targets, rng, chain=chain, fk=fk, **kw),
     ]
     line = line_targets()
-    res.append(run_line(urdf_path, tcp_link, line, line_start_q(fk, line[0]), chain=chain, fk=fk, **kw))
+    res.append(
+        run_line(urdf_path, tcp_link, line, line_start_q(fk, line[0]), chain=chain, fk=fk, **kw)
+    )
     return res
 
 
 def format_table(rows: Sequence[dict[str, Any]]) -> str:
-    head = f"{'scenario':<24}{'N':>6}{'median us':>11}{'p95 us':>10}{'success %':>11}{'rtb ok %':>10}{'iters':>7}"
+    head = (
+        f"{'scenario':<24}{'N':>6}{'median us':>11}{'p95 us':>10}"
+        f"{'success %':>11}{'rtb ok %':>10}{'iters':>7}"
+    )
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
@@ -457,20 +548,42 @@ def format_table(rows: Sequence[dict[str, Any]]) -> str:
 # --------------------------------------------------------------------------- #
 
 
-def solve_batch_subprocess(python: str, urdf_path: Any, tcp_link: str, targets: np.ndarray,
-                           seeds: np.ndarray, timeout: float = 600, **kw: Any) -> dict[str, np.ndarray]:
-    """:func:`solve_batch` in another Python (e.g. a venv with RTB); that one needs RTB and numpy only.
+def solve_batch_subprocess(
+    python: str,
+    urdf_path: Any,
+    tcp_link: str,
+    targets: np.ndarray,
+    seeds: np.ndarray,
+    timeout: float = 600,
+    **kw: Any,
+) -> dict[str, np.ndarray]:
+    """:func:`solve_batch` in another Python (e.g. a venv with RTB, which needs only RTB and numpy).
 
     Data goes through an .npz file; options through JSON.  Raises RuntimeError on failure.
     """
     with tempfile.TemporaryDirectory(prefix="peer_rtb_") as tmp:
         inp, outp = pathlib.Path(tmp, "in.npz"), pathlib.Path(tmp, "out.npz")
-        np.savez(inp, targets=np.asarray(targets, dtype=float), seeds=np.asarray(seeds, dtype=float))
-        cmd = [python, str(_HERE), "--worker", str(inp), str(outp), "--urdf", str(urdf_path), "--tcp", tcp_link,
-               "--options", json.dumps(kw)]
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+        np.savez(
+            inp, targets=np.asarray(targets, dtype=float), seeds=np.asarray(seeds, dtype=float)
+        )
+        cmd = [
+            python,
+            str(_HERE),
+            "--worker",
+            str(inp),
+            str(outp),
+            "--urdf",
+            str(urdf_path),
+            "--tcp",
+            tcp_link,
+            "--options",
+            json.dumps(kw),
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, check=False)
         if proc.returncode != 0 or not outp.exists():
-            raise RuntimeError(f"RTB worker in {python} failed (exit {proc.returncode}):\n{proc.stderr[-4000:]}")
+            raise RuntimeError(
+                f"RTB worker in {python} failed (exit {proc.returncode}):\n{proc.stderr[-4000:]}"
+            )
         with np.load(outp) as z:
             return {k: z[k] for k in z.files}
 
@@ -493,7 +606,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("-n", "--n-targets", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--python", default=None, help="run RTB in this interpreter (subprocess)")
-    ap.add_argument("--tol", type=float, default=TOL_MATCHED, help="ik_LM tol on E=0.5|e|^2 (default 5e-13)")
+    ap.add_argument(
+        "--tol", type=float, default=TOL_MATCHED, help="ik_LM tol on E=0.5|e|^2 (default 5e-13)"
+    )
     ap.add_argument("--api", choices=["ets", "robot"], default="ets")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON instead of a table")
     ap.add_argument("--worker", nargs=2, metavar=("IN", "OUT"), help=argparse.SUPPRESS)
@@ -506,8 +621,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     urdf = a.urdf or str(ur5_urdf_path())
     if a.python:
-        ver = subprocess.run([a.python, "-c", "import importlib.metadata as m;"
-                              "print(m.version('roboticstoolbox-python'))"], capture_output=True, text=True)
+        ver = subprocess.run(
+            [
+                a.python,
+                "-c",
+                "import importlib.metadata as m;print(m.version('roboticstoolbox-python'))",
+            ],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
         version = ver.stdout.strip() or "?"
     else:
         version = rtb_version()
@@ -517,14 +640,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     results = run_all(urdf, a.tcp, a.n_targets, a.seed, python=a.python, tol=a.tol, api=a.api)
     rows = [r.row() for r in results]
     if a.json:
-        print(json.dumps(dict(rtb_version=version, urdf=urdf, tcp=a.tcp, tol=a.tol, api=a.api, rows=rows), indent=1))
+        print(
+            json.dumps(
+                dict(rtb_version=version, urdf=urdf, tcp=a.tcp, tol=a.tol, api=a.api, rows=rows),
+                indent=1,
+            )
+        )
     else:
-        print(f"RTB {version} ik_LM (C++, chan, {a.api}.ik_LM, tol={a.tol:g}, joint_limits=True) "
-              f"on {pathlib.Path(urdf).name} -> {a.tcp}; success = Pinocchio FK pos <= {POS_TOL:g} m "
-              f"and rot <= {ROT_TOL:g} rad; seed {a.seed}")
+        print(
+            f"RTB {version} ik_LM (C++, chan, {a.api}.ik_LM, tol={a.tol:g}, joint_limits=True) "
+            f"on {pathlib.Path(urdf).name} -> {a.tcp}; success = Pinocchio FK pos <= {POS_TOL:g} m "
+            f"and rot <= {ROT_TOL:g} rad; seed {a.seed}"
+        )
         print(format_table(rows))
         line = results[2]
-        print(f"line: 1000 points over 1 m, max joint step between points {line.extra['max_joint_step_rad']:.4f} rad")
+        print(
+            f"line: {len(line.times_s)} points over 1 m, max joint step between points "
+            f"{line.extra['max_joint_step_rad']:.4f} rad"
+        )
     return 0
 
 

@@ -420,7 +420,7 @@ class Robot:
         TCP point itself."""
         q = self._check_q(q)
         with self._lock:
-            return pin.computeFrameJacobian(
+            return _frame_jacobian(
                 self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
             ).copy()
 
@@ -435,7 +435,7 @@ class Robot:
         peak = np.zeros(6)
         for _ in range(16):
             q = rng.uniform(lo, hi)
-            J = pin.computeFrameJacobian(self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED)
+            J = _frame_jacobian(self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED)
             peak = np.maximum(peak, np.abs(J).max(axis=1))
         moving = [i for i in range(6) if peak[i] > 1e-9]
         if self.dof < 6:
@@ -447,7 +447,7 @@ class Robot:
         """Singularity measures at `q` over the task directions (see :class:`Singularity`)."""
         q = self._check_q(q)
         with self._lock:
-            J6 = pin.computeFrameJacobian(
+            J6 = _frame_jacobian(
                 self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
             ).copy()
             measures = self._six_axis_measures(q) if self._arm_axes else {}
@@ -494,7 +494,7 @@ class Robot:
 
     def _axes(self, q):
         """Joint axis directions and joint origins in the base frame (after FK at q)."""
-        J = pin.computeJointJacobians(self._model, self._data, q)
+        J = pin.computeJointJacobians(self._model, self._data, q).reshape(6, self.dof)
         axes = [J[3:, i].copy() for i in range(self.dof)]
         points = [self._data.oMi[i + 1].translation.copy() for i in range(self.dof)]
         return axes, points
@@ -680,7 +680,7 @@ class Robot:
                 e2 = float(err @ err)
                 if e2 < tol2:
                     return q
-                J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+                J = _frame_jacobian(model, data, q, fid, pin.LOCAL)
                 J = pin.Jlog6(iMd) @ J
                 # Levenberg-Marquardt step on err(q + dq) ~ err - J dq
                 JJt = J @ J.T
@@ -698,7 +698,7 @@ class Robot:
             err = p_target - pin.updateFramePlacement(model, data, fid).translation
             if float(err @ err) < IK_POSITION_TOLERANCE**2:
                 return q
-            J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[rows]
+            J = _frame_jacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[rows]
             e = err[rows]
             JJt = J @ J.T
             JJt[np.diag_indices_from(JJt)] += 1e-8 + 1e-3 * min(float(e @ e), 1.0)
@@ -756,7 +756,7 @@ class Robot:
         pin.forwardKinematics(self._model, self._data, q)
         M = pin.updateFramePlacement(self._model, self._data, self._fid)
         err = np.concatenate([T[:3, 3] - M.translation, _rotvec(T[:3, :3] @ M.rotation.T)])
-        J = pin.computeFrameJacobian(
+        J = _frame_jacobian(
             self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
         )[list(self._task_rows)]
         dq = _damped_solve(J, err[list(self._task_rows)], 5e-2, 1.0)
@@ -805,6 +805,11 @@ class Robot:
             if q is not None:
                 return q
         self._raise_unreachable(T, seed)
+
+
+def _frame_jacobian(model, data, q, fid, reference) -> np.ndarray:
+    # eigenpy hands a one-column matrix back as a vector: keep it 6 x nv
+    return pin.computeFrameJacobian(model, data, q, fid, reference).reshape(6, model.nv)
 
 
 def _closest_point(p1, d1, p2, d2) -> np.ndarray:

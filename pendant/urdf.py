@@ -129,9 +129,11 @@ def read_urdf(path: Path) -> UrdfInfo:
                 raise _fail(path, f"{where}: axis xyz is not three numbers") from exc
             if len(xyz) != 3 or not all(map(math.isfinite, xyz)) or math.hypot(*xyz) < 1e-9:
                 raise _fail(path, f"{where}: axis xyz must be three finite numbers, not zero")
+        lim = el.find("limit")
+        if lim.get("effort") is None:
+            lim.set("effort", "0")  # urdfdom insists on it; pendant does not use it
         if jtype == "continuous":
             el.set("type", "revolute")
-            lim = el.find("limit")
             lim.set("lower", repr(-CONTINUOUS_LIMIT))
             lim.set("upper", repr(CONTINUOUS_LIMIT))
         mimic = el.find("mimic")
