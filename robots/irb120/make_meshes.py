@@ -47,7 +47,9 @@ def cyl(p0, p1, r, sections=SECTIONS) -> trimesh.Trimesh:
 
 def box(lo, hi) -> trimesh.Trimesh:
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return trimesh.creation.box(extents=hi - lo, transform=trimesh.transformations.translation_matrix((lo + hi) / 2))
+    return trimesh.creation.box(
+        extents=hi - lo, transform=trimesh.transformations.translation_matrix((lo + hi) / 2)
+    )
 
 
 def hull(*parts: trimesh.Trimesh) -> trimesh.Trimesh:
@@ -120,11 +122,13 @@ def parts() -> dict[str, list[trimesh.Trimesh]]:
         ycyl(x5, z4, yt1, yt1 + 0.006, 0.024),
         ycyl(x5, z4, -yt1 - 0.006, -yt1, 0.024),
     ]
+    tube_end = xcyl(0.205, 0.215, 0, z4, 0.040)
+    zb0, zb1 = z4 - 0.036, z4 + 0.036  # the fork's bridge, behind the tines
     p["link_4_body"] = [
-        hull(xcyl(0.072, 0.090, 0, z4, 0.048), xcyl(0.205, 0.215, 0, z4, 0.040)),
-        hull(xcyl(0.205, 0.215, 0, z4, 0.040), box((0.228, -yt1, z4 - 0.036), (0.240, yt1, z4 + 0.036))),
-        hull(box((0.228, yt0, z4 - 0.036), (0.240, yt1, z4 + 0.036)), ycyl(x5, z4, yt0, yt1, 0.034)),
-        hull(box((0.228, -yt1, z4 - 0.036), (0.240, -yt0, z4 + 0.036)), ycyl(x5, z4, -yt1, -yt0, 0.034)),
+        hull(xcyl(0.072, 0.090, 0, z4, 0.048), tube_end),
+        hull(tube_end, box((0.228, -yt1, zb0), (0.240, yt1, zb1))),
+        hull(box((0.228, yt0, zb0), (0.240, yt1, zb1)), ycyl(x5, z4, yt0, yt1, 0.034)),
+        hull(box((0.228, -yt1, zb0), (0.240, -yt0, zb1)), ycyl(x5, z4, -yt1, -yt0, 0.034)),
     ]
 
     # link_5: the wrist between the tines, tilting about axis 5, nose towards the flange.

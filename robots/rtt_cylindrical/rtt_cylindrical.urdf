@@ -5,7 +5,11 @@
        Z = d1 + s2
      with a2 = 0.2 m (lateral offset of the arm from the column axis) and d1 = 0.4 m (height of the
      carriage at s2 = 0). Joint 1 turns the column about z, joint 2 lifts the carriage along z,
-     joint 3 extends the arm along the column frame's -y axis. -->
+     joint 3 extends the arm along the column frame's -y axis.
+     Visuals: the column turns on the base; the carriage is a sleeve round the column with the
+     arm's guide housing at x = a2; the arm slides through that guide (0.91 m long, so it stays
+     in the guide over the whole s3 range) and ends in a small flange and tool stub whose tip is
+     the TCP. -->
 <robot name="rtt_cylindrical">
   <material name="base_grey"><color rgba="0.35 0.35 0.38 1"/></material>
   <material name="column_white"><color rgba="0.85 0.85 0.82 1"/></material>
@@ -29,10 +33,28 @@
   </joint>
 
   <link name="column">
+    <!-- turntable on the base -->
     <visual>
-      <origin xyz="0 0 0.55" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.07" length="1.0"/></geometry>
+      <origin xyz="0 0 0.065" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.13" length="0.03"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <!-- the column, up to above the carriage's highest position (z = 1.0 + 0.08) -->
+    <visual>
+      <origin xyz="0 0 0.615" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.07" length="1.07"/></geometry>
       <material name="column_white"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0 1.165" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.085" length="0.03"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <!-- lift guide rail on the arm side of the column -->
+    <visual>
+      <origin xyz="0.075 0 0.62" rpy="0 0 0"/>
+      <geometry><box size="0.02 0.04 1.0"/></geometry>
+      <material name="dark"/>
     </visual>
   </link>
 
@@ -45,10 +67,17 @@
   </joint>
 
   <link name="carriage">
+    <!-- sleeve round the column -->
     <visual>
-      <origin xyz="0.1 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.3 0.16 0.14"/></geometry>
-      <material name="dark"/>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.105" length="0.16"/></geometry>
+      <material name="base_grey"/>
+    </visual>
+    <!-- guide housing of the arm, centred on the s3 axis at x = a2 = 0.2 -->
+    <visual>
+      <origin xyz="0.16 0 0" rpy="0 0 0"/>
+      <geometry><box size="0.2 0.15 0.14"/></geometry>
+      <material name="base_grey"/>
     </visual>
   </link>
 
@@ -61,14 +90,28 @@
   </joint>
 
   <link name="arm">
+    <!-- the link frame is at the arm tip (the TCP); the arm runs back along +y from y = 0.04
+         to y = 0.95, so at s3 = 0.8 its tail is still in the guide (carriage y = -0.075..0.075) -->
     <visual>
-      <origin xyz="0 0.35 0" rpy="1.57079632679 0 0"/>
-      <geometry><box size="0.08 0.08 0.7"/></geometry>
+      <origin xyz="0 0.495 0" rpy="0 0 0"/>
+      <geometry><box size="0.07 0.91 0.07"/></geometry>
       <material name="arm_orange"/>
     </visual>
+    <!-- end stop at the tail -->
     <visual>
-      <origin xyz="0 0 -0.03" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.02" length="0.06"/></geometry>
+      <origin xyz="0 0.96 0" rpy="0 0 0"/>
+      <geometry><box size="0.09 0.02 0.09"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <!-- flange and tool stub along -y, its tip at the TCP -->
+    <visual>
+      <origin xyz="0 0.033 0" rpy="1.57079632679 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.014"/></geometry>
+      <material name="dark"/>
+    </visual>
+    <visual>
+      <origin xyz="0 0.013 0" rpy="1.57079632679 0 0"/>
+      <geometry><cylinder radius="0.015" length="0.026"/></geometry>
       <material name="dark"/>
     </visual>
   </link>
