@@ -38,6 +38,22 @@ _ROW_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 
 
 @dataclass(frozen=True)
+class IkPathResult:
+    """Inverse kinematics along a sampled path (see :meth:`Robot.ik_path`)."""
+
+    q: np.ndarray
+    """(K, n) joint values of the samples solved, K = N when all were."""
+    failed_at: int | None = None
+    """Index of the first sample without a solution, or None."""
+    reason: str = ""
+    """'unreachable' or 'joint-limit' when failed_at is set."""
+    joint: int | None = None
+    """Index of the joint whose limit the path leaves ('joint-limit')."""
+    residual: float = 0.0
+    """Position error of the best attempt at the failing sample [m]."""
+
+
+@dataclass(frozen=True)
 class Singularity:
     """How close a configuration is to a singular one (det J = 0), over the task directions.
 
@@ -424,6 +440,42 @@ class Robot:
                 self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
             ).copy()
 
+    def sample(self, Q) -> tuple[np.ndarray, np.ndarray]:
+        """Poses and task Jacobians at many configurations at once.
+
+        Args:
+            Q: (N, n) joint values.
+
+        Returns:
+            (tcp, J): (N, 4, 4) poses ``T_base_tcp`` and (N, m, n) task Jacobians.
+        """
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim != 2 or Q.shape[1] != self.dof or not np.all(np.isfinite(Q)):
+            raise InvalidInputError(f"expected finite (N, {self.dof}) joint values", argument="Q")
+        model, data, fid, nv = self._model, self._data, self._fid, self.dof
+        n = len(Q)
+        tcp = np.empty((n, 4, 4))
+        J6 = np.empty((n, 6, nv))
+        with self._lock:
+            for k in range(n):
+                J6[k] = pin.computeFrameJacobian(
+                    model, data, Q[k], fid, pin.LOCAL_WORLD_ALIGNED
+                ).reshape(6, nv)
+                tcp[k] = data.oMf[fid].homogeneous
+        rows = list(self._task_rows)
+        return tcp, (J6 if len(rows) == 6 else J6[:, rows])
+
+    def fk_positions(self, Q) -> np.ndarray:
+        """(N, 3) TCP positions [m] at (N, n) joint values."""
+        Q = np.asarray(Q, dtype=float)
+        model, data, fid = self._model, self._data, self._fid
+        out = np.empty((len(Q), 3))
+        with self._lock:
+            for k in range(len(Q)):
+                pin.forwardKinematics(model, data, Q[k])
+                out[k] = pin.updateFramePlacement(model, data, fid).translation
+        return out
+
     def task_jacobian(self, q) -> np.ndarray:
         """The rows :attr:`task_rows` of :meth:`jacobian`."""
         return self.jacobian(q)[list(self._task_rows)]
@@ -469,7 +521,7 @@ class Robot:
             lin, ang = np.linalg.norm(lost[:3]), np.linalg.norm(lost[3:])
             vec = lost[:3] if lin >= ang else lost[3:]
             vec = vec / max(np.linalg.norm(vec), 1e-300)
-            kind = ("linear" if lin >= ang else "angular") + " ({:+.2f}, {:+.2f}, {:+.2f})".format(*vec)
+            kind = ("along" if lin >= ang else "about") + " ({:+.2f}, {:+.2f}, {:+.2f})".format(*vec)
         return Singularity(
             sigma_min=sigma_min,
             manipulability=float(np.prod(s_full)),
@@ -647,6 +699,99 @@ class Robot:
                 distinct.append(q)
         distinct.sort(key=lambda q: tuple(np.round(q, 6)))
         return distinct
+
+    def ik_path(self, T_path, seed) -> IkPathResult:
+        """Inverse kinematics at every sample of a path, each warm-started from the previous
+        one so that the arm stays on one branch (what keeps a LIN on one configuration).
+
+        Closed-form arms solve all samples at once and follow, sample to sample, the branch
+        nearest to the previous one; other arms use Newton from the previous sample. Revolute
+        joints are unwrapped along the path (no 2 pi jumps). The path stops at the first sample
+        without a solution within limits.
+
+        Args:
+            T_path: (N, 4, 4) TCP poses [m].
+            seed: Joint values the path starts from (the first sample is solved nearest it).
+        """
+        T_path = np.asarray(T_path, dtype=float)
+        if T_path.ndim != 3 or T_path.shape[1:] != (4, 4) or not np.all(np.isfinite(T_path)):
+            raise InvalidInputError("expected finite (N, 4, 4) poses", argument="T_path")
+        seed = self._check_q(seed, "seed")
+        with self._lock:
+            if self._closed_form is not None and len(T_path) > 1:
+                return self._ik_path_closed_form(T_path, seed)
+            return self._ik_path_numeric(T_path, seed)
+
+    def _ik_path_numeric(self, T_path, seed) -> IkPathResult:
+        out = np.empty((len(T_path), self.dof))
+        q = seed
+        for k in range(len(T_path)):
+            q_new = self._newton(T_path[k], q, 30)
+            if q_new is None:
+                return self._path_failure(out[:k], T_path[k], q)
+            out[k] = q_new
+            q = q_new
+        return IkPathResult(out)
+
+    def _path_failure(self, done, T, q_prev) -> IkPathResult:
+        """Why the path has no solution at T: a joint limit (a solution exists without the
+        limits) or the workspace."""
+        lo, hi = self._lower, self._upper
+        try:
+            self._lower = np.full(self.dof, -np.inf)
+            self._upper = np.full(self.dof, np.inf)
+            q = self._newton(T, q_prev, 60)
+        finally:
+            self._lower, self._upper = lo, hi
+        if q is not None:
+            over = np.maximum(lo - q, q - hi)
+            return IkPathResult(done, failed_at=len(done), reason="joint-limit",
+                                joint=int(np.argmax(over)))
+        pin.forwardKinematics(self._model, self._data, q_prev)
+        p = pin.updateFramePlacement(self._model, self._data, self._fid).translation
+        return IkPathResult(done, failed_at=len(done), reason="unreachable",
+                            residual=float(np.linalg.norm(p - T[:3, 3])))
+
+    def _ik_path_closed_form(self, T_path, seed) -> IkPathResult:
+        Q = self._closed_form.solutions_batch(T_path)  # (N, B, n), NaN: no such branch
+        N, B, n = Q.shape
+        two_pi = 2 * math.pi
+        # distance between every branch at k-1 and every branch at k, modulo 2 pi
+        diff = Q[1:, None, :, :] - Q[:-1, :, None, :]
+        diff = (diff + math.pi) % two_pi - math.pi
+        dist = np.sum(diff * diff, axis=-1)  # (N-1, B_prev, B_next)
+        dist = np.where(np.isnan(dist), np.inf, dist)
+        nxt = np.argmin(dist, axis=2)
+        best = np.take_along_axis(dist, nxt[..., None], axis=2)[..., 0]
+        # first sample: the branch nearest the seed
+        d0 = (Q[0] - seed + math.pi) % two_pi - math.pi
+        d0 = np.where(np.isnan(d0), np.inf, d0)
+        b = int(np.argmin(np.sum(d0 * d0, axis=1)))
+        if not np.isfinite(np.sum(d0[b] ** 2)):
+            return self._path_failure(np.empty((0, n)), T_path[0], seed)
+        chain = np.empty(N, dtype=int)
+        chain[0] = b
+        failed = None
+        for k in range(1, N):
+            if not math.isfinite(best[k - 1, b]):
+                failed = k
+                break
+            b = nxt[k - 1, b]
+            chain[k] = b
+        K = N if failed is None else failed
+        Qc = Q[np.arange(K), chain[:K]]
+        steps = np.diff(Qc, axis=0)
+        steps = (steps + math.pi) % two_pi - math.pi
+        q0 = seed + ((Qc[0] - seed + math.pi) % two_pi - math.pi)
+        q = np.concatenate([q0[None], q0 + np.cumsum(steps, axis=0)]) if K > 1 else q0[None]
+        outside = (q < self._lower - 1e-9) | (q > self._upper + 1e-9)
+        if outside.any():
+            k = int(np.flatnonzero(outside.any(axis=1))[0])
+            joint = int(np.flatnonzero(outside[k])[0])
+            return IkPathResult(q[:k], failed_at=k, reason="joint-limit", joint=joint)
+        if failed is not None:
+            return self._path_failure(q, T_path[K], q[-1])
+        return IkPathResult(q)
 
     # numeric core ---------------------------------------------------------
     def _random_q(self, rng) -> np.ndarray:

@@ -69,7 +69,7 @@ def test_rr_singular_when_stretched_or_folded_for_any_theta1(rr, t1):
         # the lost direction is radial (along the arm) in both postures
         radial = np.array([math.cos(t1), math.sin(t1), 0.0])
         assert abs(s.lost_direction[:3] @ radial) == pytest.approx(1.0, abs=1e-6)
-        assert s.kind.startswith("linear")
+        assert s.kind.startswith("along (")
 
 
 @settings(max_examples=100, deadline=None)

@@ -1,0 +1,720 @@
+"""Closed-form (analytic) inverse kinematics for the two classic 6R arm geometries.
+
+:func:`recognise` inspects a Pinocchio model and, when its six revolute joints form one of
+the two families below, returns a :class:`ClosedFormIK` that gives all (up to 8) joint
+solutions of a TCP pose in a few microseconds:
+
+``"spherical-wrist"``
+    The "OPW" geometry of KUKA, ABB, FANUC, ... arms: axis 1 perpendicular to axis 2, axes 2
+    and 3 parallel, axis 4 perpendicular to axis 3, and axes 4, 5, 6 meeting in one point
+    (the wrist centre) with 4 _|_ 5 _|_ 6.  Shoulder and forearm offsets are allowed.
+``"ur"``
+    The Universal Robots geometry: axis 1 perpendicular to axis 2, axes 2, 3, 4 parallel,
+    5 _|_ 4, 6 _|_ 5 and axes 5 and 6 intersecting (the wrist is not spherical).
+
+How it works
+------------
+Pinocchio's forward kinematics of a serial chain of revolute joints is a product of
+exponentials, ``T(q) = exp(S1 q1) ... exp(S6 q6) M``, where ``S_i`` is the axis of joint
+``i`` (direction and a point, in the base frame) at a reference configuration and ``M`` the
+TCP placement there.  :func:`recognise` reads the axes from the model (world Jacobian and
+joint placements), checks the family's conditions, and chooses a canonical *home*
+configuration ``q_home`` (joint zero offsets) and a canonical base frame ``B`` (origin on
+axis 1, z along axis 1, y along axis 2) in which the axes take the textbook directions:
+
+* spherical wrist: axes 1..6 along z, y, +-y, x, y, x;
+* UR: axes 1..6 along z, y, +-y, +-y, z, y.
+
+In these coordinates the inverse kinematics reduces to the classical sub-problems (the
+shoulder angle from the plane that contains the wrist point, the planar two-link arm for
+axes 2 and 3, an Euler-angle split of the wrist rotation), each solved with ``atan2`` in a
+form that stays accurate at singularities.  Joint values are then
+``q_i = q_home_i + sign_i * angle_i``, wrapped to ``(-pi, pi]``.  Any base placement, tool
+placement, joint sign flips and zero offsets are therefore handled without DH tables and
+without hard-coded robot names.  Finally :func:`recognise` verifies its result against
+Pinocchio at random configurations and returns ``None`` on any disagreement.
+
+Branches
+--------
+Row ``4 * shoulder + 2 * elbow + wrist`` of :meth:`ClosedFormIK.solutions` holds the branch
+with the given sign choices (0: "+", 1: "-").  "shoulder" picks the solution of the shoulder
+equation ``theta1 = beta +- acos(.)``, "elbow" the solution ``theta3 = phi0 +- acos(.)`` of
+the two-link arm, and "wrist" the sign of ``sin`` of the canonical joint-5 angle (the angle
+between axes 4 and 6 for the spherical wrist, between axes 4 and 6 for UR too).  The same
+index means the same sign choices for every pose, so a path that stays away from
+singularities keeps a continuous solution on a fixed row.  Which row is "elbow up" or
+"front" on a given robot depends on its conventions.
+"""
+
+from __future__ import annotations
+
+import math
+from math import atan2, cos, sin, sqrt
+
+import numpy as np
+import pinocchio as pin
+
+__all__ = ["ClosedFormIK", "recognise"]
+
+_PI = math.pi
+_TAU = 2.0 * math.pi
+_NAN = math.nan
+
+_REVOLUTE = frozenset(
+    {"JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"}
+)
+_TOL_GEOMETRY = 1e-8  # structural checks: parallel/perpendicular [-], intersections [m]
+_TOL_VERIFY = 1e-9  # pose agreement with Pinocchio: rotation entries [-], position [m]
+_TOL_Q_VERIFY = 1e-7  # round trip: one branch equals the sample q [rad]
+_N_VERIFY = 50  # random configurations checked by recognise
+_ACOS_SLACK = 1e-12  # |cos| up to 1 + this is clipped to 1 (a pose at the reach boundary)
+_ONE_UP = 1.0 + _ACOS_SLACK
+
+
+class _Reject(Exception):
+    """Internal: the model is not of a recognised family."""
+
+
+# ------------------------------------------------------------------------------------------
+# The solver
+# ------------------------------------------------------------------------------------------
+
+
+class ClosedFormIK:
+    """Closed-form IK of a recognised 6R arm; build it with :func:`recognise`.
+
+    Attributes:
+        family: ``"ur"`` or ``"spherical-wrist"``.
+        frame_id: The TCP frame of the model that the poses refer to.
+        q_home: The canonical home configuration (joint zero offsets) [rad], shape (6,).
+        q_sign: +1 or -1 per joint: the direction of the joint relative to the canonical
+            axis, shape (6,).  ``q = q_home + q_sign * canonical angle``.
+        base_rotation: Rotation [-] (3, 3) from the canonical frame to the base frame.
+        base_origin: Origin [m] (3,) of the canonical frame (on axis 1) in the base frame.
+    """
+
+    family: str
+
+    def __init__(self, family, frame_id, screw, q_home, q_sign, R_base, p_base, const):
+        self.family = family
+        self.frame_id = int(frame_id)
+        self.q_home = np.array(q_home, dtype=float)
+        self.q_sign = np.array(q_sign, dtype=float)
+        self.base_rotation = np.array(R_base, dtype=float)
+        self.base_origin = np.array(p_base, dtype=float)
+        self._flip = bool((self.q_sign < 0).any())
+        # q = q_home + sign * angle = pi - y with y = (pi - q_home + 6 pi) - sign * angle, and
+        # y mod 2 pi by fmod (exact for y >= 0): y > 0 because |angle| <= 5 pi (see _finish)
+        self._wrap_c = _PI - self.q_home + 3.0 * _TAU
+        # targets are first rotated into the canonical frame, unless it is the base frame
+        if np.array_equal(self.base_rotation, np.eye(3)):
+            self._rot = None
+        else:
+            self._rot = np.eye(4)
+            self._rot[:3, :3] = self.base_rotation.T
+        self._s = tuple(float(v) for v in const)
+        self._screw = screw  # (dirs (6,3), points (6,3), M0 (4,4)) at q = 0, base frame
+
+    def __repr__(self) -> str:
+        return f"ClosedFormIK(family={self.family!r}, frame_id={self.frame_id})"
+
+    # --- public API -------------------------------------------------------------------------
+
+    def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
+        """All IK branches of one TCP pose.
+
+        Args:
+            T_base_tcp: (4, 4) homogeneous pose of the TCP frame in the base (universe)
+                frame, translation in [m].
+
+        Returns:
+            (8, 6) joint values [rad] in the model's q order, one row per branch (row
+            ``4 * shoulder + 2 * elbow + wrist``), wrapped to (-pi, pi]; rows of NaN where that
+            branch has no real solution.  No joint-limit filtering.
+        """
+        raise NotImplementedError  # overridden by the family classes
+
+    def solutions_batch(self, T_base_tcp: np.ndarray) -> np.ndarray:
+        """All IK branches of N TCP poses, vectorised (no Python loop over N).
+
+        Args:
+            T_base_tcp: (N, 4, 4) homogeneous poses of the TCP frame in the base frame [m].
+
+        Returns:
+            (N, 8, 6) joint values [rad], same row convention as :meth:`solutions` (row ``b``
+            has the same sign choices for every sample), NaN rows where there is no solution.
+        """
+        T = np.asarray(T_base_tcp, dtype=float)
+        if T.ndim != 3 or T.shape[1:] != (4, 4):
+            raise ValueError(f"T_base_tcp must have shape (N, 4, 4), got {T.shape}")
+        s = self._s
+        if self._rot is not None:
+            T = self._rot @ T
+        R = T[:, :3, :3]
+        A = R @ np.array(s[3:12]).reshape(3, 3)  # rotation to decompose (canonical frame)
+        w = R @ np.array(s[12:15]) + T[:, :3, 3] - np.array(s[0:3])  # wrist point [m]
+        wx, wy, wz = w[:, 0], w[:, 1], w[:, 2]
+        # shoulder: rotate w back about z until its y coordinate is kk
+        rw = np.hypot(wx, wy)
+        pos = rw > 0.0
+        rs = np.where(pos, rw, 1.0)
+        cb = np.where(pos, wy / rs, 1.0)
+        sb = np.where(pos, -wx / rs, 0.0)
+        cr, sr = _cos_sin_batch(np.where(pos, s[15] / rs, 0.0 if s[15] == 0.0 else 2.0))
+        sr = sr[:, None] * _PM
+        c1 = (cb * cr)[:, None] - sb[:, None] * sr  # (N, shoulder)
+        s1 = (sb * cr)[:, None] + cb[:, None] * sr
+        phi1 = np.arctan2(s1, c1)
+        c1, s1 = c1[..., None], s1[..., None]
+        A0, A1, A2 = A[:, None, 0, :], A[:, None, 1, :], A[:, None, 2, :]
+        X0 = c1 * A0 + s1 * A1  # rows of Rz(-phi1) A, (N, shoulder, 3)
+        X1 = c1 * A1 - s1 * A0
+        X2 = np.broadcast_to(A2, X0.shape)
+        xw = c1[..., 0] * wx[:, None] + s1[..., 0] * wy[:, None]  # (N, shoulder)
+        out = self._batch_rest(phi1, X0, X1, X2, xw, wz)  # (N, shoulder, elbow, wrist, 6)
+        out = out.reshape(len(T), 8, 6)
+        out[np.isnan(out).any(axis=-1)] = np.nan
+        return self._finish(out)
+
+    def forward(self, q: np.ndarray) -> np.ndarray:
+        """Forward kinematics (product of exponentials, numpy), for checks and batches.
+
+        Args:
+            q: (..., 6) joint values [rad] in the model's q order.
+
+        Returns:
+            (..., 4, 4) homogeneous TCP poses in the base frame [m]; equal to Pinocchio's
+            within 1e-9 (checked by :func:`recognise`).
+        """
+        q = np.asarray(q, dtype=float)
+        lead = q.shape[:-1]
+        q = q.reshape(-1, 6)
+        dirs, pts, M0 = self._screw
+        T = np.broadcast_to(np.eye(4), (len(q), 4, 4)).copy()
+        for i in range(6):
+            kx, ky, kz = dirs[i]
+            Kx = np.array([[0.0, -kz, ky], [kz, 0.0, -kx], [-ky, kx, 0.0]])
+            s, c = np.sin(q[:, i]), np.cos(q[:, i])
+            R = np.eye(3) + s[:, None, None] * Kx + (1.0 - c)[:, None, None] * (Kx @ Kx)
+            E = np.zeros((len(q), 4, 4))
+            E[:, :3, :3] = R
+            E[:, :3, 3] = pts[i] - R @ pts[i]
+            E[:, 3, 3] = 1.0
+            T = T @ E
+        return (T @ M0).reshape(*lead, 4, 4)
+
+    # --- shared internals ---------------------------------------------------------------------
+
+    def _finish(self, a: np.ndarray) -> np.ndarray:
+        """Canonical angles -> joint values: q_home + sign * angle, wrapped to (-pi, pi].
+
+        The canonical angles are sums of at most three atan2 terms, |angle| <= 5 pi [rad],
+        so ``y = wrap_c - sign * angle`` is positive, ``fmod(y, 2 pi)`` is exact and in
+        [0, 2 pi), and ``pi - fmod(...)`` is in (-pi, pi].  NaN stays NaN.
+        """
+        if self._flip:
+            np.multiply(a, self.q_sign, out=a)
+        np.subtract(self._wrap_c, a, out=a)
+        np.fmod(a, _TAU, out=a)
+        np.subtract(_PI, a, out=a)
+        return a
+
+    def _planar_batch(self, xx, xz):
+        """Two-link arm (axes 2, 3) reaching (xx, xz) [m]: (phi2, phi3) [rad], elbow last."""
+        p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv = self._s[16:25]
+        dx = xx - p2x
+        dz = xz - p2z
+        r, se = _cos_sin_batch((dx * dx + dz * dz - cc) * inv)
+        phi3 = phi0 + np.arctan2(se, r)[..., None] * _PM
+        ex = (se * m2)[..., None] * _PM
+        ez = (se * m1)[..., None] * _PM
+        yx = (v0x + r * m1)[..., None] + ex
+        yz = (v0z + r * m2)[..., None] - ez
+        dx, dz = dx[..., None], dz[..., None]
+        phi2 = np.arctan2(yz * dx - yx * dz, yx * dx + yz * dz)
+        return phi2, phi3
+
+    def _batch_rest(self, phi1, X0, X1, X2, xw, wz):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+
+_PM = np.array([1.0, -1.0])  # the two signs of a branch choice
+
+
+def _cos_sin_batch(x: np.ndarray):
+    """(c, sqrt(1 - c^2)) for a cosine x [-]; |x| <= 1 + _ACOS_SLACK is clipped, else NaN."""
+    c = np.clip(x, -1.0, 1.0)
+    c[~(np.abs(x) <= _ONE_UP)] = np.nan
+    return c, np.sqrt((1.0 - c) * (1.0 + c))
+
+
+class _SphericalWristIK(ClosedFormIK):
+    """OPW geometry.  Canonical axes z, y, +-y, x, y, x; w is the wrist centre."""
+
+    def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
+        (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
+         kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv) = self._s  # fmt: skip
+        if self._rot is not None:
+            T_base_tcp = self._rot @ T_base_tcp
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+        out = [_NAN] * 48
+        # wrist centre w [m] and A = R K, both in the canonical frame
+        wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0
+        wy = r10 * t0 + r11 * t1 + r12 * t2 + py - pb1
+        wz = r20 * t0 + r21 * t1 + r22 * t2 + pz - pb2
+        # shoulder: -sin(phi1) wx + cos(phi1) wy = kk, phi1 = beta +- g
+        rw = sqrt(wx * wx + wy * wy)
+        if rw > 0.0:
+            cb = wy / rw
+            sb = -wx / rw
+            cr = kk / rw
+        else:
+            cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
+        if cr > 1.0 or cr < -1.0:
+            if not -_ONE_UP <= cr <= _ONE_UP:
+                return self._finish(np.array(out).reshape(8, 6))
+            cr = 1.0 if cr > 0.0 else -1.0
+        sr = sqrt((1.0 - cr) * (1.0 + cr))
+        a00 = r00 * k00 + r01 * k10 + r02 * k20
+        a01 = r00 * k01 + r01 * k11 + r02 * k21
+        a02 = r00 * k02 + r01 * k12 + r02 * k22
+        a10 = r10 * k00 + r11 * k10 + r12 * k20
+        a11 = r10 * k01 + r11 * k11 + r12 * k21
+        a12 = r10 * k02 + r11 * k12 + r12 * k22
+        a20 = r20 * k00 + r21 * k10 + r22 * k20
+        a21 = r20 * k01 + r21 * k11 + r22 * k21
+        a22 = r20 * k02 + r21 * k12 + r22 * k22
+        k = 0
+        for srs in (sr, -sr):
+            c1 = cb * cr - sb * srs
+            s1 = sb * cr + cb * srs
+            phi1 = atan2(s1, c1)
+            # two-link arm: axes 2, 3 bring the wrist centre to (xw, wz) in the xz plane
+            dx = c1 * wx + s1 * wy - p2x
+            dz = wz - p2z
+            r = (dx * dx + dz * dz - cc) * inv
+            if r > 1.0 or r < -1.0:
+                if not -_ONE_UP <= r <= _ONE_UP:
+                    k += 24
+                    continue
+                r = 1.0 if r > 0.0 else -1.0
+            se = sqrt((1.0 - r) * (1.0 + r))
+            ge = atan2(se, r)
+            bx = v0x + r * m1
+            bz = v0z + r * m2
+            ex = se * m2
+            ez = se * m1
+            x00 = c1 * a00 + s1 * a10
+            x01 = c1 * a01 + s1 * a11
+            x02 = c1 * a02 + s1 * a12
+            x10 = c1 * a10 - s1 * a00
+            x11 = c1 * a11 - s1 * a01
+            x12 = c1 * a12 - s1 * a02
+            for yx, yz, phi3 in ((bx + ex, bz - ez, phi0 + ge), (bx - ex, bz + ez, phi0 - ge)):
+                phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+                phi23 = phi2 + phi3
+                c23 = cos(phi23)
+                s23 = sin(phi23)
+                # N = Ry(-phi23) Rz(-phi1) A = Rx(a) Ry(b) Rx(c)
+                n20 = s23 * x00 + c23 * a20
+                a = atan2(x10, -n20)
+                ca = cos(a)
+                sa = sin(a)
+                b = atan2(sqrt(x10 * x10 + n20 * n20), c23 * x00 - s23 * a20)
+                c = atan2(
+                    -(ca * x12 + sa * (s23 * x02 + c23 * a22)),
+                    ca * x11 + sa * (s23 * x01 + c23 * a21),
+                )
+                out[k : k + 12] = (
+                    phi1, phi2, phi3, a, b, c,
+                    phi1, phi2, phi3, a + _PI, -b, c + _PI,
+                )  # fmt: skip
+                k += 12
+        return self._finish(np.array(out).reshape(8, 6))
+
+    def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
+        phi2, phi3 = self._planar_batch(xw, wz[:, None])  # (N, shoulder, elbow)
+        phi23 = phi2 + phi3
+        c23, s23 = np.cos(phi23), np.sin(phi23)
+        x00, x01, x02 = (X0[:, :, None, j] for j in range(3))
+        x10, x11, x12 = (X1[:, :, None, j] for j in range(3))
+        a20, a21, a22 = (X2[:, :, None, j] for j in range(3))
+        n20 = s23 * x00 + c23 * a20
+        a = np.arctan2(np.broadcast_to(x10, n20.shape), -n20)
+        ca, sa = np.cos(a), np.sin(a)
+        b = np.arctan2(np.hypot(x10, n20), c23 * x00 - s23 * a20)
+        c = np.arctan2(
+            -(ca * x12 + sa * (s23 * x02 + c23 * a22)), ca * x11 + sa * (s23 * x01 + c23 * a21)
+        )
+        out = np.empty(phi2.shape + (2, 6))  # (N, shoulder, elbow, wrist, joint)
+        out[..., 0] = phi1[:, :, None, None]
+        out[..., 1] = phi2[..., None]
+        out[..., 2] = phi3[..., None]
+        out[..., 0, 3], out[..., 1, 3] = a, a + _PI
+        out[..., 0, 4], out[..., 1, 4] = b, -b
+        out[..., 0, 5], out[..., 1, 5] = c, c + _PI
+        return out
+
+
+class _URIK(ClosedFormIK):
+    """UR geometry.  Canonical axes z, y, +-y, +-y, z, y; w is where axes 5 and 6 meet."""
+
+    def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
+        (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
+         kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv, dlx, dlz) = self._s  # fmt: skip
+        if self._rot is not None:
+            T_base_tcp = self._rot @ T_base_tcp
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+        out = [_NAN] * 48
+        # w [m]: where axes 5 and 6 meet; A = R K: the rotation to decompose
+        wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0
+        wy = r10 * t0 + r11 * t1 + r12 * t2 + py - pb1
+        wz = r20 * t0 + r21 * t1 + r22 * t2 + pz - pb2
+        # shoulder: -sin(phi1) wx + cos(phi1) wy = kk, phi1 = beta +- g
+        rw = sqrt(wx * wx + wy * wy)
+        if rw > 0.0:
+            cb = wy / rw
+            sb = -wx / rw
+            cr = kk / rw
+        else:
+            cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
+        if cr > 1.0 or cr < -1.0:
+            if not -_ONE_UP <= cr <= _ONE_UP:
+                return self._finish(np.array(out).reshape(8, 6))
+            cr = 1.0 if cr > 0.0 else -1.0
+        sr = sqrt((1.0 - cr) * (1.0 + cr))
+        a00 = r00 * k00 + r01 * k10 + r02 * k20
+        a01 = r00 * k01 + r01 * k11 + r02 * k21
+        a02 = r00 * k02 + r01 * k12 + r02 * k22
+        a10 = r10 * k00 + r11 * k10 + r12 * k20
+        a11 = r10 * k01 + r11 * k11 + r12 * k21
+        a12 = r10 * k02 + r11 * k12 + r12 * k22
+        a20 = r20 * k00 + r21 * k10 + r22 * k20
+        a21 = r20 * k01 + r21 * k11 + r22 * k21
+        a22 = r20 * k02 + r21 * k12 + r22 * k22
+        k = 0
+        for srs in (sr, -sr):
+            c1 = cb * cr - sb * srs
+            s1 = sb * cr + cb * srs
+            phi1 = atan2(s1, c1)
+            x01 = c1 * a01 + s1 * a11
+            # Rz(-phi1) A = Ry(a) Rz(b) Ry(c), a = angle 2 + angle 3 + angle 4
+            a = atan2(a21, -x01)
+            ca = cos(a)
+            sa = sin(a)
+            b = atan2(sqrt(x01 * x01 + a21 * a21), c1 * a11 - s1 * a01)
+            c = atan2(
+                -(sa * (c1 * a00 + s1 * a10) + ca * a20), sa * (c1 * a02 + s1 * a12) + ca * a22
+            )
+            xw = c1 * wx + s1 * wy - p2x
+            for wrist in (0, 6):
+                if wrist:
+                    a += _PI
+                    b = -b
+                    c += _PI
+                    ca = -ca
+                    sa = -sa
+                # two-link arm: axes 2, 3 bring the axis-4 point w + Ry(a) (p4 - w) to (dx, dz)
+                dx = xw + ca * dlx + sa * dlz
+                dz = wz - p2z - sa * dlx + ca * dlz
+                r = (dx * dx + dz * dz - cc) * inv
+                if r > 1.0 or r < -1.0:
+                    if not -_ONE_UP <= r <= _ONE_UP:
+                        continue
+                    r = 1.0 if r > 0.0 else -1.0
+                se = sqrt((1.0 - r) * (1.0 + r))
+                ge = atan2(se, r)
+                bx = v0x + r * m1
+                bz = v0z + r * m2
+                ex = se * m2
+                ez = se * m1
+                yx = bx + ex
+                yz = bz - ez
+                phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+                phi3 = phi0 + ge
+                i = k + wrist
+                out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
+                yx = bx - ex
+                yz = bz + ez
+                phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+                phi3 = phi0 - ge
+                i += 12
+                out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
+            k += 24
+        return self._finish(np.array(out).reshape(8, 6))
+
+    def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
+        dlx, dlz = self._s[25], self._s[26]
+        x00, x01, x02 = X0[..., 0], X0[..., 1], X0[..., 2]
+        x11 = X1[..., 1]
+        a20, a21, a22 = X2[..., 0], X2[..., 1], X2[..., 2]
+        a = np.arctan2(a21, -x01)  # (N, shoulder)
+        ca, sa = np.cos(a), np.sin(a)
+        b = np.arctan2(np.hypot(x01, a21), x11)
+        c = np.arctan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22)
+        a = np.stack([a, a + _PI], axis=-1)  # (N, shoulder, wrist)
+        b = np.stack([b, -b], axis=-1)
+        c = np.stack([c, c + _PI], axis=-1)
+        ca = ca[..., None] * _PM
+        sa = sa[..., None] * _PM
+        px = xw[..., None] + ca * dlx + sa * dlz
+        pz = wz[:, None, None] - sa * dlx + ca * dlz
+        phi2, phi3 = self._planar_batch(px, pz)  # (N, shoulder, wrist, elbow)
+        out = np.empty(phi2.shape + (6,))  # (N, shoulder, wrist, elbow, joint)
+        out[..., 0] = phi1[:, :, None, None]
+        out[..., 1] = phi2
+        out[..., 2] = phi3
+        out[..., 3] = a[..., None] - phi2 - phi3
+        out[..., 4] = b[..., None]
+        out[..., 5] = c[..., None]
+        return out.swapaxes(2, 3)  # (N, shoulder, elbow, wrist, joint)
+
+
+# ------------------------------------------------------------------------------------------
+# Recognition
+# ------------------------------------------------------------------------------------------
+
+
+def recognise(model: pin.Model, frame_id: int) -> ClosedFormIK | None:
+    """Return a closed-form solver for the TCP frame ``frame_id`` of ``model``, or None.
+
+    The model must be a serial chain of exactly 6 revolute joints (nq == nv == 1 each) and
+    the frame must be attached to the last one (any fixed placement: a tool offset is fine).
+    The geometry is read from the model at q = 0, classified (``"spherical-wrist"`` first,
+    then ``"ur"``), canonicalised, and the solver is then verified at random configurations
+    against Pinocchio (forward kinematics and IK round trip within 1e-9); any failure gives
+    None.  Never raises for an unknown geometry.
+
+    Args:
+        model: A Pinocchio model (not modified; a private Data is used).
+        frame_id: Index of the TCP frame in ``model.frames``.
+
+    Returns:
+        A :class:`ClosedFormIK`, or None when the arm is not of a recognised family.
+    """
+    try:
+        if not _is_6r_chain(model, frame_id):
+            return None
+        data = model.createData()
+        for build in (_build_spherical, _build_ur):
+            try:
+                ik = build(model, data, frame_id)
+            except _Reject:
+                continue
+            return ik if _verify(model, data, frame_id, ik) else None
+        return None
+    except (ArithmeticError, ValueError, IndexError, np.linalg.LinAlgError):
+        return None
+
+
+def _is_6r_chain(model, frame_id) -> bool:
+    if model.njoints != 7 or model.nq != 6 or model.nv != 6:
+        return False
+    for j in range(1, 7):
+        joint = model.joints[j]
+        if joint.nq != 1 or joint.nv != 1 or joint.shortname() not in _REVOLUTE:
+            return False
+        if model.parents[j] != j - 1 or joint.idx_q != j - 1 or joint.idx_v != j - 1:
+            return False
+    if not 0 <= int(frame_id) < model.nframes:
+        return False
+    return model.frames[int(frame_id)].parentJoint == 6
+
+
+def _axes(model, data, frame_id, q):
+    """Joint axes at q in the base frame: unit directions (6, 3), points (6, 3) [m], TCP."""
+    q = np.asarray(q, dtype=float)
+    pin.computeJointJacobians(model, data, q)
+    M = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
+    dirs = np.empty((6, 3))
+    pts = np.empty((6, 3))
+    for j in range(1, 7):
+        col = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[:, j - 1]
+        lin, ang = col[:3], col[3:]
+        p = data.oMi[j].translation.copy()
+        if abs(np.linalg.norm(ang) - 1.0) > 1e-12:
+            raise _Reject
+        if np.linalg.norm(lin - np.cross(p, ang)) > _TOL_GEOMETRY:
+            raise _Reject  # not a pure rotation about an axis through the joint origin
+        dirs[j - 1] = ang / np.linalg.norm(ang)
+        pts[j - 1] = p
+    return dirs, pts, M
+
+
+def _parallel(a, b) -> bool:
+    return np.linalg.norm(np.cross(a, b)) < _TOL_GEOMETRY
+
+
+def _perpendicular(a, b) -> bool:
+    return abs(float(np.dot(a, b))) < _TOL_GEOMETRY
+
+
+def _line_distance_parallel(p1, d, p2) -> float:
+    """Distance [m] between the parallel lines (p1, d) and (p2, d)."""
+    v = p2 - p1
+    return float(np.linalg.norm(v - np.dot(v, d) * d))
+
+
+def _intersection(p1, d1, p2, d2):
+    """Common point [m] of two non-parallel lines; raises _Reject if they do not meet."""
+    n = np.cross(d1, d2)
+    nn = float(np.dot(n, n))
+    if nn < _TOL_GEOMETRY**2:
+        raise _Reject
+    v = p2 - p1
+    t1 = np.dot(np.cross(v, d2), n) / nn
+    t2 = np.dot(np.cross(v, d1), n) / nn
+    x1 = p1 + t1 * d1
+    x2 = p2 + t2 * d2
+    if np.linalg.norm(x1 - x2) > _TOL_GEOMETRY:
+        raise _Reject
+    return 0.5 * (x1 + x2)
+
+
+def _on_line(x, p, d) -> bool:
+    v = x - p
+    return np.linalg.norm(v - np.dot(v, d) * d) < _TOL_GEOMETRY
+
+
+def _base_frame(dirs, pts):
+    """Canonical frame B: origin on axis 1, z along axis 1, y along axis 2 (q = 0)."""
+    if not _perpendicular(dirs[0], dirs[1]):
+        raise _Reject
+    z = dirs[0]
+    y = dirs[1] - np.dot(dirs[1], z) * z
+    y /= np.linalg.norm(y)
+    R = np.column_stack([np.cross(y, z), y, z])
+    return R, pts[0].copy()
+
+
+def _planar_constants(P2, P3, C):
+    """Two-link arm constants from the (x, z) points of axis 2, axis 3 and the reached point."""
+    ux, uz = C[0] - P3[0], C[1] - P3[1]
+    v0x, v0z = P3[0] - P2[0], P3[1] - P2[1]
+    lu = math.hypot(ux, uz)
+    lv = math.hypot(v0x, v0z)
+    if lu < _TOL_GEOMETRY or lv < _TOL_GEOMETRY:
+        raise _Reject  # a degenerate link: the arm has fewer than 2 planar links
+    phi0 = math.atan2(v0x * uz - v0z * ux, v0x * ux + v0z * uz)
+    c0, s0 = math.cos(phi0), math.sin(phi0)
+    m1, m2 = c0 * ux + s0 * uz, c0 * uz - s0 * ux
+    return [P2[0], P2[1], v0x, v0z, m1, m2, phi0, lu * lu + lv * lv, 1.0 / (2.0 * lu * lv)]
+
+
+def _front_constants(RB, pB, M_home, point):
+    """Target constants: R_B^T p_B [m], K = R_M^T R_B [-], the point in the TCP frame [m]."""
+    K = M_home[:3, :3].T @ RB
+    t = M_home[:3, :3].T @ (point - M_home[:3, 3])
+    return [*(RB.T @ pB), *K.ravel(), *t]
+
+
+def _build_spherical(model, data, frame_id) -> ClosedFormIK:
+    dirs, pts, M0 = _axes(model, data, frame_id, np.zeros(6))
+    RB, pB = _base_frame(dirs, pts)
+    d = dirs
+    if not (_parallel(d[1], d[2]) and _perpendicular(d[2], d[3])):
+        raise _Reject
+    if not (_perpendicular(d[3], d[4]) and _perpendicular(d[4], d[5])):
+        raise _Reject
+    if _line_distance_parallel(pts[1], d[1], pts[2]) < _TOL_GEOMETRY:
+        raise _Reject
+    c = _intersection(pts[3], d[3], pts[4], d[4])
+    if not _on_line(c, pts[5], d[5]):
+        raise _Reject
+    sign3 = 1.0 if np.dot(d[2], RB[:, 1]) > 0 else -1.0
+    # home: axis 4 along +x (joint 3), axis 5 along +y (joint 4), axis 6 along +x (joint 5)
+    d4 = RB.T @ d[3]
+    o3 = sign3 * math.atan2(d4[2], d4[0])
+    q = np.zeros(6)
+    q[2] = o3
+    d5 = RB.T @ _axes(model, data, frame_id, q)[0][4]
+    q[3] = math.atan2(-d5[2], d5[1])
+    d6 = RB.T @ _axes(model, data, frame_id, q)[0][5]
+    q[4] = math.atan2(d6[2], d6[0])
+    dirs_h, pts_h, M_h = _axes(model, data, frame_id, q)
+    expect = np.array([[0, 0, 1], [0, 1, 0], [0, sign3, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0]])
+    if np.abs(dirs_h @ RB - expect).max() > 1e-7:
+        raise _Reject
+    c = _intersection(pts_h[3], dirs_h[3], pts_h[4], dirs_h[4])
+    cB = RB.T @ (c - pB)
+    p2 = RB.T @ (pts_h[1] - pB)
+    p3 = RB.T @ (pts_h[2] - pB)
+    planar = _planar_constants(p2[[0, 2]], p3[[0, 2]], cB[[0, 2]])
+    const = [*_front_constants(RB, pB, M_h, c), cB[1], *planar]
+    sign = [1.0, 1.0, sign3, 1.0, 1.0, 1.0]
+    screw = (dirs, pts, M0)
+    return _SphericalWristIK("spherical-wrist", frame_id, screw, q, sign, RB, pB, const)
+
+
+def _build_ur(model, data, frame_id) -> ClosedFormIK:
+    dirs, pts, M0 = _axes(model, data, frame_id, np.zeros(6))
+    RB, pB = _base_frame(dirs, pts)
+    d = dirs
+    if not (_parallel(d[1], d[2]) and _parallel(d[1], d[3])):
+        raise _Reject
+    if not (_perpendicular(d[3], d[4]) and _perpendicular(d[4], d[5])):
+        raise _Reject
+    if _line_distance_parallel(pts[1], d[1], pts[2]) < _TOL_GEOMETRY:
+        raise _Reject
+    if _line_distance_parallel(pts[2], d[1], pts[3]) < _TOL_GEOMETRY:
+        raise _Reject
+    _intersection(pts[4], d[4], pts[5], d[5])  # axes 5 and 6 must meet
+    sign3 = 1.0 if np.dot(d[2], RB[:, 1]) > 0 else -1.0
+    sign4 = 1.0 if np.dot(d[3], RB[:, 1]) > 0 else -1.0
+    # home: axis 5 along +z (joint 4), axis 6 along +y (joint 5)
+    d5 = RB.T @ d[4]
+    q = np.zeros(6)
+    q[3] = sign4 * math.atan2(-d5[0], d5[2])
+    d6 = RB.T @ _axes(model, data, frame_id, q)[0][5]
+    q[4] = math.atan2(d6[0], d6[1])
+    dirs_h, pts_h, M_h = _axes(model, data, frame_id, q)
+    expect = np.array([[0, 0, 1], [0, 1, 0], [0, sign3, 0], [0, sign4, 0], [0, 0, 1], [0, 1, 0]])
+    if np.abs(dirs_h @ RB - expect).max() > 1e-7:
+        raise _Reject
+    w = _intersection(pts_h[4], dirs_h[4], pts_h[5], dirs_h[5])
+    wB = RB.T @ (w - pB)
+    p2 = RB.T @ (pts_h[1] - pB)
+    p3 = RB.T @ (pts_h[2] - pB)
+    p4 = RB.T @ (pts_h[3] - pB)
+    planar = _planar_constants(p2[[0, 2]], p3[[0, 2]], p4[[0, 2]])
+    const = [*_front_constants(RB, pB, M_h, w), wB[1], *planar, p4[0] - wB[0], p4[2] - wB[2]]
+    sign = [1.0, 1.0, sign3, sign4, 1.0, 1.0]
+    return _URIK("ur", frame_id, (dirs, pts, M0), q, sign, RB, pB, const)
+
+
+def _angle_diff(a, b):
+    """|a - b| modulo 2 pi, in [0, pi] [rad]."""
+    return np.abs(np.remainder(a - b + _PI, _TAU) - _PI)
+
+
+def _verify(model, data, frame_id, ik: ClosedFormIK) -> bool:
+    """Check ``ik`` against Pinocchio at _N_VERIFY random configurations (fixed seed)."""
+    rng = np.random.default_rng(20240611)
+    Q = rng.uniform(-_PI, _PI, size=(_N_VERIFY, 6))
+
+    def fk(q):
+        pin.forwardKinematics(model, data, q)
+        return pin.updateFramePlacement(model, data, frame_id).homogeneous
+
+    T = np.array([fk(q) for q in Q])
+    if not np.abs(ik.forward(Q) - T).max() <= _TOL_VERIFY:
+        return False
+    batch = ik.solutions_batch(T)
+    for n in range(_N_VERIFY):
+        rows = ik.solutions(T[n])
+        if rows.shape != (8, 6) or not np.array_equal(np.isnan(rows), np.isnan(batch[n])):
+            return False
+        ok = ~np.isnan(rows[:, 0])
+        if not ok.any() or not _angle_diff(rows[ok], batch[n][ok]).max() <= 1e-9:
+            return False
+        for row in rows[ok]:
+            if not np.abs(fk(row) - T[n]).max() <= _TOL_VERIFY:
+                return False
+        # one branch must be the sample itself, unless the sample is (nearly) singular
+        J = pin.computeFrameJacobian(
+            model, data, Q[n], frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        if np.linalg.svd(J, compute_uv=False)[-1] > 1e-3:
+            if not _angle_diff(rows[ok], Q[n]).max(axis=1).min() <= _TOL_Q_VERIFY:
+                return False
+    return True

@@ -1,0 +1,62 @@
+"""Findings: what a check has to say about a motion or a program, at a time and a line."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal
+
+__all__ = ["Finding", "Severity", "CODES"]
+
+Severity = Literal["error", "warning"]
+
+CODES: dict[str, str] = {
+    "syntax": "the line is not valid program syntax",
+    "unknown-point": "a motion or statement names a point that is not defined",
+    "wrong-arity": "an instruction has too many or too few arguments",
+    "unit": "a value has a missing or wrong unit",
+    "duplicate-point": "a point is defined twice",
+    "unknown-robot": "the ROBOT statement names a robot that cannot be loaded",
+    "unknown-frame": "TOOL or BASE names a frame that is not defined",
+    "unreachable": "a target or a sample of a path has no inverse kinematics solution",
+    "joint-limit": "a target or a sample of a path is outside a joint's position limits",
+    "joint-velocity": "a motion needs a joint to move faster than its velocity limit",
+    "joint-acceleration": "a motion needs a joint to accelerate beyond its limit",
+    "singularity": "the robot passes close to a singular configuration",
+    "circle-degenerate": "the three points of a CIRC are collinear or coincide",
+    "configuration-change": "the inverse kinematics changes branch in mid-path (a jump in q)",
+    "path-deviation": "the TCP leaves the programmed path by more than the tolerance between samples",
+    "tcp-speed": "the TCP would exceed 250 mm/s in manual reduced-speed mode (T1)",
+}
+"""Every finding code, with what it means. Codes are stable: tools may match on them."""
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One thing a check found."""
+
+    code: str
+    """A key of :data:`CODES`."""
+    severity: Severity
+    message: str
+    line: int | None = None
+    """1-based program line, or None."""
+    col: int | None = None
+    """1-based column, or None."""
+    time: float | None = None
+    """Time from the start of the motion or program [s], or None."""
+    data: dict[str, Any] = field(default_factory=dict, compare=False)
+    """Structured details (e.g. 'joint', 'factor', 'sigma_min', 'kind')."""
+
+    def at(self, *, line: int | None = None, col: int | None = None,
+           time_offset: float = 0.0) -> Finding:
+        """The same finding placed at a program line/column and shifted in time."""
+        data = self.data
+        if time_offset and any(k in data for k in ("start", "end")):
+            data = {k: (v + time_offset if k in ("start", "end") else v) for k, v in data.items()}
+        return replace(
+            self,
+            line=self.line if line is None else line,
+            col=self.col if col is None else col,
+            time=None if self.time is None else self.time + time_offset,
+            data=data,
+        )

@@ -1,0 +1,319 @@
+"""LIN and CIRC: the TCP on a straight line or a circular arc, interpolated in Cartesian
+space, solved by inverse kinematics at every control period (figures 3.10-3.13)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InvalidInputError, PendantError
+from ..findings import Finding
+from ..transforms import log_so3, slerp
+from .checks import jump_findings, limit_rate_findings, sigma_min_of, singularity_findings
+from .profile import Trapezoid
+from .trajectory import MotionOptions, Trajectory
+
+__all__ = ["plan_lin", "plan_circ", "CircleDegenerateError", "LinePath", "ArcPath", "circle_through"]
+
+
+class CircleDegenerateError(PendantError):
+    """The three points of a CIRC do not define a circle (collinear or coincident).
+
+    Attributes:
+        distance: The smallest distance between two of the points, or of the auxiliary point
+            from the line through the other two [m].
+    """
+
+    code = "circle-degenerate"
+
+    def __init__(self, message: str, *, distance: float):
+        self.distance = float(distance)
+        super().__init__(message)
+
+
+# ---------------------------------------------------------------- path geometry
+@dataclass(frozen=True)
+class LinePath:
+    """The straight line from `start` to `end` (eqs. 3.16, 3.17), u in [0, 1]."""
+
+    start: np.ndarray
+    end: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.end - self.start))
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        return self.start + np.asarray(u)[:, None] * (self.end - self.start)
+
+    def tangent(self, u: np.ndarray) -> np.ndarray:
+        """d point / du, (N, 3) [m]."""
+        return np.broadcast_to(self.end - self.start, (len(u), 3))
+
+    def distance(self, p: np.ndarray) -> np.ndarray:
+        """(N,) distance of points from the segment [m]."""
+        d = self.end - self.start
+        L2 = float(d @ d)
+        if L2 == 0:
+            return np.linalg.norm(p - self.start, axis=1)
+        u = np.clip(((p - self.start) @ d) / L2, 0.0, 1.0)
+        return np.linalg.norm(p - (self.start + u[:, None] * d), axis=1)
+
+
+@dataclass(frozen=True)
+class ArcPath:
+    """A circular arc: centre, radius, in-plane basis (e1 towards the start, e2 = n x e1) and
+    the swept angle; point(u) = c + r (cos(u*phi) e1 + sin(u*phi) e2) (eqs. 3.19, 3.20)."""
+
+    center: np.ndarray
+    radius: float
+    e1: np.ndarray
+    e2: np.ndarray
+    angle: float
+    """Swept angle [rad], positive about the normal n = e1 x e2."""
+
+    @property
+    def normal(self) -> np.ndarray:
+        return np.cross(self.e1, self.e2)
+
+    @property
+    def length(self) -> float:
+        return abs(self.angle) * self.radius
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        a = np.asarray(u) * self.angle
+        return self.center + self.radius * (np.cos(a)[:, None] * self.e1 + np.sin(a)[:, None] * self.e2)
+
+    def tangent(self, u: np.ndarray) -> np.ndarray:
+        a = np.asarray(u) * self.angle
+        return self.radius * self.angle * (-np.sin(a)[:, None] * self.e1 + np.cos(a)[:, None] * self.e2)
+
+    def distance(self, p: np.ndarray) -> np.ndarray:
+        """(N,) distance of points from the circle [m]."""
+        rel = p - self.center
+        n = self.normal
+        h = rel @ n
+        inplane = rel - h[:, None] * n
+        return np.hypot(np.linalg.norm(inplane, axis=1) - self.radius, h)
+
+
+def circle_through(start, aux, end, *, angle: float | None = None, min_distance: float = 1e-4) -> ArcPath:
+    """The arc from `start` through `aux` to `end` [m] (or sweeping `angle` [rad] from
+    `start` in the direction of `aux`, like KUKA's CA; 2 pi for a full circle).
+
+    The plane through the three points is eq. 3.18; the centre is where the perpendicular
+    bisectors of S-I and S-T meet in it.
+
+    Raises:
+        CircleDegenerateError: two points closer than `min_distance` [m] or the three on one
+            line (aux closer than `min_distance` to the line through the others).
+    """
+    S, I, T = (np.asarray(p, dtype=float) for p in (start, aux, end))
+    pairs = {"start and auxiliary": (S, I), "auxiliary and target": (I, T)}
+    if angle is None:
+        pairs["start and target"] = (S, T)
+    for what, (a, b) in pairs.items():
+        d = float(np.linalg.norm(a - b))
+        if d < min_distance:
+            raise CircleDegenerateError(
+                f"CIRC {what} points coincide ({d * 1e3:.3f} mm apart): three distinct points "
+                "are needed to define a circle", distance=d)
+    u, v = I - S, T - S
+    n = np.cross(u, v)
+    base = max(float(np.linalg.norm(u)), float(np.linalg.norm(v)))
+    off_line = float(np.linalg.norm(n)) / base  # distance of one point from the other's line
+    if off_line < min_distance:
+        raise CircleDegenerateError(
+            f"CIRC points are collinear (the auxiliary point is {off_line * 1e3:.3f} mm from the "
+            "line through start and target): a circle needs three points not on one line",
+            distance=off_line)
+    n = n / np.linalg.norm(n)
+    # centre c = S + x u + y v with |c - S| = |c - I| = |c - T|
+    uu, vv, uv = u @ u, v @ v, u @ v
+    den = 2.0 * (uu * vv - uv**2)
+    x = vv * (uu - uv) / den
+    y = uu * (vv - uv) / den
+    c = S + x * u + y * v
+    r = float(np.linalg.norm(S - c))
+    e1 = (S - c) / r
+    e2 = np.cross(n, e1)
+
+    def ang(p):
+        w = p - c
+        return math.atan2(float(w @ e2), float(w @ e1)) % (2 * math.pi)
+
+    if angle is None:
+        sweep = ang(T)
+        if sweep < ang(I):  # cannot happen with n = (I - S) x (T - S); guard anyway
+            sweep += 2 * math.pi
+    else:
+        sweep = float(angle)
+        if sweep == 0 or not math.isfinite(sweep):
+            raise CircleDegenerateError("CIRC angle must be a non-zero number of degrees",
+                                        distance=0.0)
+    return ArcPath(center=c, radius=r, e1=e1, e2=e2, angle=sweep)
+
+
+# ---------------------------------------------------------------- planning
+def plan_lin(robot, q_start, T_target, *, speed: float, acceleration: float,
+             options: MotionOptions | None = None) -> Trajectory:
+    """LIN from the configuration `q_start` to the pose `T_target` (4x4, base frame).
+
+    The TCP follows the straight line at `speed` [m/s] with `acceleration` [m/s^2]
+    (trapezoidal along the path); the orientation turns by slerp from start to target (it stays
+    constant when both are equal, as in the chapter). Arms with fewer than six axes follow the
+    line with their TCP position only.
+    """
+    opt = options or MotionOptions()
+    q0 = robot._check_q(q_start, "q_start")
+    T1 = robot._check_transform(T_target, "T_target")
+    T0 = robot.fk(q0)
+    path = LinePath(T0[:3, 3].copy(), T1[:3, 3].copy())
+    return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="LIN")
+
+
+def plan_circ(robot, q_start, T_aux, T_target, *, speed: float, acceleration: float,
+              angle: float | None = None, options: MotionOptions | None = None) -> Trajectory:
+    """CIRC from `q_start` through the position of `T_aux` to `T_target` (4x4, base frame),
+    or sweeping `angle` [rad] (2 pi: a full circle). Orientation by slerp from start to
+    target over the arc; speed profile as LIN.
+
+    Raises:
+        CircleDegenerateError: collinear or coincident points.
+    """
+    opt = options or MotionOptions()
+    q0 = robot._check_q(q_start, "q_start")
+    Ta = robot._check_transform(T_aux, "T_aux")
+    T1 = robot._check_transform(T_target, "T_target")
+    T0 = robot.fk(q0)
+    path = circle_through(T0[:3, 3], Ta[:3, 3], T1[:3, 3], angle=angle)
+    return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="CIRC")
+
+
+def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Trajectory:
+    for name, value in (("speed", speed), ("acceleration", acceleration)):
+        if not (math.isfinite(value) and value > 0):
+            raise InvalidInputError(f"must be positive, got {value}", argument=name)
+    findings: list[Finding] = []
+    if opt.reduced_speed and speed > opt.reduced_speed_limit:
+        findings.append(Finding(
+            "tcp-speed", "warning",
+            f"{kind} at {speed * 1e3:.0f} mm/s exceeds the T1 limit of "
+            f"{opt.reduced_speed_limit * 1e3:.0f} mm/s: limited to it",
+            time=0.0, data={"programmed": speed, "factor": speed / opt.reduced_speed_limit}))
+        speed = opt.reduced_speed_limit
+    R0, R1 = T0[:3, :3], T1[:3, :3]
+    w = log_so3(R0.T @ R1) if robot.full_pose else np.zeros(3)
+    theta = float(np.linalg.norm(w))
+    L = path.length
+    # one normalised profile for position and orientation: both finish together
+    v_lim = [speed / L] if L > 1e-12 else []
+    a_lim = [acceleration / L] if L > 1e-12 else []
+    if theta > 1e-12:
+        v_lim.append(opt.orientation_speed / theta)
+        a_lim.append(opt.orientation_acceleration / theta)
+    if not v_lim:  # already there
+        return _result(robot, np.zeros(1), q0[None], np.zeros((1, robot.dof)), T0[None],
+                       findings, opt, kind, path, 0.0)
+    profile = Trapezoid(1.0, min(v_lim), min(a_lim))
+    n_steps = max(1, math.ceil(profile.natural_duration / opt.dt - 1e-9))
+    profile = profile.stretched_to(n_steps * opt.dt)
+    t = np.arange(n_steps + 1) * opt.dt
+    s, sd, _ = profile.sample(t)
+    s[-1] = 1.0
+    N = len(t)
+    targets = np.zeros((N, 4, 4))
+    targets[:, 3, 3] = 1.0
+    targets[:, :3, 3] = path.point(s)
+    targets[:, :3, :3] = slerp(R0, R1, s) if theta > 1e-12 else R0
+    if robot.full_pose and kind == "LIN":
+        targets[-1] = T1  # exact target pose
+    twist = np.zeros((N, 6))
+    twist[:, :3] = path.tangent(s) * sd[:, None]
+    twist[:, 3:] = (R0 @ w)[None, :] * sd[:, None]
+
+    res = robot.ik_path(targets, q0)
+    q = res.q
+    if res.failed_at is not None:
+        k = res.failed_at
+        findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
+        t, s, sd, twist, targets = t[:k], s[:k], sd[:k], twist[:k], targets[:k]
+        q = q[:k]
+    tcp, J = robot.sample(q)
+    sigma = sigma_min_of(J)
+    # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
+    rows = list(robot.task_rows)
+    v_task = twist[:, rows]
+    if J.shape[1] == J.shape[2]:
+        regular = sigma > 1e-9
+        qd = np.zeros((len(q), robot.dof))
+        if regular.any():
+            qd[regular] = np.linalg.solve(J[regular], v_task[regular][..., None])[..., 0]
+        if (~regular).any():  # exactly singular samples: finite differences instead
+            fd = np.gradient(q, opt.dt, axis=0) if len(q) > 1 else np.zeros_like(q)
+            qd[~regular] = fd[~regular]
+    else:
+        qd = np.einsum("kij,kj->ki", np.linalg.pinv(J), v_task)
+    if len(q):
+        qd[-1] = 0.0 if res.failed_at is None else qd[-1]
+        qd[0] = 0.0
+    dev = _deviation(robot, q, path)
+    return _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, sigma=sigma)
+
+
+def _deviation(robot, q, path) -> float:
+    """Largest distance from the path of the TCP at the joint-space midpoints between samples
+    (where a controller interpolating joints linearly between IK points would put it)."""
+    if len(q) < 2:
+        return 0.0
+    mid = 0.5 * (q[1:] + q[:-1])
+    return float(np.max(path.distance(robot.fk_positions(mid))))
+
+
+def _ik_failure_finding(robot, res, time, kind) -> Finding:
+    if res.reason == "joint-limit":
+        i = res.joint
+        return Finding(
+            "joint-limit", "error",
+            f"{kind} path leaves the limits of joint {robot.joint_names[i]} at t={time:.3f}s",
+            time=time, data={"joint": robot.joint_names[i]})
+    return Finding(
+        "unreachable", "error",
+        f"{kind} path leaves the workspace at t={time:.3f}s (no IK solution, residual "
+        f"{res.residual * 1e3:.2f} mm)", time=time, data={"residual": res.residual})
+
+
+def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None) -> Trajectory:
+    if sigma is None:
+        from .checks import sample_kinematics
+
+        tcp, sigma = sample_kinematics(robot, q)
+    qdd = np.gradient(qd, opt.dt, axis=0) if len(t) > 1 else np.zeros_like(qd)
+    findings = list(findings)
+    if len(t):
+        findings += limit_rate_findings(robot, t, q, qd, qdd, opt.dt)
+        findings += jump_findings(robot, t, q, opt)
+        findings += singularity_findings(robot, t, q, sigma, opt, severity="error", what=kind)
+    if dev > opt.path_tolerance:
+        findings.append(Finding(
+            "path-deviation", "warning",
+            f"{kind}: the TCP deviates up to {dev * 1e3:.3f} mm from the path between samples "
+            f"(tolerance {opt.path_tolerance * 1e3:.3f} mm): use a shorter control period or "
+            "a lower speed", data={"deviation": dev}))
+    if opt.reduced_speed and len(t) > 1:
+        speed = np.linalg.norm(np.diff(tcp[:, :3, 3], axis=0), axis=1) / opt.dt
+        k = int(np.argmax(speed))
+        if speed[k] > opt.reduced_speed_limit * 1.001 and not any(
+                f.code == "tcp-speed" for f in findings):
+            findings.append(Finding(
+                "tcp-speed", "error",
+                f"{kind}: TCP at {speed[k] * 1e3:.0f} mm/s, over the T1 limit of "
+                f"{opt.reduced_speed_limit * 1e3:.0f} mm/s", time=float(t[k]),
+                data={"speed": float(speed[k])}))
+    return Trajectory(
+        t=t, q=q, qd=qd, qdd=qdd, tcp=tcp, sigma_min=sigma,
+        line=np.zeros(len(t), dtype=int), findings=tuple(findings), max_deviation=dev,
+        kinds=(kind,),
+    )

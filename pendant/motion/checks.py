@@ -1,0 +1,121 @@
+"""Checks along a sampled motion: each problem becomes a :class:`~pendant.findings.Finding`
+with the time of the sample where it is worst."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..findings import Finding
+
+__all__ = [
+    "sample_kinematics",
+    "sigma_min_of",
+    "singularity_findings",
+    "limit_rate_findings",
+    "jump_findings",
+]
+
+
+def sigma_min_of(J: np.ndarray) -> np.ndarray:
+    """(N,) smallest singular value of each of (N, m, n) task Jacobians (zero when n < m)."""
+    if J.shape[2] < J.shape[1]:
+        return np.zeros(len(J))
+    return np.linalg.svd(J, compute_uv=False)[:, -1]
+
+
+def sample_kinematics(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(N, 4, 4) TCP poses and (N,) sigma_min at (N, n) joint values."""
+    tcp, J = robot.sample(q)
+    return tcp, sigma_min_of(J)
+
+
+def _runs(mask: np.ndarray):
+    """(start, stop) index pairs of the runs of True in a boolean array."""
+    if not mask.any():
+        return []
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+def singularity_findings(robot, t, q, sigma, opt, *, severity="warning", what="motion"):
+    """One finding per stretch of samples with sigma_min under the threshold."""
+    out = []
+    for a, b in _runs(sigma < opt.singularity_threshold):
+        k = a + int(np.argmin(sigma[a:b]))
+        s = robot.singularity(q[k])
+        named = s.kind in ("wrist", "elbow", "shoulder")
+        kind = f"a {s.kind} singularity" if named else f"a singularity (the TCP cannot move {s.kind})"
+        out.append(Finding(
+            "singularity", severity,
+            f"{what} passes near {kind}: sigma_min {s.sigma_min:.4f} < "
+            f"{opt.singularity_threshold:g} for {t[b - 1] - t[a]:.3f} s",
+            time=float(t[k]),
+            data={"kind": s.kind, "sigma_min": s.sigma_min, "start": float(t[a]),
+                  "end": float(t[b - 1]), "lost_direction": s.lost_direction.tolist()},
+        ))
+    return out
+
+
+def _joint_text(robot, i, value, per):
+    scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
+    return f"{value * scale:.1f} {unit}/{per}"
+
+
+def limit_rate_findings(robot, t, q, qd, qdd, dt):
+    """Joint velocity and acceleration limits, from the exact rates `qd` and from the
+    finite differences the controller would command between samples. The factor is how much
+    slower the segment must run: v/v_max for velocity, sqrt(a/a_max) for acceleration."""
+    out = []
+    if len(t) < 2:
+        return out
+    fd = np.diff(q, axis=0) / dt
+    vel = np.maximum(np.abs(qd[:-1]), np.abs(fd))
+    ratio = vel / robot.velocity_limits
+    k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, i] > 1.0 + 1e-6:
+        factor = float(ratio[k, i])
+        out.append(Finding(
+            "joint-velocity", "error",
+            f"joint {robot.joint_names[i]} would need "
+            f"{_joint_text(robot, i, vel[k, i], 's')}, over its limit of "
+            f"{_joint_text(robot, i, robot.velocity_limits[i], 's')}: the motion must run "
+            f"{factor:.2f} times slower",
+            time=float(t[k]),
+            data={"joint": robot.joint_names[i], "factor": factor, "value": float(vel[k, i])},
+        ))
+    acc = np.abs(qdd)
+    ratio = acc / robot.acceleration_limits
+    k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, i] > 1.0 + 1e-6:
+        factor = float(math.sqrt(ratio[k, i]))
+        out.append(Finding(
+            "joint-acceleration", "error",
+            f"joint {robot.joint_names[i]} would need "
+            f"{_joint_text(robot, i, acc[k, i], 's^2')}, over its limit of "
+            f"{_joint_text(robot, i, robot.acceleration_limits[i], 's^2')}: the motion must run "
+            f"{factor:.2f} times slower",
+            time=float(t[k]),
+            data={"joint": robot.joint_names[i], "factor": factor, "value": float(acc[k, i])},
+        ))
+    return out
+
+
+def jump_findings(robot, t, q, opt):
+    """A jump in q between neighbouring samples: the IK changed branch in mid-path."""
+    if len(t) < 2:
+        return []
+    step = np.abs(np.diff(q, axis=0))
+    allowed = np.maximum(opt.jump_threshold, 10 * robot.velocity_limits * opt.dt)
+    bad = step > allowed
+    if not bad.any():
+        return []
+    k, i = np.argwhere(bad)[0]
+    return [Finding(
+        "configuration-change", "error",
+        f"the arm changes configuration in mid-path: joint {robot.joint_names[i]} jumps by "
+        f"{_joint_text(robot, i, step[k, i], 'sample')} at t={t[k + 1]:.3f}s",
+        time=float(t[k + 1]),
+        data={"joint": robot.joint_names[i], "jump": float(step[k, i])},
+    )]

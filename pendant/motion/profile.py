@@ -1,0 +1,90 @@
+"""Trapezoidal velocity profiles (triangular when too short to reach cruise speed)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Trapezoid"]
+
+
+@dataclass(frozen=True)
+class Trapezoid:
+    """Motion over `distance` from rest to rest with speed <= `v_max`, |acceleration| <=
+    `a_max`, accelerate / cruise / decelerate; triangular when `distance` < v_max^2 / a_max.
+
+    Units follow the distance: [m, m/s, m/s^2], [rad, rad/s, rad/s^2], or a normalised path
+    parameter [1, 1/s, 1/s^2]. Optionally stretched to a longer `duration` (same shape, slower:
+    speeds scale by T/T', accelerations by (T/T')^2), which is how every axis of a synchronized
+    PTP and every control-period rounding keep within their limits.
+    """
+
+    distance: float
+    v_max: float
+    a_max: float
+    stretch: float = 1.0
+    """Ratio duration / natural duration (>= 1)."""
+
+    def __post_init__(self):
+        if not (self.distance >= 0 and self.v_max > 0 and self.a_max > 0 and self.stretch >= 1):
+            raise ValueError(f"invalid trapezoid {self}")
+
+    @property
+    def cruise_speed(self) -> float:
+        """Peak speed actually reached (before stretching)."""
+        return min(self.v_max, math.sqrt(self.distance * self.a_max))
+
+    @property
+    def accel_time(self) -> float:
+        """Duration of the acceleration phase (before stretching) [s]."""
+        return self.cruise_speed / self.a_max
+
+    @property
+    def natural_duration(self) -> float:
+        """Shortest duration under the limits [s]."""
+        if self.distance == 0:
+            return 0.0
+        v = self.cruise_speed
+        return self.distance / v + v / self.a_max
+
+    @property
+    def duration(self) -> float:
+        """Duration after stretching [s]."""
+        return self.natural_duration * self.stretch
+
+    @property
+    def triangular(self) -> bool:
+        """True when the cruise speed is never reached."""
+        return self.distance * self.a_max < self.v_max**2
+
+    def stretched_to(self, duration: float) -> Trapezoid:
+        """The same profile slowed down to last `duration` [s] (>= the natural duration)."""
+        nat = self.natural_duration
+        if nat == 0:
+            return self
+        return Trapezoid(self.distance, self.v_max, self.a_max, max(1.0, duration / nat))
+
+    def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, velocity and acceleration at times `t` [s] (clamped to [0, duration])."""
+        t = np.asarray(t, dtype=float)
+        if self.distance == 0:
+            z = np.zeros_like(t)
+            return z, z.copy(), z.copy()
+        k = 1.0 / self.stretch
+        tau = np.clip(t * k, 0.0, self.natural_duration)  # natural time
+        v, a = self.cruise_speed, self.a_max
+        ta = v / a
+        T = self.natural_duration
+        s = np.where(
+            tau < ta,
+            0.5 * a * tau**2,
+            np.where(tau <= T - ta, 0.5 * a * ta**2 + v * (tau - ta),
+                     self.distance - 0.5 * a * (T - tau) ** 2),
+        )
+        sd = np.where(tau < ta, a * tau, np.where(tau <= T - ta, v, a * (T - tau)))
+        sdd = np.where(tau < ta, a, np.where(tau <= T - ta, 0.0, -a))
+        # exact endpoints, and no acceleration reported outside the motion
+        sdd = np.where((t * k <= 0) | (t * k >= T), 0.0, sdd)
+        return s, sd * k, sdd * k * k

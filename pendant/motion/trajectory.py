@@ -1,0 +1,162 @@
+"""The trajectory value: what every motion command produces and every consumer reads."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..findings import Finding
+
+__all__ = ["Trajectory", "MotionOptions", "DEFAULT_DT"]
+
+DEFAULT_DT = 0.004
+"""Control (interpolation) period [s], as on most industrial controllers."""
+
+
+@dataclass(frozen=True)
+class MotionOptions:
+    """Planning options shared by PTP, LIN and CIRC."""
+
+    dt: float = DEFAULT_DT
+    """Control period: one sample every dt [s]."""
+    path_tolerance: float = 1e-4
+    """Largest allowed deviation of the TCP from the programmed LIN/CIRC path between two
+    samples, when the controller interpolates joints linearly between them [m]."""
+    singularity_threshold: float = 0.02
+    """sigma_min below which a sample counts as near a singularity."""
+    jump_threshold: float = 0.2
+    """A joint moving more than this between two samples (and more than 10 times what its
+    velocity limit allows) is a change of IK branch [rad or m]."""
+    reduced_speed: bool = False
+    """Manual reduced-speed mode (T1): the TCP must stay under `reduced_speed_limit`."""
+    reduced_speed_limit: float = 0.25
+    """TCP speed limit in T1 [m/s] (ISO 10218-1: 250 mm/s)."""
+    orientation_speed: float = np.pi
+    """Largest TCP angular speed of LIN/CIRC motions [rad/s]."""
+    orientation_acceleration: float = 4 * np.pi
+    """Largest TCP angular acceleration of LIN/CIRC motions [rad/s^2]."""
+
+    def __post_init__(self):
+        if not (self.dt > 0 and self.path_tolerance > 0 and self.singularity_threshold >= 0):
+            raise ValueError(f"invalid motion options {self}")
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A time-parameterised joint trajectory, one sample per control period.
+
+    N samples of an n-axis robot. Positions and velocities are exact at the samples (PTP: the
+    profile; LIN/CIRC: IK and ``J^+`` of the path twist, eq. 3.12); accelerations are finite
+    differences of the velocities.
+    """
+
+    t: np.ndarray
+    """(N,) sample times from the start [s]."""
+    q: np.ndarray
+    """(N, n) joint positions [rad or m]."""
+    qd: np.ndarray
+    """(N, n) joint velocities [rad/s or m/s]."""
+    qdd: np.ndarray
+    """(N, n) joint accelerations [rad/s^2 or m/s^2]."""
+    tcp: np.ndarray
+    """(N, 4, 4) TCP poses T_base_tcp [m]."""
+    sigma_min: np.ndarray
+    """(N,) smallest singular value of the task Jacobian at each sample."""
+    line: np.ndarray
+    """(N,) program line each sample comes from (0 when not from a program)."""
+    findings: tuple[Finding, ...] = ()
+    max_deviation: float = 0.0
+    """Largest TCP deviation from the programmed path between samples [m] (0 for PTP)."""
+    segment_starts: tuple[int, ...] = (0,)
+    """Index of the first sample of each motion segment."""
+    kinds: tuple[str, ...] = field(default=())
+    """Motion type of each segment ('PTP', 'LIN', 'CIRC', 'WAIT')."""
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @property
+    def duration(self) -> float:
+        """Time of the last sample [s]."""
+        return float(self.t[-1]) if len(self.t) else 0.0
+
+    @property
+    def tcp_position(self) -> np.ndarray:
+        """(N, 3) TCP positions [m]."""
+        return self.tcp[:, :3, 3]
+
+    @property
+    def tcp_speed(self) -> np.ndarray:
+        """(N,) TCP speed [m/s], by finite differences of the positions."""
+        if len(self.t) < 2:
+            return np.zeros(len(self.t))
+        return np.linalg.norm(np.gradient(self.tcp_position, self.t, axis=0), axis=1)
+
+    @property
+    def errors(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "error")
+
+    @property
+    def ok(self) -> bool:
+        """True when no finding is an error."""
+        return not self.errors
+
+    def with_line(self, line: int) -> Trajectory:
+        """The trajectory with every sample and finding attributed to program `line`."""
+        return Trajectory(
+            t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tcp=self.tcp,
+            sigma_min=self.sigma_min, line=np.full(len(self.t), line, dtype=int),
+            findings=tuple(f.at(line=line) for f in self.findings),
+            max_deviation=self.max_deviation, segment_starts=self.segment_starts,
+            kinds=self.kinds,
+        )
+
+    @staticmethod
+    def concatenate(parts: Sequence[Trajectory]) -> Trajectory:
+        """Segments one after the other. Each segment's first sample is the previous one's
+        last (same configuration, at rest), so it is dropped and times continue."""
+        parts = [p for p in parts if len(p)]
+        if not parts:
+            raise ValueError("nothing to concatenate")
+        ts, qs, qds, qdds, tcps, sig, lines, finds, starts, kinds = ([] for _ in range(10))
+        offset, count = 0.0, 0
+        for i, p in enumerate(parts):
+            sl = slice(1, None) if i > 0 else slice(None)
+            starts += [count + s - (1 if i > 0 else 0) for s in p.segment_starts]
+            kinds += list(p.kinds)
+            ts.append(p.t[sl] + offset)
+            for acc, arr in ((qs, p.q), (qds, p.qd), (qdds, p.qdd), (tcps, p.tcp),
+                             (sig, p.sigma_min), (lines, p.line)):
+                acc.append(arr[sl])
+            finds += [f.at(time_offset=offset) for f in p.findings]
+            count += len(p.t[sl])
+            offset += p.duration
+        return Trajectory(
+            t=np.concatenate(ts), q=np.concatenate(qs), qd=np.concatenate(qds),
+            qdd=np.concatenate(qdds), tcp=np.concatenate(tcps), sigma_min=np.concatenate(sig),
+            line=np.concatenate(lines), findings=tuple(finds),
+            max_deviation=max(p.max_deviation for p in parts),
+            segment_starts=tuple(starts), kinds=tuple(kinds),
+        )
+
+    def resample(self, rate: float) -> Trajectory:
+        """Samples at `rate` [Hz] by linear interpolation (for CSV export and plots)."""
+        if rate <= 0:
+            raise ValueError("rate must be positive")
+        t = np.arange(0.0, self.duration + 0.5 / rate, 1.0 / rate)
+        t = t[t <= self.duration + 1e-12]
+        idx = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 1)
+
+        def interp(a):
+            flat = a.reshape(len(a), -1)
+            out = np.stack([np.interp(t, self.t, flat[:, j]) for j in range(flat.shape[1])], 1)
+            return out.reshape((len(t),) + a.shape[1:])
+
+        tcp = interp(self.tcp)
+        return Trajectory(
+            t=t, q=interp(self.q), qd=interp(self.qd), qdd=interp(self.qdd), tcp=tcp,
+            sigma_min=interp(self.sigma_min), line=self.line[idx], findings=self.findings,
+            max_deviation=self.max_deviation, segment_starts=(0,), kinds=self.kinds,
+        )
