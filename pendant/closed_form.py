@@ -2,7 +2,8 @@
 
 :func:`recognise` inspects a Pinocchio model and, when its six revolute joints form one of
 the two families below, returns a :class:`ClosedFormIK` that gives all (up to 8) joint
-solutions of a TCP pose in a few microseconds:
+solutions of a TCP pose in about 10 us (one pose, plain ``math``) or about 2 us per pose
+(batches, numpy):
 
 ``"spherical-wrist"``
     The "OPW" geometry of KUKA, ABB, FANUC, ... arms: axis 1 perpendicular to axis 2, axes 2
@@ -25,10 +26,17 @@ axis 1, z along axis 1, y along axis 2) in which the axes take the textbook dire
 * spherical wrist: axes 1..6 along z, y, +-y, x, y, x;
 * UR: axes 1..6 along z, y, +-y, +-y, z, y.
 
-In these coordinates the inverse kinematics reduces to the classical sub-problems (the
-shoulder angle from the plane that contains the wrist point, the planar two-link arm for
-axes 2 and 3, an Euler-angle split of the wrist rotation), each solved with ``atan2`` in a
-form that stays accurate at singularities.  Joint values are then
+In these coordinates the inverse kinematics reduces to the classical sub-problems, each
+solved with ``atan2`` in a form that stays accurate at singularities:
+
+* spherical wrist: joint 1 from the plane (normal to axis 2) that must contain the wrist
+  centre, joints 2 and 3 from the planar two-link arm that reaches it, joints 4, 5, 6 from
+  an X-Y-X Euler split of the remaining rotation;
+* UR: joint 1 the same way, with the point where axes 5 and 6 meet; then a Y-Z-Y Euler
+  split of ``Rz(-q1) R`` gives joint 5, joint 6 and the sum of joints 2 + 3 + 4, which
+  places the axis-4 point; joints 2 and 3 from the two-link arm that reaches it.
+
+Joint values are then
 ``q_i = q_home_i + sign_i * angle_i``, wrapped to ``(-pi, pi]``.  Any base placement, tool
 placement, joint sign flips and zero offsets are therefore handled without DH tables and
 without hard-coded robot names.  Finally :func:`recognise` verifies its result against
@@ -39,17 +47,25 @@ Branches
 Row ``4 * shoulder + 2 * elbow + wrist`` of :meth:`ClosedFormIK.solutions` holds the branch
 with the given sign choices (0: "+", 1: "-").  "shoulder" picks the solution of the shoulder
 equation ``theta1 = beta +- acos(.)``, "elbow" the solution ``theta3 = phi0 +- acos(.)`` of
-the two-link arm, and "wrist" the sign of ``sin`` of the canonical joint-5 angle (the angle
-between axes 4 and 6 for the spherical wrist, between axes 4 and 6 for UR too).  The same
-index means the same sign choices for every pose, so a path that stays away from
-singularities keeps a continuous solution on a fixed row.  Which row is "elbow up" or
-"front" on a given robot depends on its conventions.
+the two-link arm, and "wrist" the sign of the sine of the canonical joint-5 angle (the
+angle from axis 4 to axis 6: 0 is ``>= 0``, 1 is ``<= 0``).  The same index means the same
+sign choices for every pose, so a path that stays away from singularities keeps a
+continuous solution on a fixed row.  Which row is "elbow up" or "front" on a given robot
+depends on its conventions.
+
+Singularities
+-------------
+Every returned row reproduces the pose, singular or not.  Where the IK has a continuum
+(axes 4 and 6 aligned, e.g. q5 = 0), one member is returned: with a spherical wrist any
+split of q4 / q6 (decided by rounding); on a UR, whose axes 2, 3, 4 and 6 are then all
+parallel, the sum q2 + q3 + q4 is chosen to put the elbow mid-range (two choices, one per
+wrist row).  At the shoulder and elbow singularities the two branches coincide.
 """
 
 from __future__ import annotations
 
 import math
-from math import atan2, cos, sin, sqrt
+from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
 import pinocchio as pin
@@ -69,6 +85,8 @@ _TOL_Q_VERIFY = 1e-7  # round trip: one branch equals the sample q [rad]
 _N_VERIFY = 50  # random configurations checked by recognise
 _ACOS_SLACK = 1e-12  # |cos| up to 1 + this is clipped to 1 (a pose at the reach boundary)
 _ONE_UP = 1.0 + _ACOS_SLACK
+_ABOVE_MINUS_PI = math.nextafter(-_PI, 0.0)
+_RHO_SINGULAR = 1e-12  # UR: |sin| of the angle between axes 4 and 6 treated as singular [-]
 
 
 class _Reject(Exception):
@@ -106,6 +124,8 @@ class ClosedFormIK:
         # q = q_home + sign * angle = pi - y with y = (pi - q_home + 6 pi) - sign * angle, and
         # y mod 2 pi by fmod (exact for y >= 0): y > 0 because |angle| <= 5 pi (see _finish)
         self._wrap_c = _PI - self.q_home + 3.0 * _TAU
+        self._wrap48 = np.tile(self._wrap_c, 8)  # the same for a flat (8 * 6,) table
+        self._sign48 = np.tile(self.q_sign, 8)
         # targets are first rotated into the canonical frame, unless it is the base frame
         if np.array_equal(self.base_rotation, np.eye(3)):
             self._rot = None
@@ -131,6 +151,10 @@ class ClosedFormIK:
             (8, 6) joint values [rad] in the model's q order, one row per branch (row
             ``4 * shoulder + 2 * elbow + wrist``), wrapped to (-pi, pi]; rows of NaN where that
             branch has no real solution.  No joint-limit filtering.
+
+        Raises:
+            ValueError: T_base_tcp is not (4, 4).  Values are not checked further (for speed):
+                a non-finite pose gives NaN.
         """
         raise NotImplementedError  # overridden by the family classes
 
@@ -150,9 +174,10 @@ class ClosedFormIK:
         s = self._s
         if self._rot is not None:
             T = self._rot @ T
-        R = T[:, :3, :3]
-        A = R @ np.array(s[3:12]).reshape(3, 3)  # rotation to decompose (canonical frame)
-        w = R @ np.array(s[12:15]) + T[:, :3, 3] - np.array(s[0:3])  # wrist point [m]
+        n = len(T)
+        R = T[:, :3, :3].reshape(3 * n, 3)  # stacked rows: R @ M is one (3n, 3) product
+        A = (R @ np.array(s[3:12]).reshape(3, 3)).reshape(n, 3, 3)  # rotation to decompose
+        w = (R @ np.array(s[12:15])).reshape(n, 3) + T[:, :3, 3] - np.array(s[0:3])  # [m]
         wx, wy, wz = w[:, 0], w[:, 1], w[:, 2]
         # shoulder: rotate w back about z until its y coordinate is kk
         rw = np.hypot(wx, wy)
@@ -172,9 +197,7 @@ class ClosedFormIK:
         X2 = np.broadcast_to(A2, X0.shape)
         xw = c1[..., 0] * wx[:, None] + s1[..., 0] * wy[:, None]  # (N, shoulder)
         out = self._batch_rest(phi1, X0, X1, X2, xw, wz)  # (N, shoulder, elbow, wrist, 6)
-        out = out.reshape(len(T), 8, 6)
-        out[np.isnan(out).any(axis=-1)] = np.nan
-        return self._finish(out)
+        return self._finish(out.reshape(n, 8, 6))
 
     def forward(self, q: np.ndarray) -> np.ndarray:
         """Forward kinematics (product of exponentials, numpy), for checks and batches.
@@ -209,15 +232,17 @@ class ClosedFormIK:
         """Canonical angles -> joint values: q_home + sign * angle, wrapped to (-pi, pi].
 
         The canonical angles are sums of at most three atan2 terms, |angle| <= 5 pi [rad],
-        so ``y = wrap_c - sign * angle`` is positive, ``fmod(y, 2 pi)`` is exact and in
-        [0, 2 pi), and ``pi - fmod(...)`` is in (-pi, pi].  NaN stays NaN.
+        so ``y = wrap_c - sign * angle`` is positive and ``q = pi - (y mod 2 pi)``.  The
+        scalar path takes ``fmod`` (exact, [0, 2 pi)); here, for large arrays, the much faster
+        ``y - 2 pi floor(y / 2 pi)``, whose last-bit rounding is clipped into (-pi, pi].
+        NaN stays NaN.
         """
         if self._flip:
-            np.multiply(a, self.q_sign, out=a)
-        np.subtract(self._wrap_c, a, out=a)
-        np.fmod(a, _TAU, out=a)
-        np.subtract(_PI, a, out=a)
-        return a
+            a *= self.q_sign
+        y = self._wrap_c - a
+        y -= _TAU * np.floor(y * (1.0 / _TAU))
+        np.subtract(_PI, y, out=y)
+        return np.clip(y, _ABOVE_MINUS_PI, _PI, out=y)
 
     def _planar_batch(self, xx, xz):
         """Two-link arm (axes 2, 3) reaching (xx, xz) [m]: (phi2, phi3) [rad], elbow last."""
@@ -254,6 +279,8 @@ class _SphericalWristIK(ClosedFormIK):
     def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
         (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
          kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv) = self._s  # fmt: skip
+        if type(T_base_tcp) is not np.ndarray:
+            T_base_tcp = np.asarray(T_base_tcp, dtype=float)
         if self._rot is not None:
             T_base_tcp = self._rot @ T_base_tcp
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
@@ -268,11 +295,13 @@ class _SphericalWristIK(ClosedFormIK):
             cb = wy / rw
             sb = -wx / rw
             cr = kk / rw
-        else:
+        elif rw == 0.0:  # on axis 1: any phi1 if kk == 0, none otherwise
             cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
+        else:  # NaN in the target
+            return np.full((8, 6), _NAN)
         if cr > 1.0 or cr < -1.0:
             if not -_ONE_UP <= cr <= _ONE_UP:
-                return self._finish(np.array(out).reshape(8, 6))
+                return np.full((8, 6), _NAN)
             cr = 1.0 if cr > 0.0 else -1.0
         sr = sqrt((1.0 - cr) * (1.0 + cr))
         a00 = r00 * k00 + r01 * k10 + r02 * k20
@@ -330,7 +359,10 @@ class _SphericalWristIK(ClosedFormIK):
                     phi1, phi2, phi3, a + _PI, -b, c + _PI,
                 )  # fmt: skip
                 k += 12
-        return self._finish(np.array(out).reshape(8, 6))
+        a = np.array(out)
+        if self._flip:
+            a *= self._sign48
+        return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
         phi2, phi3 = self._planar_batch(xw, wz[:, None])  # (N, shoulder, elbow)
@@ -353,6 +385,7 @@ class _SphericalWristIK(ClosedFormIK):
         out[..., 0, 3], out[..., 1, 3] = a, a + _PI
         out[..., 0, 4], out[..., 1, 4] = b, -b
         out[..., 0, 5], out[..., 1, 5] = c, c + _PI
+        out += (phi2 * 0.0)[..., None, None]  # NaN rows where the arm does not reach
         return out
 
 
@@ -362,6 +395,8 @@ class _URIK(ClosedFormIK):
     def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
         (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
          kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv, dlx, dlz) = self._s  # fmt: skip
+        if type(T_base_tcp) is not np.ndarray:
+            T_base_tcp = np.asarray(T_base_tcp, dtype=float)
         if self._rot is not None:
             T_base_tcp = self._rot @ T_base_tcp
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
@@ -376,11 +411,13 @@ class _URIK(ClosedFormIK):
             cb = wy / rw
             sb = -wx / rw
             cr = kk / rw
-        else:
+        elif rw == 0.0:  # on axis 1: any phi1 if kk == 0, none otherwise
             cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
+        else:  # NaN in the target
+            return np.full((8, 6), _NAN)
         if cr > 1.0 or cr < -1.0:
             if not -_ONE_UP <= cr <= _ONE_UP:
-                return self._finish(np.array(out).reshape(8, 6))
+                return np.full((8, 6), _NAN)
             cr = 1.0 if cr > 0.0 else -1.0
         sr = sqrt((1.0 - cr) * (1.0 + cr))
         a00 = r00 * k00 + r01 * k10 + r02 * k20
@@ -397,23 +434,22 @@ class _URIK(ClosedFormIK):
             c1 = cb * cr - sb * srs
             s1 = sb * cr + cb * srs
             phi1 = atan2(s1, c1)
+            x00 = c1 * a00 + s1 * a10
             x01 = c1 * a01 + s1 * a11
+            x02 = c1 * a02 + s1 * a12
             # Rz(-phi1) A = Ry(a) Rz(b) Ry(c), a = angle 2 + angle 3 + angle 4
-            a = atan2(a21, -x01)
-            ca = cos(a)
-            sa = sin(a)
-            b = atan2(sqrt(x01 * x01 + a21 * a21), c1 * a11 - s1 * a01)
-            c = atan2(
-                -(sa * (c1 * a00 + s1 * a10) + ca * a20), sa * (c1 * a02 + s1 * a12) + ca * a22
-            )
+            rho = sqrt(x01 * x01 + a21 * a21)  # |sin(b)|, b: the angle of axis 6 to axis 4
+            b = atan2(rho, c1 * a11 - s1 * a01)
             xw = c1 * wx + s1 * wy - p2x
-            for wrist in (0, 6):
-                if wrist:
-                    a += _PI
-                    b = -b
-                    c += _PI
-                    ca = -ca
-                    sa = -sa
+            if rho > _RHO_SINGULAR:
+                a = atan2(a21, -x01)
+                ca = cos(a)
+                sa = sin(a)
+                c = atan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22)
+                wrists = ((a, b, c, ca, sa), (a + _PI, -b, c + _PI, -ca, -sa))
+            else:
+                wrists = _ur_singular_wrists(xw, wz - p2z, b, x00, x02, a20, a22, dlx, dlz, cc)
+            for wrist, (a, b, c, ca, sa) in enumerate(wrists):
                 # two-link arm: axes 2, 3 bring the axis-4 point w + Ry(a) (p4 - w) to (dx, dz)
                 dx = xw + ca * dlx + sa * dlz
                 dz = wz - p2z - sa * dlx + ca * dlz
@@ -432,7 +468,7 @@ class _URIK(ClosedFormIK):
                 yz = bz - ez
                 phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
                 phi3 = phi0 + ge
-                i = k + wrist
+                i = k + 6 * wrist
                 out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
                 yx = bx - ex
                 yz = bz + ez
@@ -441,22 +477,27 @@ class _URIK(ClosedFormIK):
                 i += 12
                 out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
             k += 24
-        return self._finish(np.array(out).reshape(8, 6))
+        a = np.array(out)
+        if self._flip:
+            a *= self._sign48
+        return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
         dlx, dlz = self._s[25], self._s[26]
         x00, x01, x02 = X0[..., 0], X0[..., 1], X0[..., 2]
         x11 = X1[..., 1]
         a20, a21, a22 = X2[..., 0], X2[..., 1], X2[..., 2]
-        a = np.arctan2(a21, -x01)  # (N, shoulder)
+        rho = np.hypot(x01, a21)
+        b = np.arctan2(rho, x11)  # (N, shoulder)
+        a = np.arctan2(a21, -x01)[..., None] + np.array([0.0, _PI])  # (N, shoulder, wrist)
+        singular = rho <= _RHO_SINGULAR
+        if singular.any():
+            a_s = _ur_singular_a(xw - self._s[16], wz[:, None] - self._s[17], dlx, dlz, self._s[23])
+            a = np.where(singular[..., None], a_s, a)
         ca, sa = np.cos(a), np.sin(a)
-        b = np.arctan2(np.hypot(x01, a21), x11)
+        x00, x02, a20, a22 = (v[..., None] for v in (x00, x02, a20, a22))
         c = np.arctan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22)
-        a = np.stack([a, a + _PI], axis=-1)  # (N, shoulder, wrist)
-        b = np.stack([b, -b], axis=-1)
-        c = np.stack([c, c + _PI], axis=-1)
-        ca = ca[..., None] * _PM
-        sa = sa[..., None] * _PM
+        b = b[..., None] * _PM
         px = xw[..., None] + ca * dlx + sa * dlz
         pz = wz[:, None, None] - sa * dlx + ca * dlz
         phi2, phi3 = self._planar_batch(px, pz)  # (N, shoulder, wrist, elbow)
@@ -467,7 +508,41 @@ class _URIK(ClosedFormIK):
         out[..., 3] = a[..., None] - phi2 - phi3
         out[..., 4] = b[..., None]
         out[..., 5] = c[..., None]
+        out += (phi2 * 0.0)[..., None]  # NaN rows where the arm does not reach
         return out.swapaxes(2, 3)  # (N, shoulder, elbow, wrist, joint)
+
+
+def _ur_singular_a(dx0, dz0, dlx, dlz, cc):
+    """UR wrist singularity (axes 4 and 6 aligned): choose a = angle 2 + 3 + 4 [rad].
+
+    Only a +- c is fixed by the orientation there; a also moves the axis-4 point
+    (dx0, dz0) + Ry(a) (dlx, dlz) [m] (relative to axis 2), so take the two a that put it at
+    the distance sqrt(cc) from axis 2 (the elbow mid-range), or as close as possible.
+    Arrays (...) -> (..., 2): one a per wrist branch.
+    """
+    A = dx0 * dlx + dz0 * dlz
+    B = dx0 * dlz - dz0 * dlx
+    C = 0.5 * (cc - dx0 * dx0 - dz0 * dz0 - dlx * dlx - dlz * dlz)
+    h = np.hypot(A, B)
+    g = np.arccos(np.clip(C / np.where(h > 0.0, h, np.inf), -1.0, 1.0))
+    base = np.arctan2(B, A)
+    return np.stack([base + g, base - g], axis=-1)
+
+
+def _ur_singular_wrists(dx0, dz0, b, x00, x02, a20, a22, dlx, dlz, cc):
+    """Scalar twin of _ur_singular_a: the two wrist branches (a, b, c, cos a, sin a)."""
+    A = dx0 * dlx + dz0 * dlz
+    B = dx0 * dlz - dz0 * dlx
+    C = 0.5 * (cc - dx0 * dx0 - dz0 * dz0 - dlx * dlx - dlz * dlz)
+    h = sqrt(A * A + B * B)
+    g = acos(max(-1.0, min(1.0, C / h))) if h > 0.0 else _PI / 2
+    base = atan2(B, A)
+    out = []
+    for a, bb in ((base + g, b), (base - g, -b)):
+        ca = cos(a)
+        sa = sin(a)
+        out.append((a, bb, atan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22), ca, sa))
+    return out
 
 
 # ------------------------------------------------------------------------------------------
@@ -503,7 +578,7 @@ def recognise(model: pin.Model, frame_id: int) -> ClosedFormIK | None:
                 continue
             return ik if _verify(model, data, frame_id, ik) else None
         return None
-    except (ArithmeticError, ValueError, IndexError, np.linalg.LinAlgError):
+    except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
         return None
 
 

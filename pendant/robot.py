@@ -17,10 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-try:
-    from . import closed_form
-except ImportError:  # TEMP until closed_form lands
-    closed_form = None
+from . import closed_form
 from .catalog import RobotSpec, resolve_package_uri, resolve_robot
 from .errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
 from .urdf import read_urdf
@@ -253,7 +250,7 @@ class Robot:
         self._fid = model.getFrameId(_TCP_FRAME)
         self._tcp_parent_frame = frame
         self._tool = _readonly(T_frame_tcp)
-        self._closed_form = closed_form.recognise(model, self._fid) if closed_form else None
+        self._closed_form = closed_form.recognise(model, self._fid)
 
     def set_tcp(self, frame: str | None = None, *, tool: np.ndarray | None = None) -> None:
         """Select the TCP: a frame of the model (default: keep the current one) and an optional

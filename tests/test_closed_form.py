@@ -121,10 +121,10 @@ def perturbed(name: str, joint: int, dp=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) ->
     [
         ("ur5", 6, (0.01, 0.0, 0.0), (0, 0, 0)),  # axes 5 and 6 no longer meet
         ("ur5", 3, (0.0, 0.0, 0.0), (0.01, 0, 0)),  # axis 3 no longer parallel to 2
-        ("ur5", 5, (0.0, 0.0, 0.0), (0, 0, 0.02)),  # axis 5 no longer perpendicular to 4
+        ("ur5", 5, (0.0, 0.0, 0.0), (0.02, 0, 0)),  # axis 5 no longer perpendicular to 4
         ("irb120", 5, (0.0, 0.0, 0.01), (0, 0, 0)),  # axes 4 and 5 no longer meet
         ("irb120", 6, (0.0, 0.01, 0.0), (0, 0, 0)),  # axis 6 misses the wrist centre
-        ("irb120", 2, (0.0, 0.0, 0.0), (0.0, 0.0, 0.05)),  # axis 2 not perpendicular to 1
+        ("irb120", 2, (0.0, 0.0, 0.0), (0.05, 0.0, 0.0)),  # axis 2 not perpendicular to 1
     ],
 )
 def test_none_for_other_6r_geometry(name, joint, dp, rpy):
@@ -154,22 +154,26 @@ def test_translation_perturbation_keeps_ur_family():
 # ------------------------------------------------------------------------------ round trips
 
 
-def round_trip(arm: Arm, n: int, seed: int) -> None:
+def round_trip(arm: Arm, n: int, seed: int) -> int:
+    """n random q: every row valid, and one row is q itself unless q is singular.
+
+    Returns the number of (singular) samples whose q was not found.
+    """
     rng = np.random.default_rng(seed)
-    skipped = 0
+    missed = 0
     for q in random_q(rng, n):
         T = arm.fk(q)
-        valid = check_rows(arm, arm.ik.solutions(T), T)
+        rows = arm.ik.solutions(T)
+        valid = check_rows(arm, rows, T)
         assert valid.any()
-        # At a singular q (wrist: axes 4 and 6 aligned, |sin q5| ~ 0; elbow stretched; wrist
-        # point on axis 1) the IK has a continuum or a double root, so the sampled q itself
-        # cannot be expected back to Q_TOL; every returned row is still checked above.
-        if arm.sigma_min(q) < SINGULAR_SIGMA:
-            skipped += 1
-            continue
-        rows = arm.ik.solutions(T)[valid]
-        assert angle_diff(rows, q).max(axis=1).min() <= Q_TOL, f"q={q.tolist()} not found"
-    assert skipped <= 0.03 * n
+        if angle_diff(rows[valid], q).max(axis=1).min() > Q_TOL:
+            # Allowed only at a singular q (wrist: axes 4 and 6 aligned, |sin q5| ~ 0; elbow
+            # stretched; wrist point on axis 1): there the IK has a continuum of solutions or a
+            # double root, so q itself cannot come back to Q_TOL (all rows were checked above).
+            assert arm.sigma_min(q) < SINGULAR_SIGMA, f"q={q.tolist()} not found"
+            missed += 1
+    assert missed <= 0.01 * n
+    return missed
 
 
 def test_round_trip_1000(arm):
@@ -235,15 +239,18 @@ def test_wrist_singularity_q5_zero(arm):
         for rows in (arm.ik.solutions(T[n]), batch[n]):
             valid = check_rows(arm, rows, T[n])
             assert valid.any()
-            # the sampled arm posture (q1, q2, q3) is among the branches
-            assert angle_diff(rows[valid][:, :3], q[:3]).max(axis=1).min() <= Q_TOL
+            # the joints the pose still determines come back: q1, q5 and, with a spherical
+            # wrist, q2, q3 (a UR has 4 parallel axes 2, 3, 4, 6 there: a planar self-motion)
+            fixed = [0, 4] if arm.ik.family == "ur" else [0, 1, 2, 4]
+            assert angle_diff(rows[valid][:, fixed], q[fixed]).max(axis=1).min() <= Q_TOL
 
 
 def test_elbow_stretched_still_valid(arm):
     """At the reach boundary (elbow singular) the rows are valid and finite."""
     rng = np.random.default_rng(23)
     Q = random_q(rng, 100)
-    Q[:, 2] = 0.0 if arm.ik.family == "ur" else -math.atan2(0.07, 0.302)  # arm stretched
+    # the forearm (axis 3 to the wrist point) in line with the upper arm
+    Q[:, 2] = 0.0 if arm.ik.family == "ur" else math.atan2(-0.302, 0.07)
     for q in Q:
         T = arm.fk(q)
         assert check_rows(arm, arm.ik.solutions(T), T).any()
@@ -262,8 +269,8 @@ def test_ur_inside_shoulder_cylinder_is_all_nan():
     """A UR cannot put the wrist point on its own base axis (shoulder offset d4 > 0)."""
     arm = Arm(load("ur5"), "tool0")
     T = arm.fk(np.array([0.0, -1.2, 1.5, 0.3, 0.9, 0.2]))
-    w = T[:3, :3] @ arm.ik._s[12:15] + T[:3, 3]  # the point where axes 5 and 6 meet
-    T[:2, 3] -= w[:2]  # move it onto axis 1
+    w = arm.data.oMi[6].translation  # on axes 5 and 6 (the UR wrist-3 joint origin)
+    T[:2, 3] -= w[:2]  # move it onto axis 1 (the base z axis through x = y = 0)
     assert np.all(np.isnan(arm.ik.solutions(T)))
 
 

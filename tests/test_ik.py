@@ -64,9 +64,11 @@ def test_round_trip_from_nearby_seeds_always_succeeds_and_stays_on_the_branch(ar
         assert arm.within_limits(q)
         dp, dr = pose_error(arm.fk(q), T)
         assert dp <= POS_TOL and dr <= ROT_TOL
-        # the nearest solution to a seed this close is the configuration it came from
-        # (unless q_true is itself near a singularity, where branches meet)
-        if arm.singularity(q_true).sigma_min > 1e-2:
+        # the solution returned is the one nearest the seed: at least as near as the
+        # configuration the target came from (which it is, away from where branches meet)
+        w = 1.0 / arm.velocity_limits
+        assert np.sum(((q - seed) * w) ** 2) <= np.sum(((q_true - seed) * w) ** 2) + 1e-12
+        if arm.singularity(q_true).sigma_min > 0.05:
             np.testing.assert_allclose(q, q_true, atol=1e-6)
 
 
