@@ -156,7 +156,56 @@ class ClosedFormIK:
             ValueError: T_base_tcp is not (4, 4).  Values are not checked further (for speed):
                 a non-finite pose gives NaN.
         """
-        raise NotImplementedError  # overridden by the family classes
+        out = self._angles(T_base_tcp)
+        if out is None:
+            return np.full((8, 6), _NAN)
+        a = np.array(out)
+        if self._flip:
+            a *= self._sign48
+        return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
+
+    def nearest(self, T_base_tcp: np.ndarray, seed, lower, upper, weights) -> list[float] | None:
+        """The solution nearest `seed` within the limits, each joint shifted by whole turns
+        to be nearest its seed value; None when no branch fits the limits.
+
+        Plain Python on floats (the fast path of single-pose IK: numpy's per-call cost on
+        8 x 6 arrays is larger than the arithmetic).
+
+        Args:
+            seed, lower, upper, weights: sequences of 6 floats [rad]; the distance is
+                ``sum((w_i (q_i - seed_i))^2)``.
+        """
+        out = self._angles(T_base_tcp)
+        if out is None:
+            return None
+        joints = tuple(zip(self.q_home.tolist(), self.q_sign.tolist(), seed, lower, upper,
+                           weights, strict=True))
+        best, best_d = None, math.inf
+        for b in range(0, 48, 6):
+            row = out[b : b + 6]
+            if row[0] != row[0]:  # NaN: no such branch
+                continue
+            d = 0.0
+            q = []
+            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints):
+                v = home + sign * angle
+                v += _TAU * round((s0 - v) / _TAU)
+                if v < lo:
+                    v += _TAU
+                    if v > hi:
+                        break
+                elif v > hi:
+                    v -= _TAU
+                    if v < lo:
+                        break
+                e = (v - s0) * w
+                d += e * e
+                if d >= best_d:
+                    break
+                q.append(v)
+            else:
+                best, best_d = q, d
+        return best
 
     def solutions_batch(self, T_base_tcp: np.ndarray) -> np.ndarray:
         """All IK branches of N TCP poses, vectorised (no Python loop over N).
@@ -276,7 +325,7 @@ def _cos_sin_batch(x: np.ndarray):
 class _SphericalWristIK(ClosedFormIK):
     """OPW geometry.  Canonical axes z, y, +-y, x, y, x; w is the wrist centre."""
 
-    def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
+    def _angles(self, T_base_tcp: np.ndarray) -> list[float] | None:
         (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
          kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv) = self._s  # fmt: skip
         if type(T_base_tcp) is not np.ndarray:
@@ -298,10 +347,10 @@ class _SphericalWristIK(ClosedFormIK):
         elif rw == 0.0:  # on axis 1: any phi1 if kk == 0, none otherwise
             cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
         else:  # NaN in the target
-            return np.full((8, 6), _NAN)
+            return None
         if cr > 1.0 or cr < -1.0:
             if not -_ONE_UP <= cr <= _ONE_UP:
-                return np.full((8, 6), _NAN)
+                return None
             cr = 1.0 if cr > 0.0 else -1.0
         sr = sqrt((1.0 - cr) * (1.0 + cr))
         a00 = r00 * k00 + r01 * k10 + r02 * k20
@@ -359,10 +408,7 @@ class _SphericalWristIK(ClosedFormIK):
                     phi1, phi2, phi3, a + _PI, -b, c + _PI,
                 )  # fmt: skip
                 k += 12
-        a = np.array(out)
-        if self._flip:
-            a *= self._sign48
-        return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
+        return out
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
         phi2, phi3 = self._planar_batch(xw, wz[:, None])  # (N, shoulder, elbow)
@@ -392,7 +438,7 @@ class _SphericalWristIK(ClosedFormIK):
 class _URIK(ClosedFormIK):
     """UR geometry.  Canonical axes z, y, +-y, +-y, z, y; w is where axes 5 and 6 meet."""
 
-    def solutions(self, T_base_tcp: np.ndarray) -> np.ndarray:
+    def _angles(self, T_base_tcp: np.ndarray) -> list[float] | None:
         (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2,
          kk, p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv, dlx, dlz) = self._s  # fmt: skip
         if type(T_base_tcp) is not np.ndarray:
@@ -414,10 +460,10 @@ class _URIK(ClosedFormIK):
         elif rw == 0.0:  # on axis 1: any phi1 if kk == 0, none otherwise
             cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
         else:  # NaN in the target
-            return np.full((8, 6), _NAN)
+            return None
         if cr > 1.0 or cr < -1.0:
             if not -_ONE_UP <= cr <= _ONE_UP:
-                return np.full((8, 6), _NAN)
+                return None
             cr = 1.0 if cr > 0.0 else -1.0
         sr = sqrt((1.0 - cr) * (1.0 + cr))
         a00 = r00 * k00 + r01 * k10 + r02 * k20
@@ -477,10 +523,7 @@ class _URIK(ClosedFormIK):
                 i += 12
                 out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
             k += 24
-        a = np.array(out)
-        if self._flip:
-            a *= self._sign48
-        return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
+        return out
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz):
         dlx, dlz = self._s[25], self._s[26]

@@ -32,6 +32,9 @@ IK_ORIENTATION_TOLERANCE = 1e-9
 _TCP_FRAME = "pendant_tcp"
 _SIX_AXIS_KINDS = ("wrist", "elbow", "shoulder")
 _ROW_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
+_EYE3 = np.eye(3)
+_TWO_PI = 2.0 * math.pi
+_INV_TWO_PI = 1.0 / _TWO_PI
 
 
 @dataclass(frozen=True)
@@ -131,6 +134,16 @@ class Robot:
         self._full_pose = len(self._task_rows) == 6
         self._home = _readonly(home if home is not None else self.clip(np.zeros(self.dof)))
         self._arm_axes = self._six_axis_arm_axes()
+        self._w_seed = 1.0 / self._velocity  # seed distance: time-like, per axis speed
+        # limits with the tolerance used when shifting revolute joints by whole turns;
+        # prismatic joints cannot be shifted: their window is narrower than a turn anyway
+        self._lower_tol = self._lower - 1e-9
+        self._upper_tol = self._upper + 1e-9
+        self._lower_list = self._lower_tol.tolist()
+        self._upper_list = self._upper_tol.tolist()
+        self._w_list = self._w_seed.tolist()
+        self._lo_exact = self._lower.tolist()
+        self._hi_exact = self._upper.tolist()
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -349,35 +362,52 @@ class Robot:
 
     # ------------------------------------------------------------------ checking input
     def _check_q(self, q, argument: str = "q") -> np.ndarray:
-        try:
-            a = np.asarray(q, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError(f"expected {self.dof} numbers, got {q!r}", argument=argument) from exc
-        if a.shape != (self.dof,):
-            raise InvalidInputError(
-                f"expected shape ({self.dof},) (joints {', '.join(self.joint_names)}), got "
-                f"shape {a.shape}",
-                argument=argument,
-            )
-        if not np.all(np.isfinite(a)):
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.dof,):
+            a = q
+        else:
+            try:
+                a = np.asarray(q, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError(
+                    f"expected {self.dof} numbers, got {q!r}", argument=argument
+                ) from exc
+            if a.shape != (self.dof,):
+                raise InvalidInputError(
+                    f"expected shape ({self.dof},) (joints {', '.join(self.joint_names)}), got "
+                    f"shape {a.shape}",
+                    argument=argument,
+                )
+        if not np.isfinite(a).all():
             raise InvalidInputError(f"values must be finite, got {a.tolist()}", argument=argument)
         return a
 
     @staticmethod
     def _check_transform(T, argument: str) -> np.ndarray:
-        try:
-            a = np.asarray(T, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise InvalidInputError("expected a 4x4 transform", argument=argument) from exc
+        if type(T) is np.ndarray and T.dtype == np.float64:
+            a = T
+        else:
+            try:
+                a = np.asarray(T, dtype=float)
+            except (TypeError, ValueError) as exc:
+                raise InvalidInputError("expected a 4x4 transform", argument=argument) from exc
         if a.shape != (4, 4):
             raise InvalidInputError(f"expected a 4x4 transform, got shape {a.shape}", argument=argument)
-        if not np.all(np.isfinite(a)):
+        # plain floats: a dozen scalar checks cost less than one numpy call each
+        (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), last = a.tolist()
+        if not all(map(math.isfinite, (r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z))):
             raise InvalidInputError("values must be finite", argument=argument)
-        R = a[:3, :3]
-        if not np.allclose(R.T @ R, np.eye(3), atol=1e-6) or np.linalg.det(R) < 0:
-            raise InvalidInputError("the rotation part is not a rotation matrix", argument=argument)
-        if not np.allclose(a[3], [0, 0, 0, 1]):
+        if last != [0.0, 0.0, 0.0, 1.0]:
             raise InvalidInputError("the last row must be (0, 0, 0, 1)", argument=argument)
+        c0 = (r00 * r00 + r10 * r10 + r20 * r20, r00 * r01 + r10 * r11 + r20 * r21)
+        c1 = (r01 * r01 + r11 * r11 + r21 * r21, r01 * r02 + r11 * r12 + r21 * r22)
+        c2 = (r02 * r02 + r12 * r12 + r22 * r22, r02 * r00 + r12 * r10 + r22 * r20)
+        if max(abs(c0[0] - 1), abs(c1[0] - 1), abs(c2[0] - 1),
+               abs(c0[1]), abs(c1[1]), abs(c2[1])) > 1e-6:
+            raise InvalidInputError("the rotation part is not a rotation matrix", argument=argument)
+        det = (r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20)
+               + r02 * (r10 * r21 - r11 * r20))
+        if det < 0:
+            raise InvalidInputError("the rotation part is a reflection (det < 0)", argument=argument)
         return a
 
     def _check_twist(self, v, argument: str) -> np.ndarray:
@@ -664,9 +694,9 @@ class Robot:
         """
         T = self._check_transform(T_target, "T_target")
         seed = self._home if seed is None else self._check_q(seed, "seed")
+        if self._closed_form is not None:  # pure arithmetic: no shared Pinocchio data
+            return self._ik_closed_form(T, seed)
         with self._lock:
-            if self._closed_form is not None:
-                return self._ik_closed_form(T, seed)
             return self._ik_numeric(T, seed, restarts=restarts, max_iterations=max_iterations)
 
     def ik_solutions(self, T_target, *, seeds: int = 200) -> list[np.ndarray]:
@@ -752,29 +782,38 @@ class Robot:
     def _ik_path_closed_form(self, T_path, seed) -> IkPathResult:
         Q = self._closed_form.solutions_batch(T_path)  # (N, B, n), NaN: no such branch
         N, B, n = Q.shape
-        two_pi = 2 * math.pi
-        # distance between every branch at k-1 and every branch at k, modulo 2 pi
-        diff = Q[1:, None, :, :] - Q[:-1, :, None, :]
-        diff = (diff + math.pi) % two_pi - math.pi
-        dist = np.sum(diff * diff, axis=-1)  # (N-1, B_prev, B_next)
-        dist = np.where(np.isnan(dist), np.inf, dist)
-        nxt = np.argmin(dist, axis=2)
-        best = np.take_along_axis(dist, nxt[..., None], axis=2)[..., 0]
+        two_pi = _TWO_PI
         # first sample: the branch nearest the seed
         d0 = (Q[0] - seed + math.pi) % two_pi - math.pi
-        d0 = np.where(np.isnan(d0), np.inf, d0)
-        b = int(np.argmin(np.sum(d0 * d0, axis=1)))
-        if not np.isfinite(np.sum(d0[b] ** 2)):
+        d0 = np.sum(d0 * d0, axis=1)
+        d0[np.isnan(d0)] = np.inf
+        b = int(np.argmin(d0))
+        if not np.isfinite(d0[b]):
             return self._path_failure(np.empty((0, n)), T_path[0], seed)
+        # follow branch b while it stays the nearest to itself from sample to sample; where
+        # another branch is nearer (branches meet at singularities), switch to it
         chain = np.empty(N, dtype=int)
         chain[0] = b
-        failed = None
-        for k in range(1, N):
-            if not math.isfinite(best[k - 1, b]):
+        failed, start = None, 1
+        while start < N:
+            prev = Q[start - 1 : N - 1, b]
+            step = (Q[start:N] - prev[:, None, :] + math.pi) % two_pi - math.pi
+            dist = np.einsum("kbi,kbi->kb", step, step)
+            dist[np.isnan(dist)] = np.inf
+            best = np.argmin(dist, axis=1)
+            off = np.flatnonzero(best != b)
+            if off.size == 0 and np.isfinite(dist[-1, b]):
+                chain[start:] = b
+                break
+            j = int(off[0]) if off.size else len(best) - 1
+            chain[start : start + j] = b
+            k = start + j
+            if not np.isfinite(dist[j, best[j]]):
                 failed = k
                 break
-            b = nxt[k - 1, b]
+            b = int(best[j])
             chain[k] = b
+            start = k + 1
         K = N if failed is None else failed
         Qc = Q[np.arange(K), chain[:K]]
         steps = np.diff(Qc, axis=0)
@@ -797,13 +836,16 @@ class Robot:
         return rng.uniform(lo, hi)
 
     def _residual(self, q, T) -> tuple[float, float] | None:
-        """(position, orientation) error if within tolerance, else None."""
+        """(position, orientation) error if within the 1e-6 m / 1e-6 rad tolerance, else None."""
         pin.forwardKinematics(self._model, self._data, q)
         M = pin.updateFramePlacement(self._model, self._data, self._fid)
-        dp = float(np.linalg.norm(M.translation - T[:3, 3]))
+        dp = M.translation - T[:3, 3]
+        dp = math.sqrt(float(dp @ dp))
         if not self._full_pose:
             return (dp, 0.0) if dp <= 1e-6 else None
-        dr = float(np.linalg.norm(_rotvec(M.rotation.T @ T[:3, :3])))
+        # |R_a - R_b|_F = 2 sqrt(2) sin(angle / 2) ~ sqrt(2) angle for small angles
+        dR = M.rotation - T[:3, :3]
+        dr = math.sqrt(float(np.einsum("ij,ij->", dR, dR)) / 2.0)
         return (dp, dr) if dp <= 1e-6 and dr <= 1e-6 else None
 
     def _newton(self, T, q0, max_iterations: int) -> np.ndarray | None:
@@ -927,26 +969,16 @@ class Robot:
         return out
 
     def _ik_closed_form(self, T, seed) -> np.ndarray:
-        sols = self._closed_form.solutions(T)
-        w = 1.0 / self._velocity
-        best, best_d = None, math.inf
-        for row in sols:
-            if row[0] != row[0]:  # NaN: branch does not exist
-                continue
-            q = self._nearest_equivalent(row, seed)
-            if q is None:
-                continue
-            d = float(np.sum(((q - seed) * w) ** 2))
-            if d < best_d:
-                best, best_d = q, d
-        if best is not None and self._residual(best, T) is not None:
-            return best
-        # a branch may sit exactly at a limit or be slightly off after wrapping: polish it
-        if best is not None:
-            q = self._newton(T, best, 10)
-            if q is not None:
-                return q
-        self._raise_unreachable(T, seed)
+        # the closed form is exact (checked against Pinocchio when it was recognised): no
+        # residual check here
+        q = self._closed_form.nearest(T, seed.tolist(), self._lower_list, self._upper_list,
+                                      self._w_list)
+        if q is None:
+            with self._lock:
+                self._raise_unreachable(T, seed)
+        # the limits were widened by 1e-9 for the search: clamp back onto them
+        return np.array([lo if v < lo else hi if v > hi else v
+                         for v, lo, hi in zip(q, self._lo_exact, self._hi_exact)])
 
 
 def _frame_jacobian(model, data, q, fid, reference) -> np.ndarray:

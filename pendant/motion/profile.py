@@ -57,7 +57,7 @@ class Trapezoid:
     @property
     def triangular(self) -> bool:
         """True when the cruise speed is never reached."""
-        return self.distance * self.a_max < self.v_max**2
+        return self.distance * self.a_max < self.v_max * self.v_max
 
     def stretched_to(self, duration: float) -> Trapezoid:
         """The same profile slowed down to last `duration` [s] (>= the natural duration)."""
