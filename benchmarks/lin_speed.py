@@ -26,7 +26,7 @@ from pendant.motion import MotionOptions, plan_lin  # noqa: E402
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--repeat", type=int, default=20)
+    ap.add_argument("--repeat", type=int, default=50)
     ap.add_argument("--no-peer", action="store_true")
     args = ap.parse_args(argv)
 

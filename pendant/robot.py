@@ -483,12 +483,16 @@ class Robot:
         n = len(Q)
         tcp = np.empty((n, 4, 4))
         J6 = np.empty((n, 6, nv))
+        jac, lwa, oMf = pin.computeFrameJacobian, pin.LOCAL_WORLD_ALIGNED, data.oMf
         with self._lock:
-            for k in range(n):
-                J6[k] = pin.computeFrameJacobian(
-                    model, data, Q[k], fid, pin.LOCAL_WORLD_ALIGNED
-                ).reshape(6, nv)
-                tcp[k] = data.oMf[fid].homogeneous
+            if nv == 1:  # eigenpy returns a one-column matrix as a vector
+                for k in range(n):
+                    J6[k] = jac(model, data, Q[k], fid, lwa).reshape(6, 1)
+                    tcp[k] = oMf[fid].homogeneous
+            else:
+                for k in range(n):
+                    J6[k] = jac(model, data, Q[k], fid, lwa)
+                    tcp[k] = oMf[fid].homogeneous
         rows = list(self._task_rows)
         return tcp, (J6 if len(rows) == 6 else J6[:, rows])
 
@@ -797,7 +801,9 @@ class Robot:
         failed, start = None, 1
         while start < N:
             prev = Q[start - 1 : N - 1, b]
-            step = (Q[start:N] - prev[:, None, :] + math.pi) % two_pi - math.pi
+            # angles are in (-pi, pi]: the wrapped difference is min(|d|, 2 pi - |d|)
+            step = np.abs(Q[start:N] - prev[:, None, :])
+            np.minimum(step, two_pi - step, out=step)
             dist = np.einsum("kbi,kbi->kb", step, step)
             dist[np.isnan(dist)] = np.inf
             best = np.argmin(dist, axis=1)

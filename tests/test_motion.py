@@ -196,6 +196,17 @@ def test_lin_interpolates_orientation_by_slerp(ur5):
         np.testing.assert_allclose(T0[:3, :3] @ w, 0.5 * axis * frac[k], atol=1e-7)
 
 
+def test_lin_in_a_user_frame_is_the_same_line_in_the_base(ur5):
+    q0 = ur5.home.copy()
+    frame = np.eye(4)
+    frame[:3, :3] = pin.exp3(np.array([0.0, 0.0, 0.7]))
+    frame[:3, 3] = [0.3, -0.2, 0.1]
+    T_user = np.linalg.inv(frame) @ lin_target(ur5, q0, [0.1, 0.05, 0.0])
+    a = plan_lin(ur5, q0, T_user, speed=0.1, acceleration=0.5, frame=frame)
+    b = plan_lin(ur5, q0, frame @ T_user, speed=0.1, acceleration=0.5)
+    np.testing.assert_allclose(a.q, b.q, atol=1e-12)
+
+
 def test_lin_pure_reorientation(ur5):
     q0 = ur5.home.copy()
     T1 = lin_target(ur5, q0, [0, 0, 0], rot=[0, 0, 0.6])

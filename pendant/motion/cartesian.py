@@ -158,8 +158,9 @@ def circle_through(start, aux, end, *, angle: float | None = None, min_distance:
 
 # ---------------------------------------------------------------- planning
 def plan_lin(robot, q_start, T_target, *, speed: float, acceleration: float,
-             options: MotionOptions | None = None) -> Trajectory:
-    """LIN from the configuration `q_start` to the pose `T_target` (4x4, base frame).
+             frame: np.ndarray | None = None, options: MotionOptions | None = None) -> Trajectory:
+    """LIN from the configuration `q_start` to the pose `T_target` (4x4, in the base frame,
+    or in the user (workpiece) frame ``frame`` = T_base_user when given).
 
     The TCP follows the straight line at `speed` [m/s] with `acceleration` [m/s^2]
     (trapezoidal along the path); the orientation turns by slerp from start to target (it stays
@@ -168,28 +169,37 @@ def plan_lin(robot, q_start, T_target, *, speed: float, acceleration: float,
     """
     opt = options or MotionOptions()
     q0 = robot._check_q(q_start, "q_start")
-    T1 = robot._check_transform(T_target, "T_target")
+    T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
     path = LinePath(T0[:3, 3].copy(), T1[:3, 3].copy())
     return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="LIN")
 
 
 def plan_circ(robot, q_start, T_aux, T_target, *, speed: float, acceleration: float,
-              angle: float | None = None, options: MotionOptions | None = None) -> Trajectory:
-    """CIRC from `q_start` through the position of `T_aux` to `T_target` (4x4, base frame),
-    or sweeping `angle` [rad] (2 pi: a full circle). Orientation by slerp from start to
-    target over the arc; speed profile as LIN.
+              angle: float | None = None, frame: np.ndarray | None = None,
+              options: MotionOptions | None = None) -> Trajectory:
+    """CIRC from `q_start` through the position of `T_aux` to `T_target` (4x4, in the base
+    frame or in the user frame ``frame`` = T_base_user), or sweeping `angle` [rad] (2 pi: a
+    full circle). Orientation by slerp from start to target over the arc; speed profile as
+    LIN.
 
     Raises:
         CircleDegenerateError: collinear or coincident points.
     """
     opt = options or MotionOptions()
     q0 = robot._check_q(q_start, "q_start")
-    Ta = robot._check_transform(T_aux, "T_aux")
-    T1 = robot._check_transform(T_target, "T_target")
+    Ta = _in_base(robot, T_aux, frame, "T_aux")
+    T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
     path = circle_through(T0[:3, 3], Ta[:3, 3], T1[:3, 3], angle=angle)
     return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="CIRC")
+
+
+def _in_base(robot, T, frame, argument) -> np.ndarray:
+    T = robot._check_transform(T, argument)
+    if frame is None:
+        return T
+    return robot._check_transform(frame, "frame") @ T
 
 
 def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Trajectory:
