@@ -26,12 +26,16 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
     serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
 
-    run = sub.add_parser("run", help="execute a program headless and write its trajectory")
+    run = sub.add_parser("run", help="execute a program headless and write its trajectory",
+                         description="Execute a program headless (on a simulated clock) and "
+                         "write its trajectory. To replay it in the browser: pendant serve PROGRAM.")
     run.add_argument("program", help="program file (.pnd)")
-    run.add_argument("--headless", action="store_true", help="run without a browser")
+    run.add_argument("--headless", action="store_true",
+                     help="run without a browser (the only mode of this command)")
     run.add_argument("--robot", help="robot name or URDF path (overrides the program's ROBOT)")
     run.add_argument("--csv", help="write the trajectory as CSV to this file")
-    run.add_argument("--rate", type=float, help="sample rate of the CSV [Hz]")
+    run.add_argument("--rate", type=float, help="sample rate of the CSV [Hz] (default: the "
+                     "250 Hz control rate)")
     run.add_argument("--plot", help="write a joint-velocity plot (PNG)")
 
     check = sub.add_parser("check", help="parse and plan programs, report findings")
@@ -64,6 +68,75 @@ def _cmd_robots(args) -> int:
     return EXIT_OK
 
 
+def _cmd_check(args) -> int:
+    from .checking import check_programs, exit_code, format_json, format_junit, format_text
+
+    reports = check_programs(args.programs, args.robot)
+    fmt = {"text": format_text, "json": format_json, "junit": format_junit}[args.format]
+    sys.stdout.write(fmt(reports))
+    return exit_code(reports)
+
+
+def _cmd_run(args) -> int:
+    import csv
+
+    import numpy as np
+
+    from .checking import DEFAULT_ROBOT, format_finding
+    from .interpreter import Interpreter
+    from .program import load_program
+    from .robot import Robot
+
+    try:
+        program = load_program(args.program)
+    except (OSError, UnicodeDecodeError) as exc:
+        print(f"pendant run: error: {args.program}: cannot read: {exc}", file=sys.stderr)
+        return EXIT_UNUSABLE
+    robot = Robot.load(args.robot or (program.robot[0] if program.robot else DEFAULT_ROBOT))
+    for f in program.errors:
+        print(format_finding(args.program, f), file=sys.stderr)
+    if any(f.code == "syntax" for f in program.errors):
+        return EXIT_UNUSABLE
+    if args.rate is not None and not (args.rate > 0):
+        print("pendant run: error: --rate must be positive", file=sys.stderr)
+        return EXIT_UNUSABLE
+    it = Interpreter(robot, program)
+
+    def show(event):
+        if event.kind == "finding" and event.finding is not None:
+            print(format_finding(args.program, event.finding), file=sys.stderr)
+        elif event.kind in ("error", "done", "stopped"):
+            print(f"pendant run: {event.kind}: {event.message}", file=sys.stderr)
+
+    it.subscribe(show)
+    plan = it.start()
+    dt = 1.0 / args.rate if args.rate else it.options.dt
+    rows = [(it.time, it.current_line or 0, it.q)]
+    while it.state in ("running", "stepping"):
+        q = it.advance(dt)
+        rows.append((it.time, it.current_line or 0, q))
+    if args.csv:
+        Q = np.array([r[2] for r in rows])
+        P = robot.fk_positions(Q)
+        with open(args.csv, "w", newline="", encoding="utf-8") as f:
+            w = csv.writer(f)
+            w.writerow(["t", "line", *robot.joint_names, "tcp_x", "tcp_y", "tcp_z"])
+            for (t, line, q), p in zip(rows, P, strict=True):
+                w.writerow([f"{t:.6f}", line, *(f"{v:.9f}" for v in q),
+                            *(f"{v:.9f}" for v in p)])
+        print(f"pendant run: wrote {len(rows)} samples to {args.csv}", file=sys.stderr)
+    if args.plot:
+        from .motion import Trajectory
+        from .plots import plot_trajectory
+
+        done = [s.trajectory for s in plan.segments if s.start_time <= it.time + 1e-9]
+        if done:
+            plot_trajectory(robot, Trajectory.concatenate(done), args.plot,
+                            title=f"{program.name} on {robot.name}: joint velocities")
+            print(f"pendant run: wrote {args.plot}", file=sys.stderr)
+    return EXIT_OK if plan.ok and it.state == "done" else EXIT_FINDINGS
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -75,8 +148,18 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "robots":
             return _cmd_robots(args)
-        print(f"pendant {args.command}: not available yet in this version", file=sys.stderr)
-        return EXIT_UNUSABLE
+        if args.command == "check":
+            return _cmd_check(args)
+        if args.command == "run":
+            return _cmd_run(args)
+        if args.command == "serve":
+            from .web.app import serve_main
+
+            return serve_main(args)
+        parser.error(f"unknown command {args.command}")
     except PendantError as exc:
         print(f"pendant: error: {exc}", file=sys.stderr)
         return EXIT_UNUSABLE
+    except KeyboardInterrupt:
+        return 130
+    return EXIT_OK

@@ -34,9 +34,9 @@ class MotionOptions:
     reduced_speed_limit: float = 0.25
     """TCP speed limit in T1 [m/s] (ISO 10218-1: 250 mm/s)."""
     orientation_speed: float = np.pi
-    """Largest TCP angular speed of LIN/CIRC motions [rad/s]."""
-    orientation_acceleration: float = 4 * np.pi
-    """Largest TCP angular acceleration of LIN/CIRC motions [rad/s^2]."""
+    """Largest TCP angular speed of LIN/CIRC motions [rad/s] (180 deg/s)."""
+    orientation_acceleration: float = 2 * np.pi
+    """Largest TCP angular acceleration of LIN/CIRC motions [rad/s^2] (360 deg/s^2)."""
 
     def __post_init__(self):
         if not (self.dt > 0 and self.path_tolerance > 0 and self.singularity_threshold >= 0):
