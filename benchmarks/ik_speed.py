@@ -44,8 +44,10 @@ def time_pendant(robot, targets, seeds, warmup=20):
 
 
 def row(name, times, ok):
-    return (f"{name:<34}{np.median(times) * 1e6:>10.1f}{np.percentile(times, 95) * 1e6:>10.1f}"
-            f"{100 * ok.mean():>11.2f}")
+    return (
+        f"{name:<34}{np.median(times) * 1e6:>10.1f}{np.percentile(times, 95) * 1e6:>10.1f}"
+        f"{100 * ok.mean():>11.2f}"
+    )
 
 
 def main(argv=None) -> int:
@@ -63,8 +65,10 @@ def main(argv=None) -> int:
     near = peer_rtb.nearby_seeds(fk, q_true, rng, 0.05)
     rand = peer_rtb.random_q(fk, args.n, rng)
 
-    print(f"robot {robot.name} ({robot.urdf_path.name}), IK: "
-          f"{robot.closed_form_family or 'numerical'}; {args.n} targets")
+    print(
+        f"robot {robot.name} ({robot.urdf_path.name}), IK: "
+        f"{robot.closed_form_family or 'numerical'}; {args.n} targets"
+    )
     print(f"{'solver / seeds':<34}{'median us':>10}{'p95 us':>10}{'success %':>11}")
     for label, seeds in (("nearby seed (+-0.05 rad)", near), ("random seed", rand)):
         t, q = time_pendant(robot, targets, seeds)

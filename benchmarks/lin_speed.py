@@ -44,12 +44,16 @@ def main(argv=None) -> int:
         traj = plan_lin(robot, q0, T1, **kw)
         times.append(time.perf_counter() - t0)
     times = np.array(times)
-    print(f"UR5 LIN 1 m, dt 1 ms: {len(traj)} samples, IK: {robot.closed_form_family}; "
-          f"max deviation {traj.max_deviation * 1e3:.4f} mm; findings: "
-          f"{sorted({f.code for f in traj.findings}) or 'none'}")
+    print(
+        f"UR5 LIN 1 m, dt 1 ms: {len(traj)} samples, IK: {robot.closed_form_family}; "
+        f"max deviation {traj.max_deviation * 1e3:.4f} mm; findings: "
+        f"{sorted({f.code for f in traj.findings}) or 'none'}"
+    )
     print(f"{'what':<48}{'median ms':>10}{'min ms':>9}")
-    print(f"{'pendant plan_lin (IK + rates + sigma + checks)':<48}"
-          f"{np.median(times) * 1e3:>10.2f}{times.min() * 1e3:>9.2f}")
+    print(
+        f"{'pendant plan_lin (IK + rates + sigma + checks)':<48}"
+        f"{np.median(times) * 1e3:>10.2f}{times.min() * 1e3:>9.2f}"
+    )
     t0 = time.perf_counter()
     for _ in range(args.repeat):
         robot.ik_path(traj.tcp, q0)
@@ -66,8 +70,10 @@ def main(argv=None) -> int:
             out = peer_rtb.solve_batch(chain, targets, q0, warm_start=True, slimit=1, warmup=0)
             per.append(out["times_s"].sum())
         ok = peer_rtb.verify(peer_rtb.PinFk(robot.urdf_path, "tool0"), targets, out["q"])
-        print(f"{'rtb ik_LM once per point (warm start)':<48}{np.median(per) * 1e3:>10.2f}"
-              f"{min(per) * 1e3:>9.2f}   success {100 * ok['success'].mean():.1f} %")
+        print(
+            f"{'rtb ik_LM once per point (warm start)':<48}{np.median(per) * 1e3:>10.2f}"
+            f"{min(per) * 1e3:>9.2f}   success {100 * ok['success'].mean():.1f} %"
+        )
     return 0
 
 

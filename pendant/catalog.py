@@ -104,7 +104,9 @@ def _read_robot_toml(toml: Path) -> RobotSpec:
     try:
         data = tomllib.loads(toml.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise RobotLoadError(f"{toml}: cannot read robot description: {exc}", spec=str(toml)) from exc
+        raise RobotLoadError(
+            f"{toml}: cannot read robot description: {exc}", spec=str(toml)
+        ) from exc
     name = toml.parent.name
     urdf = data.get("urdf")
     if not isinstance(urdf, str):

@@ -121,6 +121,7 @@ class ClosedFormIK:
         self.base_rotation = np.array(R_base, dtype=float)
         self.base_origin = np.array(p_base, dtype=float)
         self._flip = bool((self.q_sign < 0).any())
+        self._home_sign = None  # (q_home_i, q_sign_i) as floats, for nearest()
         # q = q_home + sign * angle = pi - y with y = (pi - q_home + 6 pi) - sign * angle, and
         # y mod 2 pi by fmod (exact for y >= 0): y > 0 because |angle| <= 5 pi (see _finish)
         self._wrap_c = _PI - self.q_home + 3.0 * _TAU
@@ -178,8 +179,12 @@ class ClosedFormIK:
         out = self._angles(T_base_tcp)
         if out is None:
             return None
-        joints = tuple(zip(self.q_home.tolist(), self.q_sign.tolist(), seed, lower, upper,
-                           weights, strict=True))
+        hs = self._home_sign
+        if hs is None:
+            hs = self._home_sign = tuple(zip(self.q_home.tolist(), self.q_sign.tolist(),
+                                             strict=True))
+        joints = [(h, sg, s0, lo, hi, w) for (h, sg), s0, lo, hi, w
+                  in zip(hs, seed, lower, upper, weights)]
         best, best_d = None, math.inf
         for b in range(0, 48, 6):
             row = out[b : b + 6]

@@ -24,7 +24,8 @@ CODES: dict[str, str] = {
     "singularity": "the robot passes close to a singular configuration",
     "circle-degenerate": "the three points of a CIRC are collinear or coincide",
     "configuration-change": "the inverse kinematics changes branch in mid-path (a jump in q)",
-    "path-deviation": "the TCP leaves the programmed path by more than the tolerance between samples",
+    "path-deviation": "between samples the TCP leaves the programmed path by more than the "
+    "tolerance",
     "tcp-speed": "the TCP would exceed 250 mm/s in manual reduced-speed mode (T1)",
 }
 """Every finding code, with what it means. Codes are stable: tools may match on them."""
@@ -47,8 +48,9 @@ class Finding:
     data: dict[str, Any] = field(default_factory=dict, compare=False)
     """Structured details (e.g. 'joint', 'factor', 'sigma_min', 'kind')."""
 
-    def at(self, *, line: int | None = None, col: int | None = None,
-           time_offset: float = 0.0) -> Finding:
+    def at(
+        self, *, line: int | None = None, col: int | None = None, time_offset: float = 0.0
+    ) -> Finding:
         """The same finding placed at a program line/column and shifted in time."""
         data = self.data
         if time_offset and any(k in data for k in ("start", "end")):

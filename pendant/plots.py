@@ -10,8 +10,15 @@ import numpy as np
 __all__ = ["plot_trajectory"]
 
 
-def plot_trajectory(robot, traj, path, *, title: str | None = None, mark_singular: bool = True,
-                    velocity_limits: bool = True) -> Path:
+def plot_trajectory(
+    robot,
+    traj,
+    path,
+    *,
+    title: str | None = None,
+    mark_singular: bool = True,
+    velocity_limits: bool = True,
+) -> Path:
     """Joint velocities over time (like the chapter's figure 3.7), joint positions and TCP
     speed, in one PNG. Revolute joints in deg and deg/s, prismatic in mm and mm/s. Stretches
     near a singularity (sigma_min under the findings' threshold) are shaded.
@@ -24,16 +31,17 @@ def plot_trajectory(robot, traj, path, *, title: str | None = None, mark_singula
     path = Path(path)
     scale = np.where(robot.revolute, 180 / math.pi, 1000.0)
     units = ["deg" if r else "mm" for r in robot.revolute]
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8.5), sharex=True,
-                             gridspec_kw={"height_ratios": [3, 2, 1.2]})
+    fig, axes = plt.subplots(
+        3, 1, figsize=(9, 8.5), sharex=True, gridspec_kw={"height_ratios": [3, 2, 1.2]}
+    )
     ax_v, ax_q, ax_s = axes
     for i, name in enumerate(robot.joint_names):
-        (ln,) = ax_v.plot(traj.t, traj.qd[:, i] * scale[i], lw=1.6,
-                          label=f"{name} [{units[i]}/s]")
+        (ln,) = ax_v.plot(traj.t, traj.qd[:, i] * scale[i], lw=1.6, label=f"{name} [{units[i]}/s]")
         if velocity_limits:
             for sign in (1, -1):
-                ax_v.axhline(sign * robot.velocity_limits[i] * scale[i], color=ln.get_color(),
-                             lw=0.8, ls=":")
+                ax_v.axhline(
+                    sign * robot.velocity_limits[i] * scale[i], color=ln.get_color(), lw=0.8, ls=":"
+                )
         ax_q.plot(traj.t, traj.q[:, i] * scale[i], lw=1.4, label=f"{name} [{units[i]}]")
     ax_s.plot(traj.t, traj.tcp_speed * 1000.0, color="k", lw=1.2)
     if mark_singular:
@@ -55,8 +63,10 @@ def plot_trajectory(robot, traj, path, *, title: str | None = None, mark_singula
     ax_q.legend(loc="upper right", fontsize=8, ncol=2)
     for ax in axes:
         ax.grid(True, alpha=0.3)
-    ax_v.set_title(title or f"{robot.name}: joint velocities (dotted: limits; shaded: near a "
-                   "singularity)", fontsize=10)
+    ax_v.set_title(
+        title or f"{robot.name}: joint velocities (dotted: limits; shaded: near a singularity)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -210,8 +210,10 @@ class Robot:
                 )
         joint_kinds = [kinds[n] for n in names]
         acc = np.array(
-            [rs.acceleration_limits.get(n, rs.acceleration_limits.get("default", 10.0))
-             for n in names]
+            [
+                rs.acceleration_limits.get(n, rs.acceleration_limits.get("default", 10.0))
+                for n in names
+            ]
         )
         if np.any(acc <= 0):
             raise RobotLoadError(f"{rs.name}: acceleration limits must be positive", spec=rs.name)
@@ -224,12 +226,16 @@ class Robot:
                     spec=rs.name,
                 )
             home = np.array(
-                [math.radians(v) if k == "revolute" else v / 1000.0
-                 for v, k in zip(rs.home_deg_mm, joint_kinds, strict=True)]
+                [
+                    math.radians(v) if k == "revolute" else v / 1000.0
+                    for v, k in zip(rs.home_deg_mm, joint_kinds, strict=True)
+                ]
             )
         frame = tcp_frame or rs.tcp_frame
         if frame is None:
-            frame = "tool0" if model.existFrame("tool0") else model.frames[len(model.frames) - 1].name
+            frame = (
+                "tool0" if model.existFrame("tool0") else model.frames[len(model.frames) - 1].name
+            )
         return cls(
             model,
             name=rs.name,
@@ -257,7 +263,9 @@ class Robot:
             model.frames[fid].parentJoint = parent.parentJoint
         else:
             model.addFrame(
-                pin.Frame(_TCP_FRAME, parent.parentJoint, parent_id, placement, pin.FrameType.OP_FRAME)
+                pin.Frame(
+                    _TCP_FRAME, parent.parentJoint, parent_id, placement, pin.FrameType.OP_FRAME
+                )
             )
             self._data = model.createData()
         self._fid = model.getFrameId(_TCP_FRAME)
@@ -391,7 +399,9 @@ class Robot:
             except (TypeError, ValueError) as exc:
                 raise InvalidInputError("expected a 4x4 transform", argument=argument) from exc
         if a.shape != (4, 4):
-            raise InvalidInputError(f"expected a 4x4 transform, got shape {a.shape}", argument=argument)
+            raise InvalidInputError(
+                f"expected a 4x4 transform, got shape {a.shape}", argument=argument
+            )
         # plain floats: a dozen scalar checks cost less than one numpy call each
         (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), last = a.tolist()
         if not all(map(math.isfinite, (r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z))):
@@ -401,13 +411,20 @@ class Robot:
         c0 = (r00 * r00 + r10 * r10 + r20 * r20, r00 * r01 + r10 * r11 + r20 * r21)
         c1 = (r01 * r01 + r11 * r11 + r21 * r21, r01 * r02 + r11 * r12 + r21 * r22)
         c2 = (r02 * r02 + r12 * r12 + r22 * r22, r02 * r00 + r12 * r10 + r22 * r20)
-        if max(abs(c0[0] - 1), abs(c1[0] - 1), abs(c2[0] - 1),
-               abs(c0[1]), abs(c1[1]), abs(c2[1])) > 1e-6:
+        if (
+            max(abs(c0[0] - 1), abs(c1[0] - 1), abs(c2[0] - 1), abs(c0[1]), abs(c1[1]), abs(c2[1]))
+            > 1e-6
+        ):
             raise InvalidInputError("the rotation part is not a rotation matrix", argument=argument)
-        det = (r00 * (r11 * r22 - r12 * r21) - r01 * (r10 * r22 - r12 * r20)
-               + r02 * (r10 * r21 - r11 * r20))
+        det = (
+            r00 * (r11 * r22 - r12 * r21)
+            - r01 * (r10 * r22 - r12 * r20)
+            + r02 * (r10 * r21 - r11 * r20)
+        )
         if det < 0:
-            raise InvalidInputError("the rotation part is a reflection (det < 0)", argument=argument)
+            raise InvalidInputError(
+                "the rotation part is a reflection (det < 0)", argument=argument
+            )
         return a
 
     def _check_twist(self, v, argument: str) -> np.ndarray:
@@ -552,7 +569,9 @@ class Robot:
             lin, ang = np.linalg.norm(lost[:3]), np.linalg.norm(lost[3:])
             vec = lost[:3] if lin >= ang else lost[3:]
             vec = vec / max(np.linalg.norm(vec), 1e-300)
-            kind = ("along" if lin >= ang else "about") + " ({:+.2f}, {:+.2f}, {:+.2f})".format(*vec)
+            kind = ("along" if lin >= ang else "about") + " ({:+.2f}, {:+.2f}, {:+.2f})".format(
+                *vec
+            )
         return Singularity(
             sigma_min=sigma_min,
             manipulability=float(np.prod(s_full)),
@@ -609,7 +628,9 @@ class Robot:
         return {"wrist": wrist, "elbow": elbow, "shoulder": shoulder}
 
     # ------------------------------------------------------------------ inverse velocity
-    def inverse_velocity(self, q, v, *, damping: float = 1e-2, threshold: float = 1e-2) -> np.ndarray:
+    def inverse_velocity(
+        self, q, v, *, damping: float = 1e-2, threshold: float = 1e-2
+    ) -> np.ndarray:
         """Joint rates [rad/s or m/s] that produce the TCP twist `v` at `q`.
 
         ``J^-1 v`` (the chapter's eq. 3.12) for a square, regular task Jacobian; the
@@ -659,7 +680,11 @@ class Robot:
         """
         q = self._check_q(q)
         Td = self._check_transform(T_desired, "T_desired")
-        xd_dot = np.zeros(6) if twist_desired is None else self._check_twist(twist_desired, "twist_desired")
+        xd_dot = (
+            np.zeros(6)
+            if twist_desired is None
+            else self._check_twist(twist_desired, "twist_desired")
+        )
         if not (math.isfinite(dt) and dt > 0):
             raise InvalidInputError(f"must be a positive duration [s], got {dt}", argument="dt")
         T = self.fk(q)
@@ -680,7 +705,9 @@ class Robot:
         return q_next, qdot
 
     # ------------------------------------------------------------------ inverse kinematics
-    def ik(self, T_target, seed=None, *, restarts: int = 50, max_iterations: int = 100) -> np.ndarray:
+    def ik(
+        self, T_target, seed=None, *, restarts: int = 50, max_iterations: int = 100
+    ) -> np.ndarray:
         """Joint values within the limits that put the TCP at `T_target`, nearest to `seed`.
 
         Arms with fewer than six axes solve the position only (the translation of
@@ -725,8 +752,10 @@ class Robot:
         distinct: list[np.ndarray] = []
         for q in found:
             wrapped = _wrap(q, self._revolute)
-            if all(np.max(np.abs(_wrap(wrapped - _wrap(d, self._revolute), self._revolute))) > 1e-4
-                   for d in distinct):
+            if all(
+                np.max(np.abs(_wrap(wrapped - _wrap(d, self._revolute), self._revolute))) > 1e-4
+                for d in distinct
+            ):
                 distinct.append(q)
         distinct.sort(key=lambda q: tuple(np.round(q, 6)))
         return distinct
@@ -776,12 +805,17 @@ class Robot:
             self._lower, self._upper = lo, hi
         if q is not None:
             over = np.maximum(lo - q, q - hi)
-            return IkPathResult(done, failed_at=len(done), reason="joint-limit",
-                                joint=int(np.argmax(over)))
+            return IkPathResult(
+                done, failed_at=len(done), reason="joint-limit", joint=int(np.argmax(over))
+            )
         pin.forwardKinematics(self._model, self._data, q_prev)
         p = pin.updateFramePlacement(self._model, self._data, self._fid).translation
-        return IkPathResult(done, failed_at=len(done), reason="unreachable",
-                            residual=float(np.linalg.norm(p - T[:3, 3])))
+        return IkPathResult(
+            done,
+            failed_at=len(done),
+            reason="unreachable",
+            residual=float(np.linalg.norm(p - T[:3, 3])),
+        )
 
     def _ik_path_closed_form(self, T_path, seed) -> IkPathResult:
         Q = self._closed_form.solutions_batch(T_path)  # (N, B, n), NaN: no such branch
@@ -946,9 +980,9 @@ class Robot:
         pin.forwardKinematics(self._model, self._data, q)
         M = pin.updateFramePlacement(self._model, self._data, self._fid)
         err = np.concatenate([T[:3, 3] - M.translation, _rotvec(T[:3, :3] @ M.rotation.T)])
-        J = _frame_jacobian(
-            self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
-        )[list(self._task_rows)]
+        J = _frame_jacobian(self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED)[
+            list(self._task_rows)
+        ]
         dq = _damped_solve(J, err[list(self._task_rows)], 5e-2, 1.0)
         step = float(np.max(np.abs(dq))) if dq.size else 0.0
         if step > 0.2:
@@ -977,14 +1011,19 @@ class Robot:
     def _ik_closed_form(self, T, seed) -> np.ndarray:
         # the closed form is exact (checked against Pinocchio when it was recognised): no
         # residual check here
-        q = self._closed_form.nearest(T, seed.tolist(), self._lower_list, self._upper_list,
-                                      self._w_list)
+        q = self._closed_form.nearest(
+            T, seed.tolist(), self._lower_list, self._upper_list, self._w_list
+        )
         if q is None:
             with self._lock:
                 self._raise_unreachable(T, seed)
         # the limits were widened by 1e-9 for the search: clamp back onto them
-        return np.array([lo if v < lo else hi if v > hi else v
-                         for v, lo, hi in zip(q, self._lo_exact, self._hi_exact)])
+        return np.array(
+            [
+                lo if v < lo else hi if v > hi else v
+                for v, lo, hi in zip(q, self._lo_exact, self._hi_exact, strict=True)
+            ]
+        )
 
 
 def _frame_jacobian(model, data, q, fid, reference) -> np.ndarray:

@@ -21,8 +21,9 @@ __all__ = ["abcd_points", "abcd_trajectory", "rr_joint_rates_eq_3_15"]
 
 def abcd_points(eps: float = 0.01, inside: float = 0.0002) -> np.ndarray:
     """A, B, C, D [m]: A = (2 - inside, 0), B = (eps, 0), C = (0, eps), D = (0, 2 - inside)."""
-    return np.array([[2 - inside, 0.0, 0.0], [eps, 0.0, 0.0], [0.0, eps, 0.0],
-                     [0.0, 2 - inside, 0.0]])
+    return np.array(
+        [[2 - inside, 0.0, 0.0], [eps, 0.0, 0.0], [0.0, eps, 0.0], [0.0, 2 - inside, 0.0]]
+    )
 
 
 def rr_joint_rates_eq_3_15(q: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -37,9 +38,15 @@ def rr_joint_rates_eq_3_15(q: np.ndarray, v: np.ndarray) -> np.ndarray:
     return np.stack([t1d, t2d], axis=-1)
 
 
-def abcd_trajectory(robot: Robot | None = None, *, speed: float = 0.1, acceleration: float = 2.0,
-                    eps: float = 0.01, inside: float = 0.0002,
-                    options: MotionOptions | None = None) -> Trajectory:
+def abcd_trajectory(
+    robot: Robot | None = None,
+    *,
+    speed: float = 0.1,
+    acceleration: float = 2.0,
+    eps: float = 0.01,
+    inside: float = 0.0002,
+    options: MotionOptions | None = None,
+) -> Trajectory:
     """The A -> B -> C -> D motion as three LIN segments at constant `speed` [m/s]
     (trapezoidal with a short ramp of `acceleration` [m/s^2] at each corner)."""
     robot = robot or Robot.load("rr_planar")
@@ -67,11 +74,18 @@ def main(argv: list[str] | None = None) -> int:
     out = argv[0] if argv else "fig37.png"
     robot = Robot.load("rr_planar")
     traj = abcd_trajectory(robot)
-    plot_trajectory(robot, traj, out, title="Figure 3.7: joint rates along A-B-C-D "
-                    "(rr_planar, 0.1 m/s); shaded: near a singularity")
+    plot_trajectory(
+        robot,
+        traj,
+        out,
+        title="Figure 3.7: joint rates along A-B-C-D "
+        "(rr_planar, 0.1 m/s); shaded: near a singularity",
+    )
     for f in traj.findings:
-        print(f"t={f.time if f.time is not None else 0:.3f}s line {f.line}: {f.severity}: "
-              f"{f.code}: {f.message}")
+        print(
+            f"t={f.time if f.time is not None else 0:.3f}s line {f.line}: {f.severity}: "
+            f"{f.code}: {f.message}"
+        )
     print(f"wrote {out}")
     return 0
 

@@ -133,11 +133,7 @@ def exp_so3(w) -> np.ndarray:
     K = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
     if theta < 1e-9:
         return np.eye(3) + K + 0.5 * K @ K
-    return (
-        np.eye(3)
-        + math.sin(theta) / theta * K
-        + (1.0 - math.cos(theta)) / theta**2 * K @ K
-    )
+    return np.eye(3) + math.sin(theta) / theta * K + (1.0 - math.cos(theta)) / theta**2 * K @ K
 
 
 def log_so3(R: np.ndarray) -> np.ndarray:

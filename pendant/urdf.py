@@ -160,14 +160,15 @@ def read_urdf(path: Path) -> UrdfInfo:
         seen.add(link)
         stack += [c for c in children.get(link, []) if c not in seen]
     if seen != link_set:
-        raise _fail(path, f"links not connected to the root {roots[0]!r}: "
-                    f"{', '.join(sorted(link_set - seen)[:10])} (a kinematic loop?)")
+        raise _fail(
+            path,
+            f"links not connected to the root {roots[0]!r}: "
+            f"{', '.join(sorted(link_set - seen)[:10])} (a kinematic loop?)",
+        )
     if not joints:
         raise _fail(path, "the robot has no moving joints")
 
-    meshes = tuple(
-        m.get("filename", "") for m in root.iterfind("link/visual/geometry/mesh")
-    )
+    meshes = tuple(m.get("filename", "") for m in root.iterfind("link/visual/geometry/mesh"))
     return UrdfInfo(
         path=path,
         xml=ET.tostring(root, encoding="unicode"),
@@ -182,8 +183,11 @@ def read_urdf(path: Path) -> UrdfInfo:
 def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> None:
     lim = el.find("limit")
     if lim is None:
-        raise _fail(path, f"{where} ({jtype}) has no <limit>: position and velocity limits are "
-                    "needed to move it safely")
+        raise _fail(
+            path,
+            f"{where} ({jtype}) has no <limit>: position and velocity limits are "
+            "needed to move it safely",
+        )
 
     def number(attr: str, required: bool) -> float | None:
         text = lim.get(attr)
@@ -206,5 +210,8 @@ def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> None:
         return
     lower, upper = number("lower", required=True), number("upper", required=True)
     if not lower < upper:
-        raise _fail(path, f"{where}: lower limit {lower} is not below upper limit {upper} "
-                    "(inverted or empty range)")
+        raise _fail(
+            path,
+            f"{where}: lower limit {lower} is not below upper limit {upper} "
+            "(inverted or empty range)",
+        )

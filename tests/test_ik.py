@@ -74,8 +74,11 @@ def test_round_trip_from_nearby_seeds_always_succeeds_and_stays_on_the_branch(ar
 
 def test_ik_solutions_lists_the_distinct_branches(arm):
     rng = np.random.default_rng(11)
-    q_true = arm.clip(np.array([0.3, -1.2, 1.1, -1.3, -1.4, 0.2]) if arm.name == "ur5"
-                      else np.array([0.3, 0.2, 0.3, 0.4, 0.7, 0.2]))
+    q_true = arm.clip(
+        np.array([0.3, -1.2, 1.1, -1.3, -1.4, 0.2])
+        if arm.name == "ur5"
+        else np.array([0.3, 0.2, 0.3, 0.4, 0.7, 0.2])
+    )
     T = arm.fk(q_true)
     sols = arm.ik_solutions(T)
     assert 2 <= len(sols) <= 8

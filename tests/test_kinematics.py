@@ -132,9 +132,7 @@ A2, D1 = 0.2, 0.4
 
 
 @settings(max_examples=300, deadline=None)
-@given(
-    st.floats(-2.9, 2.9), st.floats(0.0, 0.6), st.floats(0.2, 0.8)
-)
+@given(st.floats(-2.9, 2.9), st.floats(0.0, 0.6), st.floats(0.2, 0.8))
 def test_rtt_fk_and_jacobian_are_the_chapters(rtt, t1, s2, s3):
     q = [t1, s2, s3]
     T = rtt.fk(q)

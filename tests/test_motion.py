@@ -265,8 +265,9 @@ def test_lin_through_a_wrist_singularity_is_flagged(irb):
 def test_lin_in_t1_is_limited_to_250_mm_s(ur5):
     q0 = ur5.home.copy()
     T1 = lin_target(ur5, q0, [0.2, 0, 0])
-    traj = plan_lin(ur5, q0, T1, speed=0.5, acceleration=2.0,
-                    options=MotionOptions(reduced_speed=True))
+    traj = plan_lin(
+        ur5, q0, T1, speed=0.5, acceleration=2.0, options=MotionOptions(reduced_speed=True)
+    )
     assert "tcp-speed" in codes(traj)
     assert traj.tcp_speed.max() <= 0.25 * 1.001
 
@@ -369,8 +370,14 @@ def test_full_circle_returns_to_the_start(ur5):
 def test_circ_with_collinear_points_raises(ur5):
     q0 = ur5.home.copy()
     with pytest.raises(CircleDegenerateError):
-        plan_circ(ur5, q0, lin_target(ur5, q0, [0.1, 0, 0]), lin_target(ur5, q0, [0.2, 0, 0]),
-                  speed=0.1, acceleration=0.5)
+        plan_circ(
+            ur5,
+            q0,
+            lin_target(ur5, q0, [0.1, 0, 0]),
+            lin_target(ur5, q0, [0.2, 0, 0]),
+            speed=0.1,
+            acceleration=0.5,
+        )
 
 
 # ---------------------------------------------------------------- the trajectory value

@@ -37,8 +37,12 @@ def test_shipped_robots_are_available():
 def test_ur5_has_its_six_urdf_joints_and_limits():
     robot = Robot.load("ur5")
     assert robot.joint_names == (
-        "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-        "wrist_1_joint", "wrist_2_joint", "wrist_3_joint",
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
     )
     assert robot.dof == 6
     assert robot.tcp_frame == "tool0"
@@ -88,7 +92,9 @@ ONE_JOINT = """
 
 
 def test_continuous_joints_become_plus_minus_360_degrees(tmp_path):
-    p = _write(tmp_path, ONE_JOINT.format(type="continuous", limit='<limit velocity="2" effort="1"/>'))
+    p = _write(
+        tmp_path, ONE_JOINT.format(type="continuous", limit='<limit velocity="2" effort="1"/>')
+    )
     robot = Robot.load(p)
     assert robot.lower_limits[0] == pytest.approx(-2 * math.pi)
     assert robot.upper_limits[0] == pytest.approx(2 * math.pi)
@@ -99,18 +105,24 @@ def test_continuous_joints_become_plus_minus_360_degrees(tmp_path):
     [
         ("<link name='a'", "not well-formed XML"),
         (ONE_JOINT.format(type="revolute", limit=""), "has no <limit>"),
-        (ONE_JOINT.format(type="revolute", limit='<limit lower="1" upper="-1" velocity="1"/>'),
-         "inverted"),
+        (
+            ONE_JOINT.format(type="revolute", limit='<limit lower="1" upper="-1" velocity="1"/>'),
+            "inverted",
+        ),
         (ONE_JOINT.format(type="revolute", limit='<limit lower="-1" upper="1"/>'), "velocity"),
-        (ONE_JOINT.format(type="revolute", limit='<limit lower="-1" upper="x" velocity="1"/>'),
-         "not a number"),
+        (
+            ONE_JOINT.format(type="revolute", limit='<limit lower="-1" upper="x" velocity="1"/>'),
+            "not a number",
+        ),
         (ONE_JOINT.format(type="hinge", limit=""), "type 'hinge'"),
-        ("<link name='base'/><link name='a'/><link name='b'/>"
-         "<joint name='j1' type='fixed'><parent link='base'/><child link='a'/></joint>"
-         "<joint name='j2' type='revolute'><parent link='a'/><child link='b'/>"
-         "<limit lower='-1' upper='1' velocity='1'/></joint>"
-         "<joint name='j3' type='fixed'><parent link='b'/><child link='a'/></joint>",
-         "kinematic loop"),
+        (
+            "<link name='base'/><link name='a'/><link name='b'/>"
+            "<joint name='j1' type='fixed'><parent link='base'/><child link='a'/></joint>"
+            "<joint name='j2' type='revolute'><parent link='a'/><child link='b'/>"
+            "<limit lower='-1' upper='1' velocity='1'/></joint>"
+            "<joint name='j3' type='fixed'><parent link='b'/><child link='a'/></joint>",
+            "kinematic loop",
+        ),
         ("<link name='base'/>", "no moving joints"),
     ],
 )
@@ -124,8 +136,10 @@ def test_malformed_urdf_names_the_file_and_the_problem(tmp_path, body, expected)
 
 def test_urdf_with_external_entity_is_refused(tmp_path):
     p = tmp_path / "evil.urdf"
-    p.write_text('<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
-                 '<robot name="r"><link name="a">&x;</link></robot>')
+    p.write_text(
+        '<?xml version="1.0"?><!DOCTYPE r [<!ENTITY x SYSTEM "file:///etc/passwd">]>'
+        '<robot name="r"><link name="a">&x;</link></robot>'
+    )
     with pytest.raises(RobotLoadError, match="ENTITY"):
         Robot.load(p)
 
@@ -158,8 +172,16 @@ def ur5():
 
 
 @pytest.mark.parametrize(
-    "q", [[0.0] * 5, [0.0] * 7, [[0.0] * 6], [0, 0, float("nan"), 0, 0, 0],
-          [0, 0, float("inf"), 0, 0, 0], "abc", None]
+    "q",
+    [
+        [0.0] * 5,
+        [0.0] * 7,
+        [[0.0] * 6],
+        [0, 0, float("nan"), 0, 0, 0],
+        [0, 0, float("inf"), 0, 0, 0],
+        "abc",
+        None,
+    ],
 )
 def test_bad_joint_vectors_are_clear_errors(ur5, q):
     for call in (ur5.fk, ur5.jacobian, ur5.singularity):
@@ -174,8 +196,7 @@ def test_bad_joint_vectors_are_clear_errors(ur5, q):
 
 
 @pytest.mark.parametrize(
-    "T", [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]),
-          np.ones((4, 4)), "x"]
+    "T", [np.eye(3), np.full((4, 4), np.nan), np.diag([1.0, 1.0, -1.0, 1.0]), np.ones((4, 4)), "x"]
 )
 def test_bad_targets_are_clear_errors(ur5, T):
     with pytest.raises(InvalidInputError):
@@ -200,13 +221,18 @@ def test_unknown_frame_lists_the_frames():
 
 def test_cli_help_works():
     for cmd in ([sys.executable, "-m", "pendant", "--help"], ["pendant", "--help"]):
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=60, check=False)
         assert out.returncode == 0
         for sub in ("serve", "run", "check"):
             assert sub in out.stdout
 
 
 def test_cli_lists_robots():
-    out = subprocess.run([sys.executable, "-m", "pendant", "robots"], capture_output=True,
-                         text=True, timeout=60)
+    out = subprocess.run(
+        [sys.executable, "-m", "pendant", "robots"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        check=False,
+    )
     assert out.returncode == 0 and "ur5" in out.stdout and "irb120" in out.stdout

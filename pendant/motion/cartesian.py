@@ -15,7 +15,14 @@ from .checks import jump_findings, limit_rate_findings, sigma_min_of, singularit
 from .profile import Trapezoid
 from .trajectory import MotionOptions, Trajectory
 
-__all__ = ["plan_lin", "plan_circ", "CircleDegenerateError", "LinePath", "ArcPath", "circle_through"]
+__all__ = [
+    "plan_lin",
+    "plan_circ",
+    "CircleDegenerateError",
+    "LinePath",
+    "ArcPath",
+    "circle_through",
+]
 
 
 class CircleDegenerateError(PendantError):
@@ -84,11 +91,17 @@ class ArcPath:
 
     def point(self, u: np.ndarray) -> np.ndarray:
         a = np.asarray(u) * self.angle
-        return self.center + self.radius * (np.cos(a)[:, None] * self.e1 + np.sin(a)[:, None] * self.e2)
+        return self.center + self.radius * (
+            np.cos(a)[:, None] * self.e1 + np.sin(a)[:, None] * self.e2
+        )
 
     def tangent(self, u: np.ndarray) -> np.ndarray:
         a = np.asarray(u) * self.angle
-        return self.radius * self.angle * (-np.sin(a)[:, None] * self.e1 + np.cos(a)[:, None] * self.e2)
+        return (
+            self.radius
+            * self.angle
+            * (-np.sin(a)[:, None] * self.e1 + np.cos(a)[:, None] * self.e2)
+        )
 
     def distance(self, p: np.ndarray) -> np.ndarray:
         """(N,) distance of points from the circle [m]."""
@@ -99,7 +112,9 @@ class ArcPath:
         return np.hypot(np.linalg.norm(inplane, axis=1) - self.radius, h)
 
 
-def circle_through(start, aux, end, *, angle: float | None = None, min_distance: float = 1e-4) -> ArcPath:
+def circle_through(
+    start, aux, end, *, angle: float | None = None, min_distance: float = 1e-4
+) -> ArcPath:
     """The arc from `start` through `aux` to `end` [m] (or sweeping `angle` [rad] from
     `start` in the direction of `aux`, like KUKA's CA; 2 pi for a full circle).
 
@@ -119,7 +134,9 @@ def circle_through(start, aux, end, *, angle: float | None = None, min_distance:
         if d < min_distance:
             raise CircleDegenerateError(
                 f"CIRC {what} points coincide ({d * 1e3:.3f} mm apart): three distinct points "
-                "are needed to define a circle", distance=d)
+                "are needed to define a circle",
+                distance=d,
+            )
     u, v = I - S, T - S
     n = np.cross(u, v)
     base = max(float(np.linalg.norm(u)), float(np.linalg.norm(v)))
@@ -128,7 +145,8 @@ def circle_through(start, aux, end, *, angle: float | None = None, min_distance:
         raise CircleDegenerateError(
             f"CIRC points are collinear (the auxiliary point is {off_line * 1e3:.3f} mm from the "
             "line through start and target): a circle needs three points not on one line",
-            distance=off_line)
+            distance=off_line,
+        )
     n = n / np.linalg.norm(n)
     # centre c = S + x u + y v with |c - S| = |c - I| = |c - T|
     uu, vv, uv = u @ u, v @ v, u @ v
@@ -151,14 +169,23 @@ def circle_through(start, aux, end, *, angle: float | None = None, min_distance:
     else:
         sweep = float(angle)
         if sweep == 0 or not math.isfinite(sweep):
-            raise CircleDegenerateError("CIRC angle must be a non-zero number of degrees",
-                                        distance=0.0)
+            raise CircleDegenerateError(
+                "CIRC angle must be a non-zero number of degrees", distance=0.0
+            )
     return ArcPath(center=c, radius=r, e1=e1, e2=e2, angle=sweep)
 
 
 # ---------------------------------------------------------------- planning
-def plan_lin(robot, q_start, T_target, *, speed: float, acceleration: float,
-             frame: np.ndarray | None = None, options: MotionOptions | None = None) -> Trajectory:
+def plan_lin(
+    robot,
+    q_start,
+    T_target,
+    *,
+    speed: float,
+    acceleration: float,
+    frame: np.ndarray | None = None,
+    options: MotionOptions | None = None,
+) -> Trajectory:
     """LIN from the configuration `q_start` to the pose `T_target` (4x4, in the base frame,
     or in the user (workpiece) frame ``frame`` = T_base_user when given).
 
@@ -175,9 +202,18 @@ def plan_lin(robot, q_start, T_target, *, speed: float, acceleration: float,
     return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="LIN")
 
 
-def plan_circ(robot, q_start, T_aux, T_target, *, speed: float, acceleration: float,
-              angle: float | None = None, frame: np.ndarray | None = None,
-              options: MotionOptions | None = None) -> Trajectory:
+def plan_circ(
+    robot,
+    q_start,
+    T_aux,
+    T_target,
+    *,
+    speed: float,
+    acceleration: float,
+    angle: float | None = None,
+    frame: np.ndarray | None = None,
+    options: MotionOptions | None = None,
+) -> Trajectory:
     """CIRC from `q_start` through the position of `T_aux` to `T_target` (4x4, in the base
     frame or in the user frame ``frame`` = T_base_user), or sweeping `angle` [rad] (2 pi: a
     full circle). Orientation by slerp from start to target over the arc; speed profile as
@@ -208,11 +244,16 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
             raise InvalidInputError(f"must be positive, got {value}", argument=name)
     findings: list[Finding] = []
     if opt.reduced_speed and speed > opt.reduced_speed_limit:
-        findings.append(Finding(
-            "tcp-speed", "warning",
-            f"{kind} at {speed * 1e3:.0f} mm/s exceeds the T1 limit of "
-            f"{opt.reduced_speed_limit * 1e3:.0f} mm/s: limited to it",
-            time=0.0, data={"programmed": speed, "factor": speed / opt.reduced_speed_limit}))
+        findings.append(
+            Finding(
+                "tcp-speed",
+                "warning",
+                f"{kind} at {speed * 1e3:.0f} mm/s exceeds the T1 limit of "
+                f"{opt.reduced_speed_limit * 1e3:.0f} mm/s: limited to it",
+                time=0.0,
+                data={"programmed": speed, "factor": speed / opt.reduced_speed_limit},
+            )
+        )
         speed = opt.reduced_speed_limit
     R0, R1 = T0[:3, :3], T1[:3, :3]
     w = log_so3(R0.T @ R1) if robot.full_pose else np.zeros(3)
@@ -225,8 +266,18 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
         v_lim.append(opt.orientation_speed / theta)
         a_lim.append(opt.orientation_acceleration / theta)
     if not v_lim:  # already there
-        return _result(robot, np.zeros(1), q0[None], np.zeros((1, robot.dof)), T0[None],
-                       findings, opt, kind, path, 0.0)
+        return _result(
+            robot,
+            np.zeros(1),
+            q0[None],
+            np.zeros((1, robot.dof)),
+            T0[None],
+            findings,
+            opt,
+            kind,
+            path,
+            0.0,
+        )
     profile = Trapezoid(1.0, min(v_lim), min(a_lim))
     n_steps = max(1, math.ceil(profile.natural_duration / opt.dt - 1e-9))
     profile = profile.stretched_to(n_steps * opt.dt)
@@ -286,13 +337,20 @@ def _ik_failure_finding(robot, res, time, kind) -> Finding:
     if res.reason == "joint-limit":
         i = res.joint
         return Finding(
-            "joint-limit", "error",
+            "joint-limit",
+            "error",
             f"{kind} path leaves the limits of joint {robot.joint_names[i]} at t={time:.3f}s",
-            time=time, data={"joint": robot.joint_names[i]})
+            time=time,
+            data={"joint": robot.joint_names[i]},
+        )
     return Finding(
-        "unreachable", "error",
+        "unreachable",
+        "error",
         f"{kind} path leaves the workspace at t={time:.3f}s (no IK solution, residual "
-        f"{res.residual * 1e3:.2f} mm)", time=time, data={"residual": res.residual})
+        f"{res.residual * 1e3:.2f} mm)",
+        time=time,
+        data={"residual": res.residual},
+    )
 
 
 def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None) -> Trajectory:
@@ -307,23 +365,41 @@ def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None)
         findings += jump_findings(robot, t, q, opt)
         findings += singularity_findings(robot, t, q, sigma, opt, severity="error", what=kind)
     if dev > opt.path_tolerance:
-        findings.append(Finding(
-            "path-deviation", "warning",
-            f"{kind}: the TCP deviates up to {dev * 1e3:.3f} mm from the path between samples "
-            f"(tolerance {opt.path_tolerance * 1e3:.3f} mm): use a shorter control period or "
-            "a lower speed", data={"deviation": dev}))
+        findings.append(
+            Finding(
+                "path-deviation",
+                "warning",
+                f"{kind}: the TCP deviates up to {dev * 1e3:.3f} mm from the path between samples "
+                f"(tolerance {opt.path_tolerance * 1e3:.3f} mm): use a shorter control period or "
+                "a lower speed",
+                data={"deviation": dev},
+            )
+        )
     if opt.reduced_speed and len(t) > 1:
         speed = np.linalg.norm(np.diff(tcp[:, :3, 3], axis=0), axis=1) / opt.dt
         k = int(np.argmax(speed))
         if speed[k] > opt.reduced_speed_limit * 1.001 and not any(
-                f.code == "tcp-speed" for f in findings):
-            findings.append(Finding(
-                "tcp-speed", "error",
-                f"{kind}: TCP at {speed[k] * 1e3:.0f} mm/s, over the T1 limit of "
-                f"{opt.reduced_speed_limit * 1e3:.0f} mm/s", time=float(t[k]),
-                data={"speed": float(speed[k])}))
+            f.code == "tcp-speed" for f in findings
+        ):
+            findings.append(
+                Finding(
+                    "tcp-speed",
+                    "error",
+                    f"{kind}: TCP at {speed[k] * 1e3:.0f} mm/s, over the T1 limit of "
+                    f"{opt.reduced_speed_limit * 1e3:.0f} mm/s",
+                    time=float(t[k]),
+                    data={"speed": float(speed[k])},
+                )
+            )
     return Trajectory(
-        t=t, q=q, qd=qd, qdd=qdd, tcp=tcp, sigma_min=sigma,
-        line=np.zeros(len(t), dtype=int), findings=tuple(findings), max_deviation=dev,
+        t=t,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        tcp=tcp,
+        sigma_min=sigma,
+        line=np.zeros(len(t), dtype=int),
+        findings=tuple(findings),
+        max_deviation=dev,
         kinds=(kind,),
     )

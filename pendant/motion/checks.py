@@ -51,15 +51,25 @@ def singularity_findings(robot, t, q, sigma, opt, *, severity="warning", what="m
         k = a + int(np.argmin(sigma[a:b]))
         s = robot.singularity(q[k])
         named = s.kind in ("wrist", "elbow", "shoulder")
-        kind = f"a {s.kind} singularity" if named else f"a singularity (the TCP cannot move {s.kind})"
-        out.append(Finding(
-            "singularity", severity,
-            f"{what} passes near {kind}: sigma_min {s.sigma_min:.4f} < "
-            f"{opt.singularity_threshold:g} for {t[b - 1] - t[a]:.3f} s",
-            time=float(t[k]),
-            data={"kind": s.kind, "sigma_min": s.sigma_min, "start": float(t[a]),
-                  "end": float(t[b - 1]), "lost_direction": s.lost_direction.tolist()},
-        ))
+        kind = (
+            f"a {s.kind} singularity" if named else f"a singularity (the TCP cannot move {s.kind})"
+        )
+        out.append(
+            Finding(
+                "singularity",
+                severity,
+                f"{what} passes near {kind}: sigma_min {s.sigma_min:.4f} < "
+                f"{opt.singularity_threshold:g} for {t[b - 1] - t[a]:.3f} s",
+                time=float(t[k]),
+                data={
+                    "kind": s.kind,
+                    "sigma_min": s.sigma_min,
+                    "start": float(t[a]),
+                    "end": float(t[b - 1]),
+                    "lost_direction": s.lost_direction.tolist(),
+                },
+            )
+        )
     return out
 
 
@@ -81,29 +91,36 @@ def limit_rate_findings(robot, t, q, qd, qdd, dt):
     k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
     if ratio[k, i] > 1.0 + 1e-6:
         factor = float(ratio[k, i])
-        out.append(Finding(
-            "joint-velocity", "error",
-            f"joint {robot.joint_names[i]} would need "
-            f"{_joint_text(robot, i, vel[k, i], 's')}, over its limit of "
-            f"{_joint_text(robot, i, robot.velocity_limits[i], 's')}: the motion must run "
-            f"{factor:.2f} times slower",
-            time=float(t[k]),
-            data={"joint": robot.joint_names[i], "factor": factor, "value": float(vel[k, i])},
-        ))
+        out.append(
+            Finding(
+                "joint-velocity",
+                "error",
+                f"joint {robot.joint_names[i]} would need "
+                f"{_joint_text(robot, i, vel[k, i], 's')}, over its limit of "
+                f"{_joint_text(robot, i, robot.velocity_limits[i], 's')}: the motion must run "
+                f"{factor:.2f} times slower",
+                time=float(t[k]),
+                data={"joint": robot.joint_names[i], "factor": factor, "value": float(vel[k, i])},
+            )
+        )
     acc = np.abs(qdd)
     ratio = acc / robot.acceleration_limits
     k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
     if ratio[k, i] > 1.0 + 1e-6:
         factor = float(math.sqrt(ratio[k, i]))
-        out.append(Finding(
-            "joint-acceleration", "error",
-            f"joint {robot.joint_names[i]} would need "
-            f"{_joint_text(robot, i, acc[k, i], 's^2')}, over its limit of "
-            f"{_joint_text(robot, i, robot.acceleration_limits[i], 's^2')}: the motion must run "
-            f"{factor:.2f} times slower",
-            time=float(t[k]),
-            data={"joint": robot.joint_names[i], "factor": factor, "value": float(acc[k, i])},
-        ))
+        out.append(
+            Finding(
+                "joint-acceleration",
+                "error",
+                f"joint {robot.joint_names[i]} would need "
+                f"{_joint_text(robot, i, acc[k, i], 's^2')}, over its limit of "
+                f"{_joint_text(robot, i, robot.acceleration_limits[i], 's^2')}: "
+                "the motion must run "
+                f"{factor:.2f} times slower",
+                time=float(t[k]),
+                data={"joint": robot.joint_names[i], "factor": factor, "value": float(acc[k, i])},
+            )
+        )
     return out
 
 
@@ -117,10 +134,13 @@ def jump_findings(robot, t, q, opt):
     if not bad.any():
         return []
     k, i = np.argwhere(bad)[0]
-    return [Finding(
-        "configuration-change", "error",
-        f"the arm changes configuration in mid-path: joint {robot.joint_names[i]} jumps by "
-        f"{_joint_text(robot, i, step[k, i], 'sample')} at t={t[k + 1]:.3f}s",
-        time=float(t[k + 1]),
-        data={"joint": robot.joint_names[i], "jump": float(step[k, i])},
-    )]
+    return [
+        Finding(
+            "configuration-change",
+            "error",
+            f"the arm changes configuration in mid-path: joint {robot.joint_names[i]} jumps by "
+            f"{_joint_text(robot, i, step[k, i], 'sample')} at t={t[k + 1]:.3f}s",
+            time=float(t[k + 1]),
+            data={"joint": robot.joint_names[i], "jump": float(step[k, i])},
+        )
+    ]

@@ -80,8 +80,11 @@ class Trapezoid:
         s = np.where(
             tau < ta,
             0.5 * a * tau**2,
-            np.where(tau <= T - ta, 0.5 * a * ta**2 + v * (tau - ta),
-                     self.distance - 0.5 * a * (T - tau) ** 2),
+            np.where(
+                tau <= T - ta,
+                0.5 * a * ta**2 + v * (tau - ta),
+                self.distance - 0.5 * a * (T - tau) ** 2,
+            ),
         )
         sd = np.where(tau < ta, a * tau, np.where(tau <= T - ta, v, a * (T - tau)))
         sdd = np.where(tau < ta, a, np.where(tau <= T - ta, 0.0, -a))

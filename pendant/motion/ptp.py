@@ -35,8 +35,10 @@ def ptp_profile(robot, dq: np.ndarray, velocity: float, acceleration: float):
         return Trapezoid(0.0, 1.0, 1.0), None
     vs = float(np.min(v[moving] / mag[moving]))
     as_ = float(np.min(a[moving] / mag[moving]))
-    own = [Trapezoid(float(mag[i]), float(v[i]), float(a[i])).natural_duration if moving[i] else 0
-           for i in range(len(dq))]
+    own = [
+        Trapezoid(float(mag[i]), float(v[i]), float(a[i])).natural_duration if moving[i] else 0
+        for i in range(len(dq))
+    ]
     return Trapezoid(1.0, vs, as_), int(np.argmax(own))
 
 
@@ -93,14 +95,21 @@ def _limit_tcp_speed(robot, traj, q0, q1, velocity, acceleration, opt) -> Trajec
     if peak <= opt.reduced_speed_limit:
         return traj
     factor = peak / opt.reduced_speed_limit * 1.02
-    slower = plan_ptp(robot, q0, q1, velocity=velocity / factor,
-                      acceleration=acceleration / factor**2,
-                      options=MotionOptions(**{**opt.__dict__, "reduced_speed": False}))
+    slower = plan_ptp(
+        robot,
+        q0,
+        q1,
+        velocity=velocity / factor,
+        acceleration=acceleration / factor**2,
+        options=MotionOptions(**{**opt.__dict__, "reduced_speed": False}),
+    )
     note = Finding(
-        "tcp-speed", "warning",
+        "tcp-speed",
+        "warning",
         f"PTP would move the TCP at {peak * 1e3:.0f} mm/s, over the T1 limit of "
         f"{opt.reduced_speed_limit * 1e3:.0f} mm/s: slowed by a factor {factor:.2f}",
-        time=0.0, data={"peak_speed": peak, "factor": factor},
+        time=0.0,
+        data={"peak_speed": peak, "factor": factor},
     )
     return Trajectory(**{**slower.__dict__, "findings": slower.findings + (note,)})
 
@@ -108,19 +117,33 @@ def _limit_tcp_speed(robot, traj, q0, q1, velocity, acceleration, opt) -> Trajec
 def _limit_finding(robot, i: int, value: float, *, time: float) -> Finding:
     unit_scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
     return Finding(
-        "joint-limit", "error",
+        "joint-limit",
+        "error",
         f"joint {robot.joint_names[i]} = {value * unit_scale:.2f} {unit} is outside its limits "
-        f"[{robot.lower_limits[i] * unit_scale:.2f}, {robot.upper_limits[i] * unit_scale:.2f}] {unit}",
+        f"[{robot.lower_limits[i] * unit_scale:.2f}, "
+        f"{robot.upper_limits[i] * unit_scale:.2f}] {unit}",
         time=time,
-        data={"joint": robot.joint_names[i], "value": value,
-              "lower": float(robot.lower_limits[i]), "upper": float(robot.upper_limits[i])},
+        data={
+            "joint": robot.joint_names[i],
+            "value": value,
+            "lower": float(robot.lower_limits[i]),
+            "upper": float(robot.upper_limits[i]),
+        },
     )
 
 
 def _still(robot, q0, opt, findings) -> Trajectory:
     t = np.zeros(1)
-    return _finish(robot, t, q0[None], np.zeros((1, robot.dof)), np.zeros((1, robot.dof)),
-                   opt, findings, kind="PTP")
+    return _finish(
+        robot,
+        t,
+        q0[None],
+        np.zeros((1, robot.dof)),
+        np.zeros((1, robot.dof)),
+        opt,
+        findings,
+        kind="PTP",
+    )
 
 
 def _finish(robot, t, q, qd, qdd, opt, findings, *, kind) -> Trajectory:
@@ -129,6 +152,13 @@ def _finish(robot, t, q, qd, qdd, opt, findings, *, kind) -> Trajectory:
     tcp, sigma = sample_kinematics(robot, q)
     findings = tuple(findings) + tuple(singularity_findings(robot, t, q, sigma, opt))
     return Trajectory(
-        t=t, q=q, qd=qd, qdd=qdd, tcp=tcp, sigma_min=sigma,
-        line=np.zeros(len(t), dtype=int), findings=findings, kinds=(kind,),
+        t=t,
+        q=q,
+        qd=qd,
+        qdd=qdd,
+        tcp=tcp,
+        sigma_min=sigma,
+        line=np.zeros(len(t), dtype=int),
+        findings=findings,
+        kinds=(kind,),
     )

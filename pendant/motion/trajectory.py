@@ -106,10 +106,16 @@ class Trajectory:
     def with_line(self, line: int) -> Trajectory:
         """The trajectory with every sample and finding attributed to program `line`."""
         return Trajectory(
-            t=self.t, q=self.q, qd=self.qd, qdd=self.qdd, tcp=self.tcp,
-            sigma_min=self.sigma_min, line=np.full(len(self.t), line, dtype=int),
+            t=self.t,
+            q=self.q,
+            qd=self.qd,
+            qdd=self.qdd,
+            tcp=self.tcp,
+            sigma_min=self.sigma_min,
+            line=np.full(len(self.t), line, dtype=int),
             findings=tuple(f.at(line=line) for f in self.findings),
-            max_deviation=self.max_deviation, segment_starts=self.segment_starts,
+            max_deviation=self.max_deviation,
+            segment_starts=self.segment_starts,
             kinds=self.kinds,
         )
 
@@ -127,18 +133,30 @@ class Trajectory:
             starts += [count + s - (1 if i > 0 else 0) for s in p.segment_starts]
             kinds += list(p.kinds)
             ts.append(p.t[sl] + offset)
-            for acc, arr in ((qs, p.q), (qds, p.qd), (qdds, p.qdd), (tcps, p.tcp),
-                             (sig, p.sigma_min), (lines, p.line)):
+            for acc, arr in (
+                (qs, p.q),
+                (qds, p.qd),
+                (qdds, p.qdd),
+                (tcps, p.tcp),
+                (sig, p.sigma_min),
+                (lines, p.line),
+            ):
                 acc.append(arr[sl])
             finds += [f.at(time_offset=offset) for f in p.findings]
             count += len(p.t[sl])
             offset += p.duration
         return Trajectory(
-            t=np.concatenate(ts), q=np.concatenate(qs), qd=np.concatenate(qds),
-            qdd=np.concatenate(qdds), tcp=np.concatenate(tcps), sigma_min=np.concatenate(sig),
-            line=np.concatenate(lines), findings=tuple(finds),
+            t=np.concatenate(ts),
+            q=np.concatenate(qs),
+            qd=np.concatenate(qds),
+            qdd=np.concatenate(qdds),
+            tcp=np.concatenate(tcps),
+            sigma_min=np.concatenate(sig),
+            line=np.concatenate(lines),
+            findings=tuple(finds),
             max_deviation=max(p.max_deviation for p in parts),
-            segment_starts=tuple(starts), kinds=tuple(kinds),
+            segment_starts=tuple(starts),
+            kinds=tuple(kinds),
         )
 
     def resample(self, rate: float) -> Trajectory:
@@ -156,7 +174,15 @@ class Trajectory:
 
         tcp = interp(self.tcp)
         return Trajectory(
-            t=t, q=interp(self.q), qd=interp(self.qd), qdd=interp(self.qdd), tcp=tcp,
-            sigma_min=interp(self.sigma_min), line=self.line[idx], findings=self.findings,
-            max_deviation=self.max_deviation, segment_starts=(0,), kinds=self.kinds,
+            t=t,
+            q=interp(self.q),
+            qd=interp(self.qd),
+            qdd=interp(self.qdd),
+            tcp=tcp,
+            sigma_min=interp(self.sigma_min),
+            line=self.line[idx],
+            findings=self.findings,
+            max_deviation=self.max_deviation,
+            segment_starts=(0,),
+            kinds=self.kinds,
         )
