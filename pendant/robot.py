@@ -113,7 +113,7 @@ class Robot:
         description: str = "",
     ):
         self._model = model
-        self._data = model.createData()
+        self._data = None  # created once the TCP frame is added (createData is O(n^2) in pin)
         self._lock = threading.RLock()
         self.name = name
         """Robot name."""
@@ -362,8 +362,30 @@ class Robot:
 
     def mesh_paths(self) -> list[Path]:
         """Files the URDF's visual meshes resolve to (some may be missing)."""
-        assert self.urdf_path is not None
+        if self.urdf_path is None:
+            return []
         return [resolve_package_uri(u, self.urdf_path) for u in self.mesh_uris]
+
+    def check_meshes(self) -> None:
+        """Raise if a visual mesh of the URDF cannot be found (the kinematics do not need
+        them; drawing the robot does).
+
+        Raises:
+            RobotLoadError: naming the URDF, the mesh URIs and where they were looked for.
+        """
+        missing = [
+            (uri, path)
+            for uri, path in zip(self.mesh_uris, self.mesh_paths(), strict=True)
+            if not path.is_file()
+        ]
+        if missing:
+            listed = "; ".join(f"{uri} (looked for {path})" for uri, path in missing[:5])
+            more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+            raise RobotLoadError(
+                f"{self.urdf_path}: {len(missing)} mesh file(s) not found: {listed}{more}. "
+                "Set PENDANT_PACKAGE_PATH to the folder holding the package",
+                spec=self.name,
+            )
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, dof={self.dof}, tcp={self.tcp_frame!r})"

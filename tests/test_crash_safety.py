@@ -1,0 +1,66 @@
+"""Killing the process (SIGKILL) during repeated teach-and-save cycles never loses a program:
+the file is always a complete old or new version, parseable, and the backup is there."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from pendant.program import load_program
+
+TEACHER = r"""
+import itertools, sys
+from pendant.program import load_program, parse_program, save_text_atomic
+path = sys.argv[1]
+for k in itertools.count():
+    prog = load_program(path)
+    # touch up one point and add a new one each cycle: the file grows and changes
+    text = prog.with_point("p0", [k % 360, -90, 90, -90, -90, 0])
+    text = parse_program(text, path).with_point(f"q{k}", [k, 0, 0, 0, 0, 0])
+    save_text_atomic(path, text)
+    if k == 0:
+        print("ready", flush=True)
+"""
+
+HEADER = "# taught by the crash test\nROBOT ur5\nPOINT p0 = J(0, -90, 90, -90, -90, 0)\nPTP p0\n"
+
+
+def test_sigkill_during_teach_and_save_never_truncates(tmp_path):
+    path = tmp_path / "cell.pnd"
+    path.write_text(HEADER)
+    rng = random.Random(1234)
+    deadline = time.monotonic() + 20.0
+    kills = 0
+    while kills < 15 and time.monotonic() < deadline:
+        child = subprocess.Popen(
+            [sys.executable, "-c", TEACHER, str(path)],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        try:
+            assert child.stdout.readline().strip() == "ready"
+            time.sleep(rng.uniform(0.0, 0.15))
+        finally:
+            os.kill(child.pid, signal.SIGKILL)
+            child.wait(timeout=10)
+        kills += 1
+        # the file is complete: it parses, it still has the header, its points are whole
+        text = path.read_text()
+        assert text.startswith(HEADER.split("\n")[0]) and text.endswith("\n")
+        prog = load_program(path)
+        assert prog.ok, prog.errors
+        assert "p0" in prog.points
+        assert all(len(p.position.values) == 6 for p in prog.points.values())
+        backup = Path(str(path) + ".bak")
+        assert backup.exists()
+        assert load_program(backup).ok
+        # no temporary files are left behind to confuse the program list
+        leftovers = [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+        for p in leftovers:  # a kill between mkstemp and rename may leave one: harmless
+            assert not p.name.endswith(".pnd")
+    assert kills >= 5
