@@ -97,28 +97,53 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
     """
     if pos.kind == "J":
         if len(pos.values) != robot.dof:
-            raise _Resolve(Finding(
-                "wrong-arity", "error",
-                f"J(...) has {len(pos.values)} values, robot {robot.name} has {robot.dof} joints "
-                f"({', '.join(robot.joint_names)})", line=pos.line, col=pos.col))
-        q = np.array([math.radians(v) if rev else v / 1000.0
-                      for v, rev in zip(pos.values, robot.revolute, strict=True)])
+            raise _Resolve(
+                Finding(
+                    "wrong-arity",
+                    "error",
+                    f"J(...) has {len(pos.values)} values, robot {robot.name} has {robot.dof} "
+                    f"joints ({', '.join(robot.joint_names)})",
+                    line=pos.line,
+                    col=pos.col,
+                )
+            )
+        q = np.array(
+            [
+                math.radians(v) if rev else v / 1000.0
+                for v, rev in zip(pos.values, robot.revolute, strict=True)
+            ]
+        )
         outside = np.flatnonzero((q < robot.lower_limits - 1e-9) | (q > robot.upper_limits + 1e-9))
         if outside.size:
             i = int(outside[0])
             scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
-            raise _Resolve(Finding(
-                "joint-limit", "error",
-                f"joint {robot.joint_names[i]} = {q[i] * scale:.2f} {unit} is outside its limits "
-                f"[{robot.lower_limits[i] * scale:.2f}, {robot.upper_limits[i] * scale:.2f}] {unit}",
-                line=pos.line, col=pos.col, data={"joint": robot.joint_names[i]}))
+            raise _Resolve(
+                Finding(
+                    "joint-limit",
+                    "error",
+                    f"joint {robot.joint_names[i]} = {q[i] * scale:.2f} {unit} is outside its "
+                    f"limits [{robot.lower_limits[i] * scale:.2f}, "
+                    f"{robot.upper_limits[i] * scale:.2f}] {unit}",
+                    line=pos.line,
+                    col=pos.col,
+                    data={"joint": robot.joint_names[i]},
+                )
+            )
         return "J", q
     n = len(pos.values)
     if not (n == 6 or (n == 3 and not robot.full_pose)):
         need = "6 values (x, y, z [mm], A, B, C [deg])" + (
-            "" if robot.full_pose else " or 3 (x, y, z [mm])")
-        raise _Resolve(Finding("wrong-arity", "error", f"X(...) needs {need}, found {n}",
-                               line=pos.line, col=pos.col))
+            "" if robot.full_pose else " or 3 (x, y, z [mm])"
+        )
+        raise _Resolve(
+            Finding(
+                "wrong-arity",
+                "error",
+                f"X(...) needs {need}, found {n}",
+                line=pos.line,
+                col=pos.col,
+            )
+        )
     x, y, z = (v / 1000.0 for v in pos.values[:3])
     a, b, c = (math.radians(v) for v in pos.values[3:]) if n == 6 else (0.0, 0.0, 0.0)
     T = transform_from_xyz_abc(x, y, z, a, b, c)
@@ -147,8 +172,14 @@ def _target(robot, program, target: Target, q_near, line):
     except _Resolve as exc:
         f = exc.finding
         if target.name is not None:  # report at the use, mention the definition
-            f = Finding(f.code, f.severity, f"point {target.name} (line {pos.line}): {f.message}",
-                        line=line, col=target.col, data=f.data)
+            f = Finding(
+                f.code,
+                f.severity,
+                f"point {target.name} (line {pos.line}): {f.message}",
+                line=line,
+                col=target.col,
+                data=f.data,
+            )
         raise _Resolve(f) from None
 
 
@@ -159,13 +190,26 @@ def _still(robot, q, duration, dt) -> Trajectory:
         t[-1] = duration
     qq = np.tile(q, (len(t), 1))
     tcp, sigma = sample_kinematics(robot, qq[:1])
-    return Trajectory(t=t, q=qq, qd=np.zeros_like(qq), qdd=np.zeros_like(qq),
-                      tcp=np.repeat(tcp, len(t), axis=0), sigma_min=np.repeat(sigma, len(t)),
-                      line=np.zeros(len(t), dtype=int), kinds=("WAIT",))
+    return Trajectory(
+        t=t,
+        q=qq,
+        qd=np.zeros_like(qq),
+        qdd=np.zeros_like(qq),
+        tcp=np.repeat(tcp, len(t), axis=0),
+        sigma_min=np.repeat(sigma, len(t)),
+        line=np.zeros(len(t), dtype=int),
+        kinds=("WAIT",),
+    )
 
 
-def plan_program(program: Program, robot: Robot, *, q_start=None,
-                 options: MotionOptions | None = None, start_line: int | None = None) -> ProgramPlan:
+def plan_program(
+    program: Program,
+    robot: Robot,
+    *,
+    q_start=None,
+    options: MotionOptions | None = None,
+    start_line: int | None = None,
+) -> ProgramPlan:
     """Plan every statement of `program` for `robot`, from `q_start` (default: the robot's
     home), collecting every finding. Starting at `start_line` plans from the first executable
     statement on or after it (the first motion then approaches its target from `q_start`).
@@ -173,7 +217,12 @@ def plan_program(program: Program, robot: Robot, *, q_start=None,
     The program's TOOL statement selects the robot's TCP (this changes `robot`).
     X positions are solved by IK nearest the configuration before the motion. After a
     statement with an error, planning goes on from the configuration that statement was
-    meant to reach, so that one bad line does not hide the findings of the others.
+    meant to reach, so that one bad line does not hide the findings of the others. A statement
+    that cannot be planned at all (an unreachable or invalid target) still gets a segment: one
+    sample at rest, carrying its error, so that execution stops there.
+
+    A program with parse errors (or a TOOL the robot does not have) is not planned: the plan
+    has no segments and its findings are those errors.
     """
     opt = options or MotionOptions()
     findings: list[Finding] = list(program.errors)
@@ -185,14 +234,25 @@ def plan_program(program: Program, robot: Robot, *, q_start=None,
         tool = None
         if offset is not None:
             v = offset.values
-            tool = transform_from_xyz_abc(v[0] / 1000, v[1] / 1000, v[2] / 1000,
-                                          *(math.radians(a) for a in v[3:]))
+            tool = transform_from_xyz_abc(
+                v[0] / 1000, v[1] / 1000, v[2] / 1000, *(math.radians(a) for a in v[3:])
+            )
         try:
             robot.set_tcp(frame, tool=tool)
         except UnknownFrameError as exc:
-            findings.append(Finding("unknown-frame", "error", str(exc), line=line, col=col + 5))
-    if not program.ok:
-        # syntax errors: the statements we have may not be what the author meant
+            findings.append(
+                Finding(
+                    "unknown-frame",
+                    "error",
+                    f"TOOL {frame}: the robot has no such frame; "
+                    f"frames: {', '.join(exc.available)}",
+                    line=line,
+                    col=col,
+                )
+            )
+    if any(f.severity == "error" for f in findings):
+        # parse errors: the statements we have may not be what the author meant; a wrong
+        # TOOL: every pose would be off
         return ProgramPlan(program, robot.name, (), tuple(_sorted(findings)), q0)
     t = 0.0
     for st in program.statements:
@@ -201,14 +261,20 @@ def plan_program(program: Program, robot: Robot, *, q_start=None,
         try:
             seg, q = _plan_statement(robot, program, st, q, opt)
         except _Resolve as exc:
-            findings.append(exc.finding)
-            continue
-        if seg is None:
-            continue
+            seg = _failed(robot, q, st, exc.finding)
         findings += seg.findings
         segments.append(Segment(st.line, seg.kinds[0] if seg.kinds else "WAIT", seg, t))
         t += seg.duration
     return ProgramPlan(program, robot.name, tuple(segments), tuple(_sorted(findings)), q0)
+
+
+def _failed(robot, q, st, finding: Finding) -> Trajectory:
+    """The segment of a statement that cannot be planned: at rest where the robot is."""
+    rest = _still(robot, q, 0.0, 1.0)
+    kind = st.kind if isinstance(st, Motion) else "WAIT"
+    return Trajectory(**{**rest.__dict__, "findings": (finding,), "kinds": (kind,)}).with_line(
+        st.line
+    )
 
 
 def _sorted(findings):
@@ -227,42 +293,82 @@ def _plan_statement(robot, program, st, q, opt):
             try:
                 value = robot.ik(value, q)
             except UnreachableError as exc:
-                raise _Resolve(Finding("unreachable", "error", f"PTP target: {exc}", line=line,
-                                       col=st.targets[0].col)) from None
-        traj = plan_ptp(robot, q, value, velocity=st.param("v"), acceleration=st.param("a"),
-                        options=opt)
+                raise _Resolve(
+                    Finding(
+                        "unreachable",
+                        "error",
+                        f"PTP target out of reach: {exc}",
+                        line=line,
+                        col=st.targets[0].col,
+                    )
+                ) from None
+        traj = plan_ptp(
+            robot, q, value, velocity=st.param("v"), acceleration=st.param("a"), options=opt
+        )
         return _at(traj, line, col), value
     targets = [_target(robot, program, t, q, line) for t in st.targets]
     poses = [robot.fk(v) if k == "J" else v for k, v in targets]
     try:
         if st.kind == "LIN":
-            traj = plan_lin(robot, q, poses[0], speed=st.param("v"), acceleration=st.param("a"),
-                            options=opt)
+            traj = plan_lin(
+                robot, q, poses[0], speed=st.param("v"), acceleration=st.param("a"), options=opt
+            )
         else:
             angle = st.params["angle"].value if "angle" in st.params else None
-            traj = plan_circ(robot, q, poses[0], poses[1], speed=st.param("v"),
-                             acceleration=st.param("a"), angle=angle, options=opt)
+            traj = plan_circ(
+                robot,
+                q,
+                poses[0],
+                poses[1],
+                speed=st.param("v"),
+                acceleration=st.param("a"),
+                angle=angle,
+                options=opt,
+            )
     except CircleDegenerateError as exc:
-        raise _Resolve(Finding("circle-degenerate", "error", str(exc), line=line,
-                               col=st.targets[0].col)) from None
+        raise _Resolve(
+            Finding("circle-degenerate", "error", str(exc), line=line, col=st.targets[0].col)
+        ) from None
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
-    q_next = traj.q[-1]
+    q_next = traj.q[-1] if len(traj) else q
     extra = []
     if traj.ok and end_kind == "J" and st.params.get("angle") is None:
         # a taught point is its joint values: ending elsewhere is another arm configuration
         diff = np.abs(q_next - end_value)
         if np.max(diff) > 1e-3:
             i = int(np.argmax(diff))
-            extra.append(Finding(
-                "configuration-change", "warning",
-                f"{st.kind} reaches the pose of its target in another arm configuration than the "
-                f"taught joint values (joint {robot.joint_names[i]} differs by "
-                f"{math.degrees(diff[i]) if robot.revolute[i] else diff[i] * 1000:.1f} "
-                f"{'deg' if robot.revolute[i] else 'mm'})", line=line, col=st.targets[-1].col,
-                time=traj.duration))
-    if not traj.ok:
-        # carry on from where the statement was meant to end
+            value = (
+                f"{math.degrees(diff[i]):.1f} deg"
+                if robot.revolute[i]
+                else f"{diff[i] * 1000:.1f} mm"
+            )
+            turns = (
+                robot.revolute[i]
+                and abs(diff[i] / (2 * math.pi) - round(diff[i] / (2 * math.pi))) < 1e-4
+            )
+            how = (
+                "a whole number of turns away from the taught joint values"
+                if turns
+                else "in another arm configuration than the taught joint values"
+            )
+            extra.append(
+                Finding(
+                    "configuration-change",
+                    "warning",
+                    f"{st.kind} reaches the pose of its target {how} (joint "
+                    f"{robot.joint_names[i]} differs by {value}): teach the target again at the "
+                    f"end of this {st.kind}, or use PTP to reach the taught joint values",
+                    line=line,
+                    col=st.targets[-1].col,
+                    time=traj.duration,
+                    data={"joint": robot.joint_names[i], "difference": float(diff[i])},
+                )
+            )
+    cut_short = any(f.code in ("unreachable", "joint-limit") for f in traj.errors)
+    if cut_short or not len(traj):
+        # the path stops before its end: carry on from where it was meant to end (a path
+        # that is complete but too fast or near a singularity does end there)
         if end_kind == "J":
             q_next = end_value
         else:
@@ -277,13 +383,18 @@ def _plan_statement(robot, program, st, q, opt):
 
 def _at(traj: Trajectory, line: int, col: int) -> Trajectory:
     t = traj.with_line(line)
-    return Trajectory(**{**t.__dict__, "findings": tuple(f.at(col=col) if f.col is None else f
-                                                         for f in t.findings)})
+    return Trajectory(
+        **{
+            **t.__dict__,
+            "findings": tuple(f.at(col=col) if f.col is None else f for f in t.findings),
+        }
+    )
 
 
 # ---------------------------------------------------------------- execution
-EventKind = Literal["line-started", "line-finished", "finding", "paused", "stopped", "done",
-                    "error"]
+EventKind = Literal[
+    "line-started", "line-finished", "finding", "paused", "stopped", "done", "error"
+]
 
 
 @dataclass(frozen=True)
@@ -317,8 +428,9 @@ class Interpreter:
     into the interpreter from them).
     """
 
-    def __init__(self, robot: Robot, program: Program, *, options: MotionOptions | None = None,
-                 q_start=None):
+    def __init__(
+        self, robot: Robot, program: Program, *, options: MotionOptions | None = None, q_start=None
+    ):
         self.robot = robot
         self.options = options or MotionOptions()
         self._lock = threading.RLock()
@@ -408,8 +520,13 @@ class Interpreter:
     def plan(self, start_line: int | None = None) -> ProgramPlan:
         """Plan the program from the current configuration (see :func:`plan_program`)."""
         with self._lock:
-            return plan_program(self._program, self.robot, q_start=self._q,
-                                options=self.options, start_line=start_line)
+            return plan_program(
+                self._program,
+                self.robot,
+                q_start=self._q,
+                options=self.options,
+                start_line=start_line,
+            )
 
     def start(self, start_line: int | None = None, *, step: bool = False) -> ProgramPlan:
         """Plan from the current configuration and start executing (from `start_line`).
@@ -424,9 +541,14 @@ class Interpreter:
                     self._emit(Event("finding", f.line, 0.0, f, f.message))
             if not plan.segments:
                 self._state = "done" if plan.ok else "error"
-                self._emit(Event("done" if plan.ok else "error", None, 0.0,
-                                 message="nothing to execute" if plan.ok else
-                                 "the program has errors"))
+                self._emit(
+                    Event(
+                        "done" if plan.ok else "error",
+                        None,
+                        0.0,
+                        message="nothing to execute" if plan.ok else "the program has errors",
+                    )
+                )
                 return plan
             self._state = "stepping" if step else "running"
             self._stop_after_segment = step
@@ -467,13 +589,19 @@ class Interpreter:
         play.entered = True
         seg = play.plan.segments[play.seg]
         for f in seg.trajectory.findings:
-            self._emit(Event("finding", seg.line, seg.start_time + (f.time or 0.0), f,
-                             f.message))
+            self._emit(Event("finding", seg.line, seg.start_time + (f.time or 0.0), f, f.message))
         if not seg.ok:
             self._state = "error"
             first = seg.trajectory.errors[0]
-            self._emit(Event("error", seg.line, seg.start_time,
-                             first, f"line {seg.line}: {first.code}: {first.message}"))
+            self._emit(
+                Event(
+                    "error",
+                    seg.line,
+                    seg.start_time,
+                    first,
+                    f"line {seg.line}: {first.code}: {first.message}",
+                )
+            )
             return False
         self._emit(Event("line-started", seg.line, seg.start_time))
         return True
@@ -503,8 +631,14 @@ class Interpreter:
                 if play.seg + 1 >= len(play.plan.segments):
                     play.t_seg = traj.duration
                     self._state = "done"
-                    self._emit(Event("done", None, seg.end_time,
-                                     message=f"cycle time {play.plan.cycle_time:.3f} s"))
+                    self._emit(
+                        Event(
+                            "done",
+                            None,
+                            seg.end_time,
+                            message=f"cycle time {play.plan.cycle_time:.3f} s",
+                        )
+                    )
                     return self._q.copy()
                 play.seg += 1
                 play.t_seg = 0.0
@@ -518,7 +652,9 @@ class Interpreter:
                 if not self._enter_segment():
                     return self._q.copy()
 
-    def run_to_end(self, dt: float | None = None, *, max_steps: int = 10_000_000) -> list[np.ndarray]:
+    def run_to_end(
+        self, dt: float | None = None, *, max_steps: int = 10_000_000
+    ) -> list[np.ndarray]:
         """Execute (from the current state) until done, stopped or an error, sampling every
         `dt` [s] (default: the control period). Returns the joint values visited."""
         dt = dt or self.options.dt

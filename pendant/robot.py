@@ -863,7 +863,9 @@ class Robot:
             dist = np.einsum("kbi,kbi->kb", step, step)
             dist[np.isnan(dist)] = np.inf
             best = np.argmin(dist, axis=1)
-            off = np.flatnonzero(best != b)
+            # leave b where another branch is nearer, or where b itself ends (NaN: when no
+            # branch is left there, argmin of all-inf rows may well be b)
+            off = np.flatnonzero((best != b) | ~np.isfinite(dist[:, b]))
             if off.size == 0 and np.isfinite(dist[-1, b]):
                 chain[start:] = b
                 break

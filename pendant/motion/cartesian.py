@@ -126,15 +126,21 @@ def circle_through(
             line (aux closer than `min_distance` to the line through the others).
     """
     S, I, T = (np.asarray(p, dtype=float) for p in (start, aux, end))
-    pairs = {"start and auxiliary": (S, I), "auxiliary and target": (I, T)}
-    if angle is None:
-        pairs["start and target"] = (S, T)
+    # with a swept angle too, the target is the third point that fixes the circle
+    pairs = {
+        "start and auxiliary": (S, I),
+        "auxiliary and target": (I, T),
+        "start and target": (S, T),
+    }
     for what, (a, b) in pairs.items():
         d = float(np.linalg.norm(a - b))
         if d < min_distance:
+            hint = (
+                "" if angle is None else " (with angle= as well: the target only fixes the circle)"
+            )
             raise CircleDegenerateError(
                 f"CIRC {what} points coincide ({d * 1e3:.3f} mm apart): three distinct points "
-                "are needed to define a circle",
+                f"are needed to define a circle{hint}",
                 distance=d,
             )
     u, v = I - S, T - S

@@ -51,8 +51,11 @@ def singularity_findings(robot, t, q, sigma, opt, *, severity="warning", what="m
         k = a + int(np.argmin(sigma[a:b]))
         s = robot.singularity(q[k])
         named = s.kind in ("wrist", "elbow", "shoulder")
+        article = "an" if s.kind[:1] in ("a", "e", "i", "o", "u") else "a"
         kind = (
-            f"a {s.kind} singularity" if named else f"a singularity (the TCP cannot move {s.kind})"
+            f"{article} {s.kind} singularity"
+            if named
+            else f"a singularity (the TCP cannot move {s.kind})"
         )
         out.append(
             Finding(
