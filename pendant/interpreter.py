@@ -229,7 +229,9 @@ def plan_program(
     q = robot.home.copy() if q_start is None else robot._check_q(q_start, "q_start").copy()
     q0 = q.copy()
     segments: list[Segment] = []
-    if program.tool is not None:
+    if program.tool is None:
+        robot.reset_tcp()  # a program without TOOL uses the robot's own TCP
+    else:
         frame, offset, line, col = program.tool
         tool = None
         if offset is not None:

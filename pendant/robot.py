@@ -130,6 +130,7 @@ class Robot:
         self._frame_names = tuple(f.name for f in model.frames if f.name != _TCP_FRAME)
         self._tcp_parent_frame = tcp_frame
         self._set_tcp(tcp_frame, tool)
+        self._default_tcp = (tcp_frame, None if tool is None else np.array(tool, dtype=float))
         self._task_rows = self._find_task_rows()
         self._full_pose = len(self._task_rows) == 6
         self._home = _readonly(home if home is not None else self.clip(np.zeros(self.dof)))
@@ -272,6 +273,12 @@ class Robot:
         self._tcp_parent_frame = frame
         self._tool = _readonly(T_frame_tcp)
         self._closed_form = closed_form.recognise(model, self._fid)
+
+    def reset_tcp(self) -> None:
+        """Back to the TCP the robot was loaded with (frame and tool offset)."""
+        frame, tool = self._default_tcp
+        with self._lock:
+            self._set_tcp(frame, tool)
 
     def set_tcp(self, frame: str | None = None, *, tool: np.ndarray | None = None) -> None:
         """Select the TCP: a frame of the model (default: keep the current one) and an optional
