@@ -1,0 +1,464 @@
+"""The web teach pendant: ``pendant serve`` and the :class:`PendantApp` it runs.
+
+Architecture (one process, one robot state shared by every browser):
+
+* viser's event loop receives browser messages; plain callbacks run on viser's thread pool.
+  Every callback is guarded (:class:`~pendant.web.callbacks.Ui`) and validates what it
+  receives (:mod:`~pendant.web.validate`); it only sets the latest setpoint on the
+  :class:`~pendant.web.controller.Controller` and returns.
+* the controller's loop thread is the only one that moves the robot: it executes the program
+  on the wall clock (the interpreter is deterministic on an injected clock), a Go to, a jog;
+  after each tick it calls :meth:`PendantApp._render` (on the loop thread), which updates the
+  scene (robot, TCP, trace, singularity overlay) and, throttled, the GUI.
+* a background worker replans the program preview (path coloured by sigma_min, findings)
+  when the program or the start configuration changes, and solves gizmo drags by IK (the
+  latest pose wins).
+* locks: the controller's (robot state and setpoints), the document's (the program file),
+  the interpreter's own; no lock is held while calling into another component's listeners.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import viser
+
+from ..errors import PendantError
+from ..interpreter import Event, ProgramPlan, _Resolve, resolve_position
+from ..motion import Trajectory
+from ..program import Program
+from ..robot import Robot
+from .callbacks import Ui
+from .controller import Controller, Notice, Snapshot
+from .document import ProgramDocument
+from .files import ProgramStore
+from .panels.jog import JogPanel
+from .panels.plots import PlotsPanel
+from .panels.program import ProgramPanel
+from .panels.status import StatusPanel
+from .panels.teach import TeachPanel
+from .scene import SceneView
+from .security import bind_warning, harden
+from .validate import Refused
+
+__all__ = ["PendantApp", "serve_main", "DEFAULT_PROGRAM", "choose_program"]
+
+DEFAULT_PROGRAM = "demo_ur5.pnd"
+"""Program opened by ``pendant serve`` without arguments (from ``programs/``)."""
+_GUI_PERIOD = 0.1  # [s] joint sliders, readout, gizmo: at most 10 updates a second
+_PREVIEW_DELAY = 0.6  # [s] after a jog ends, replan the preview from the new configuration
+
+
+class PendantApp:
+    """The teach pendant on a viser server.
+
+    Args:
+        server: A running viser server (``ViserServer(host="127.0.0.1", port=0)`` in tests).
+        robot: The robot.
+        store: The programs folder.
+        program_name: File name of the program to open (a new one if it does not exist).
+        geometry: 'visual' meshes (the product), or 'collision' (light, for browser tests).
+        host: The interface the server is bound to (for the origin check).
+        run_loop: Start the control-loop thread. Tests may leave it off and call
+            ``app.controller.tick(dt)`` to step deterministically.
+        period: Control-loop period while something moves [s]: the scene update rate.
+    """
+
+    def __init__(self, server: viser.ViserServer, robot: Robot, store: ProgramStore,
+                 program_name: str, *, geometry: str = "visual", host: str = "127.0.0.1",
+                 run_loop: bool = True, period: float = 0.02):
+        self.server = server
+        self.robot = robot
+        self.store = store
+        self.ui = Ui(server)
+        self.protections = harden(server, host=host)
+        server.gui.configure_theme(show_share_button=False, control_width="large",
+                                   brand_color=(25, 113, 194))
+        server.gui.set_panel_label(f"pendant · {robot.name}")
+        self._default_tcp = (robot.tcp_frame, robot.tool.copy())
+        self.document = ProgramDocument(store, program_name, robot_name=robot.name)
+        self.controller = Controller(robot, self.document.program, period=period)
+        self.scene = SceneView(server, robot, geometry=geometry)
+        self.status = StatusPanel(self)
+        tabs = server.gui.add_tab_group()
+        with tabs.add_tab("Jog", viser.Icon.ARROWS_MOVE):
+            self.jog = JogPanel(self)
+        with tabs.add_tab("Teach", viser.Icon.MAP_PIN):
+            self.teach = TeachPanel(self)
+        with tabs.add_tab("Program", viser.Icon.FILE_PENCIL):
+            self.program = ProgramPanel(self)
+        with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
+            self.plots = PlotsPanel(self)
+        self.tabs = tabs
+        server.gui.main_panel.dock_right()
+        server.gui.main_panel.set_width(430)
+
+        self._worker = ThreadPoolExecutor(max_workers=1, thread_name_prefix="pendant-worker")
+        self._preview_generation = 0
+        self._gizmo_lock = threading.Lock()
+        self._gizmo_pending = None
+        self._render_lock = threading.Lock()
+        self._shown_severity = None
+        self._last_gui = 0.0
+        self._last_overlay = 0.0
+        self._overlay_stale = False
+        self._pending_program: Program | None = None
+        self._state_key = None
+        self._was_jogging = False
+        self._closed = False
+        self.preview: ProgramPlan | None = None
+        """The latest preview plan (from the current configuration)."""
+        self.renders = 0
+        """Scene updates of the robot so far (the benchmark counts them)."""
+
+        self.scene.gizmo.on_update(self._gizmo_event)
+        self.document.subscribe(self._program_changed)
+        self.controller.on_snapshot(self._render)
+        self.controller.on_event(self._on_event)
+        self.controller.on_notice(self._on_notice)
+        self._program_changed(self.document.program)
+        self._render(self.controller.last_snapshot)
+        if run_loop:
+            self.controller.start()
+
+    def settle(self, timeout: float = 10.0) -> None:
+        """Wait until the background worker has done what was asked of it (tests)."""
+        self._worker.submit(lambda: None).result(timeout=timeout)
+
+    def close(self) -> None:
+        """Stop the control loop and the worker (the server is the caller's)."""
+        self._closed = True
+        self.controller.close()
+        self._worker.shutdown(wait=True, cancel_futures=True)
+
+    # ------------------------------------------------------------ permissions
+    def require_editable(self, field: str) -> None:
+        """Refuse changes to the program while it runs (or a Go to moves the robot)."""
+        c = self.controller
+        if c.program_active():
+            raise Refused(field, f"the program is {c.program_state}: stop it first")
+        if c.goto_active:
+            raise Refused(field, "a Go to motion is in progress: stop it first")
+
+    def refresh(self, *, force: bool = False) -> None:
+        """Enable and disable controls for the current state (the server checks again on
+        every click: a disabled control is a hint, not a protection)."""
+        c = self.controller
+        editable = not c.program_active() and not c.goto_active
+        jog_ok = c.jog_refusal() is None
+        self.jog.set_enabled(jog_ok)
+        self.teach.set_enabled(editable, jog_ok)
+        self.program.set_enabled(editable=editable, state=c.program_state, goto=c.goto_active)
+        if self.status.mode.disabled == editable:
+            self.status.mode.disabled = not editable
+        if force:
+            self.status.update(c.last_snapshot, force=True)
+            self.program.render()
+
+    # ------------------------------------------------------------ rendering
+    def _render(self, snap: Snapshot) -> None:
+        """After every tick of the control loop (on its thread)."""
+        if self._closed:
+            return
+        with self._render_lock:
+            now = time.monotonic()
+            first = self.renders == 0
+            if snap.moved or first:
+                self.scene.set_robot(snap.q, snap.T_base_tcp)
+                self.renders += 1
+                if snap.activity in ("program", "goto"):
+                    self.scene.trace_add(snap.T_base_tcp[:3, 3])
+            key = (snap.mode, snap.activity, snap.program_state, snap.line,
+                   self.controller.goto_active, self.controller.jog_refusal())
+            changed = snap.severity != self._shown_severity
+            if snap.moved and snap.severity != "ok":
+                self._overlay_stale = True
+            if changed or (self._overlay_stale and (now - self._last_overlay > 0.1
+                                                    or not snap.moved or key != self._state_key)):
+                self._shown_severity = snap.severity
+                self._last_overlay = now
+                self._overlay_stale = False
+                self.scene.set_singularity(snap.severity, snap.singularity, snap.T_base_tcp)
+                self.status.update(snap)
+            if key != self._state_key:
+                self._state_key = key
+                self.refresh()
+                self.status.update(snap)
+                self.program.render(snap)
+                self.program.show_progress(snap)
+                if snap.activity not in ("program", "goto"):
+                    self.scene.trace_flush()
+            if now - self._last_gui >= _GUI_PERIOD and (snap.moved or first
+                                                        or snap.activity == "program"):
+                self._last_gui = now
+                self.status.update(snap)
+                self.jog.show_joints(snap)
+                self.scene.set_gizmo(snap.T_base_tcp)
+                self.program.show_progress(snap)
+            jogging = snap.activity == "jog"
+            if self._was_jogging and not jogging:
+                self.status.update(snap)
+                self.jog.show_joints(snap)
+                self.scene.set_gizmo(snap.T_base_tcp)
+                self.schedule_preview(_PREVIEW_DELAY)
+            self._was_jogging = jogging
+
+    # ------------------------------------------------------------ program
+    def _program_changed(self, program: Program) -> None:
+        """The document changed (opened, taught, edited...): on the caller's thread."""
+        try:
+            self.controller.set_program(program)
+            self._pending_program = None
+        except Refused:
+            # another browser started the program meanwhile: the file is saved; the
+            # interpreter takes the new text when the run ends
+            self._pending_program = program
+            self.ui.notify("Saved while running", f"{self.document.name} changed on disk; the "
+                           "change applies when the program stops", level="warning")
+        if program.tool is None:  # a program without TOOL uses the robot's own TCP
+            frame, tool = self._default_tcp
+            self.robot.set_tcp(frame, tool=tool)
+        if program.robot is not None and not _same_robot(program.robot[0], self.robot):
+            self.ui.notify("Another robot's program",
+                           f"{self.document.name} is written for {program.robot[0]}; this "
+                           f"pendant runs {self.robot.name} (start it with pendant serve "
+                           f"{self.document.name})", level="warning")
+        self.teach.show_program(program)
+        self.program.show_program(program)
+        self.program.render()
+        self.schedule_preview(0.0)
+
+    def schedule_preview(self, delay: float) -> None:
+        """Replan the preview (path, findings, cycle time) on the worker, after `delay` [s];
+        a newer request supersedes an older one."""
+        self._preview_generation += 1
+        generation = self._preview_generation
+
+        def job():
+            if delay:
+                time.sleep(delay)
+            if generation == self._preview_generation and not self._closed:
+                self.ui.guard(self.update_preview)
+
+        try:
+            self._worker.submit(job)
+        except RuntimeError:  # shut down
+            pass
+
+    def update_preview(self) -> ProgramPlan | None:
+        """Plan the program from the current configuration and show the path and the
+        findings (skipped while a program runs: its own plan is shown)."""
+        c = self.controller
+        if c.program_active():
+            return None
+        plan = c.plan_preview()
+        self.preview = plan
+        traj = plan.trajectory
+        if traj is not None:
+            self.scene.set_path(traj.tcp_position, traj.sigma_min, warning=c.warning_sigma,
+                                danger=c.danger_sigma)
+        else:
+            self.scene.set_path(None, None, warning=c.warning_sigma, danger=c.danger_sigma)
+        self.scene.set_points(self._point_poses(plan.program))
+        self.program.show_plan(plan)
+        return plan
+
+    def _point_poses(self, program: Program) -> list[tuple[str, np.ndarray]]:
+        out = []
+        q = self.controller.q
+        for name, p in program.points.items():
+            try:
+                kind, value = resolve_position(self.robot, program, p.position, q)
+            except (_Resolve, PendantError, KeyError):
+                continue
+            out.append((name, self.robot.fk(value) if kind == "J" else value))
+        return out
+
+    def run_started(self, plan: ProgramPlan) -> None:
+        """A run (or a step) started with this plan."""
+        self.scene.trace_clear()
+        self.program.show_plan(plan, running=True)
+        if not plan.ok:
+            first = next(f for f in plan.findings if f.severity == "error")
+            self.ui.notify("The program has errors",
+                           f"it will stop at line {first.line}: {first.code}: {first.message}",
+                           level="warning")
+
+    def _on_event(self, event: Event) -> None:
+        """An interpreter event (on the loop thread)."""
+        self.program.on_event(event)
+        name = self.document.name
+        if event.kind == "line-started":
+            self.program.render()
+        elif event.kind == "paused":
+            self.ui.notify("Program paused", f"{name} before line {event.line}")
+        elif event.kind in ("stopped", "done", "error"):
+            self.scene.trace_flush()
+            outcome = {"stopped": f"stopped at line {event.line}",
+                       "done": f"done, cycle time {event.time:.2f} s",
+                       "error": event.message}[event.kind]
+            level = {"stopped": "warning", "done": "success", "error": "error"}[event.kind]
+            title = {"stopped": "Program stopped", "done": "Program done",
+                     "error": "Program error"}[event.kind]
+            self.ui.notify(title, f"{name}: {outcome}", level=level)
+            self.plot_last_run(outcome)
+            pending, self._pending_program = self._pending_program, None
+            if pending is not None:
+                self.ui.guard(lambda: self._program_changed(pending))
+            self.program.render()
+
+    def plot_last_run(self, outcome: str = "") -> Trajectory | None:
+        plan = self.controller.last_plan
+        traj = plan.trajectory if plan is not None else None
+        if traj is None:
+            return None
+        traj = crop(traj, self.controller.program_time)
+        self.plots.show(traj, name=self.document.name, outcome=outcome)
+        return traj
+
+    def _on_notice(self, notice: Notice) -> None:
+        level = {"info": "info", "warning": "warning", "error": "error"}[notice.level]
+        self.ui.notify(notice.title, notice.message, level=level)
+
+    # ------------------------------------------------------------ gizmo
+    async def _gizmo_event(self, event) -> None:
+        # async: runs on viser's event loop, in order; the IK itself runs on the worker
+        try:
+            if event.phase == "start":
+                self.scene.gizmo_dragging = True
+                return
+            with self._gizmo_lock:
+                self._gizmo_pending = (self.scene.gizmo_pose(), event.client, event.phase)
+            self._worker.submit(self._gizmo_work)
+        except Exception as exc:  # never let it reach the event loop
+            print(f"pendant: gizmo event failed: {exc!r}", file=sys.stderr)
+
+    def _gizmo_work(self) -> None:
+        with self._gizmo_lock:
+            pending, self._gizmo_pending = self._gizmo_pending, None
+        if pending is None:
+            return
+        pose, client, phase = pending
+        try:
+            self.ui.guard(lambda: self.gizmo_moved(pose), client=client)
+        finally:
+            if phase == "end":
+                self.scene.gizmo_dragging = False
+                self.scene.set_gizmo(self.controller.last_snapshot.T_base_tcp)
+
+    def gizmo_moved(self, T_base_tcp: np.ndarray) -> np.ndarray:
+        """The gizmo was dragged to a pose: jog there (IK). Returns the joint target."""
+        T = np.asarray(T_base_tcp, dtype=float)
+        if T.shape != (4, 4) or not np.all(np.isfinite(T)):
+            raise Refused("TCP gizmo", "expected a finite pose")
+        return self.controller.move_tcp_to(T)
+
+
+def _same_robot(spec: str, robot: Robot) -> bool:
+    if spec == robot.name:
+        return True
+    try:
+        return Path(spec).resolve() == Path(robot.urdf_path).resolve()
+    except (TypeError, OSError):
+        return False
+
+
+def crop(traj: Trajectory, t_end: float) -> Trajectory:
+    """The samples of `traj` up to time `t_end` [s]."""
+    k = int(np.searchsorted(traj.t, t_end + 1e-9, side="right"))
+    k = max(2, min(k, len(traj)))
+    return Trajectory(t=traj.t[:k], q=traj.q[:k], qd=traj.qd[:k], qdd=traj.qdd[:k],
+                      tcp=traj.tcp[:k], sigma_min=traj.sigma_min[:k], line=traj.line[:k],
+                      findings=tuple(f for f in traj.findings if (f.time or 0.0) <= t_end),
+                      max_deviation=traj.max_deviation,
+                      segment_starts=tuple(s for s in traj.segment_starts if s < k),
+                      kinds=traj.kinds)
+
+
+# ---------------------------------------------------------------- pendant serve
+def choose_program(program: str | None, *, cwd: Path | None = None) -> tuple[Path, str]:
+    """(programs folder, program file name) for ``pendant serve [PROGRAM]``.
+
+    With a PROGRAM, its folder is the programs folder. Without one: ``programs/`` (of the
+    current folder, else of the pendant checkout) and :data:`DEFAULT_PROGRAM`, else the first
+    program there, else a new ``untitled.pnd`` (created at the first change).
+    """
+    if program is not None:
+        p = Path(program).expanduser()
+        if not p.name.endswith(".pnd"):
+            raise PendantError(f"{program}: a program file ends in .pnd")
+        return (p.parent if str(p.parent) else Path(".")).resolve(), p.name
+    cwd = cwd or Path.cwd()
+    candidates = [cwd / "programs", Path(__file__).resolve().parents[2] / "programs"]
+    folder = next((d for d in candidates if d.is_dir()), candidates[0])
+    store = ProgramStore(folder)
+    names = store.names()
+    if DEFAULT_PROGRAM in names:
+        return store.root, DEFAULT_PROGRAM
+    if names:
+        return store.root, names[0]
+    return store.root, "untitled.pnd"
+
+
+def serve_main(args) -> int:
+    """``pendant serve [PROGRAM] [--robot SPEC] [--host 127.0.0.1] [--port 8080]``.
+
+    The environment variable ``PENDANT_MESHES=collision`` draws the robot with its collision
+    meshes (the browser tests use it: software rendering is slow with the visual meshes).
+    """
+    t0 = time.perf_counter()
+    from ..checking import DEFAULT_ROBOT
+
+    host = args.host or "127.0.0.1"
+    warning = bind_warning(host)
+    if warning:
+        print(f"pendant: {warning}", file=sys.stderr, flush=True)
+    folder, name = choose_program(args.program)
+    store = ProgramStore(folder)
+    spec = args.robot
+    if spec is None:
+        spec = DEFAULT_ROBOT
+        try:
+            prog = ProgramDocument(store, name, robot_name=DEFAULT_ROBOT).program
+            if prog.robot is not None:
+                spec = prog.robot[0]
+        except Refused:
+            pass
+    robot = Robot.load(spec)
+    geometry = os.environ.get("PENDANT_MESHES", "visual")
+    if geometry not in ("visual", "collision"):
+        geometry = "visual"
+    port = int(args.port)
+    server = viser.ViserServer(host=host, port=port, label="pendant", verbose=False)
+    app = PendantApp(server, robot, store, name, geometry=geometry, host=host)
+    actual = server.get_port()
+    shown_host = "localhost" if host in ("0.0.0.0", "::") else host
+    note = f" (port {port} was busy)" if port not in (0, actual) else ""
+    print(f"pendant: {robot.name} teach pendant ready at http://{shown_host}:{actual}/{note} "
+          f"in {time.perf_counter() - t0:.2f} s; program {store.root / name}. Ctrl+C stops.",
+          flush=True)
+
+    stop = threading.Event()
+
+    def on_signal(signum, frame):
+        stop.set()
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            signal.signal(sig, on_signal)
+        except ValueError:  # not the main thread
+            pass
+    try:
+        while not stop.wait(0.5):
+            pass
+    finally:
+        app.close()
+        server.stop()
+    return 0

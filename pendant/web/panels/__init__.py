@@ -1,0 +1,1 @@
+"""The pendant's panels: status (always visible), Jog, Teach, Program, Plots."""

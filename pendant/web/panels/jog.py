@@ -1,0 +1,180 @@
+"""Jogging: a slider per joint with -/+ steps, Cartesian jog X/Y/Z/A/B/C in the base or tool
+frame (held: continuous, a deadman; or by increments), and the TCP gizmo."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from ..controller import Snapshot
+from ..jogging import JOG_AXES
+from ..units import joint_scale, joint_unit
+from ..validate import Refused, choice, clamp, finite
+
+if TYPE_CHECKING:
+    from ..app import PendantApp
+
+__all__ = ["JogPanel", "INCREMENTS", "CARTESIAN_MODES", "FRAMES"]
+
+INCREMENTS = {"0.1 mm | 0.1°": 0.1, "1 mm | 1°": 1.0, "5 mm | 5°": 5.0, "10 mm | 10°": 10.0}
+"""Step of the -/+ buttons and of Cartesian increments, in mm (or deg)."""
+CARTESIAN_MODES = ("Hold: continuous", "Step: one increment")
+FRAMES = ("Base", "Tool")
+_AXIS_COLORS = {"X": "red", "Y": "green", "Z": "blue", "A": "gray", "B": "gray", "C": "gray"}
+_HOLD_HZ = 20.0
+_MINUS, _PLUS = "−", "+"
+
+
+class JogPanel:
+    """The Jog tab."""
+
+    def __init__(self, app: PendantApp):
+        self.app = app
+        gui, ui, c, robot = app.server.gui, app.ui, app.controller, app.robot
+        self.scale = joint_scale(robot)
+        self.increment = gui.add_dropdown(
+            "Increment", tuple(INCREMENTS), initial_value="1 mm | 1°",
+            hint="Step of the −/+ buttons and of Cartesian steps (mm for X/Y/Z and prismatic "
+            "joints, degrees for A/B/C and revolute joints)")
+        self.sliders: list = []
+        self.steps: list = []
+        q = np.asarray(c.q) * self.scale
+        with gui.add_folder("Joints"):
+            for i, name in enumerate(robot.joint_names):
+                lo = float(robot.lower_limits[i] * self.scale[i])
+                hi = float(robot.upper_limits[i] * self.scale[i])
+                slider = gui.add_slider(f"{name} [{joint_unit(robot, i)}]", round(lo, 2),
+                                        round(hi, 2), 0.1, float(clamp(round(q[i], 1), lo, hi)),
+                                        hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} "
+                                        f"{joint_unit(robot, i)}")
+                step = gui.add_button_group(f"J{i + 1} {_MINUS}/{_PLUS}", (_MINUS, _PLUS),
+                                            hint=f"Step joint {i + 1} ({name}) by the increment")
+                slider.on_update(ui.callback(self._slider_callback(i)))
+                step.on_click(ui.callback(self._step_callback(i)))
+                self.sliders.append(slider)
+                self.steps.append(step)
+        with gui.add_folder("Cartesian"):
+            self.frame = gui.add_dropdown("Frame", FRAMES, initial_value="Base",
+                                          hint="Jog along the base axes or the tool's axes")
+            self.cart_mode = gui.add_dropdown(
+                "Cartesian jog", CARTESIAN_MODES, initial_value=CARTESIAN_MODES[0],
+                hint="Hold: moves while the button is held, stops when released. "
+                "Step: each click moves by one increment.")
+            self.cart_buttons: dict[tuple[str, int], viser.GuiButtonHandle] = {}
+            for axis in JOG_AXES:
+                for sign in (-1, 1):
+                    b = gui.add_button(f"{axis} {_MINUS if sign < 0 else _PLUS}",
+                                       color=_AXIS_COLORS[axis],
+                                       hint=("rotate about " if axis in "ABC" else "move along ")
+                                       + {"A": "z", "B": "y", "C": "x"}.get(axis, axis.lower()))
+                    b.on_hold(ui.callback(self._hold_callback(axis, sign)), callback_hz=_HOLD_HZ)
+                    b.on_click(ui.callback(self._click_callback(axis, sign)))
+                    self.cart_buttons[(axis, sign)] = b
+        self.gizmo = gui.add_checkbox("TCP gizmo", True,
+                                      hint="Show the gizmo on the TCP: drag it to move the TCP "
+                                      "(solved by inverse kinematics)")
+
+        @self.gizmo.on_update
+        @ui.callback
+        def _(event):
+            app.scene.gizmo.visible = bool(self.gizmo.value) and c.jog_refusal() is None
+
+        for h in (self.increment, self.frame, self.cart_mode):
+            h.on_update(ui.callback(self._check_dropdown(h)))
+
+    # ------------------------------------------------------------ callbacks
+    def _check_dropdown(self, handle):
+        options = tuple(handle.options)
+        default = options[0] if handle is not self.increment else "1 mm | 1°"
+
+        def cb(event):
+            if handle.value not in options:
+                bad = handle.value
+                self.app.ui.show(handle, default)
+                raise Refused(handle.label, f"{bad!r} is not one of {', '.join(options)}")
+
+        return cb
+
+    def increment_value(self) -> float:
+        """The selected increment in mm (or deg)."""
+        return INCREMENTS[choice(self.increment.value, tuple(INCREMENTS), "Increment")]
+
+    def _slider_callback(self, i: int):
+        c, ui = self.app.controller, self.app.ui
+
+        def cb(event):
+            s = self.sliders[i]
+            try:
+                value = finite(s.value, s.label) / self.scale[i]
+                used = c.set_joint(i, value)
+            except Exception:  # refused or failed: show where the joint really is
+                ui.show(s, round(float(c.q[i] * self.scale[i]), 2))
+                raise
+            shown = round(used * self.scale[i], 2)
+            if abs(shown - float(s.value)) > 1e-6:
+                ui.show(s, shown)  # clamped into the limits: show what is used
+
+        return cb
+
+    def _step_callback(self, i: int):
+        c = self.app.controller
+
+        def cb(event):
+            g = self.steps[i]
+            sign = {_MINUS: -1.0, _PLUS: 1.0}[choice(g.value, (_MINUS, _PLUS), g.label)]
+            c.jog_joint_by(i, sign * self.increment_value() / self.scale[i])
+
+        return cb
+
+    def _frame(self) -> str:
+        return choice(self.frame.value, FRAMES, "Frame").lower()
+
+    def _hold_mode(self) -> bool:
+        return choice(self.cart_mode.value, CARTESIAN_MODES, "Cartesian jog") == \
+            CARTESIAN_MODES[0]
+
+    def _hold_callback(self, axis: str, sign: int):
+        c = self.app.controller
+
+        def cb(event):
+            if self._hold_mode():
+                c.jog_hold(axis, sign, self._frame())
+
+        return cb
+
+    def _click_callback(self, axis: str, sign: int):
+        c = self.app.controller
+
+        def cb(event):
+            if self._hold_mode():
+                c.jog_release(axis, sign, self._frame())  # the click comes on release
+            else:
+                inc = self.increment_value()
+                c.jog_increment(axis, sign, self._frame(), distance=inc / 1000.0,
+                                angle=math.radians(inc))
+
+        return cb
+
+    # ------------------------------------------------------------ state
+    def show_joints(self, snap: Snapshot) -> None:
+        """Show the robot's joint values on the sliders (not while a slider drag is being
+        followed: the operator's value is the target then)."""
+        if self.app.controller.joint_target is not None:
+            return
+        values = np.asarray(snap.q) * self.scale
+        for s, raw in zip(self.sliders, values, strict=True):
+            v = round(float(raw), 1) + 0.0  # + 0.0: no "-0.0"
+            if abs(float(s.value) - v) > 0.05:
+                self.app.ui.show(s, float(clamp(v, s.min, s.max)))
+
+    def set_enabled(self, enabled: bool) -> None:
+        for h in (*self.sliders, *self.cart_buttons.values()):
+            if h.disabled == enabled:
+                h.disabled = not enabled
+        for g in self.steps:  # viser cannot disable a button group: hide it
+            if g.visible != enabled:
+                g.visible = enabled
+        self.app.scene.gizmo.visible = enabled and bool(self.gizmo.value)

@@ -1,0 +1,187 @@
+"""The top of the pendant, always visible: the operating mode and what the robot is doing,
+the singularity banner, the mode and jog-speed controls, STOP, and the TCP readout."""
+
+from __future__ import annotations
+
+import html
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+import viser
+
+from ...transforms import abc_from_rotation
+from ..controller import MODE_DESCRIPTIONS, MODES, Snapshot
+from ..validate import choice, clamp, finite
+
+if TYPE_CHECKING:
+    from ..app import PendantApp
+
+__all__ = ["StatusPanel", "mode_badge_html", "banner_html"]
+
+_MODE_STYLE = {"T1": ("#ffd43b", "#000"), "T2": ("#ff922b", "#000"), "AUT": ("#339af0", "#fff")}
+_SEVERITY_STYLE = {"warning": ("#ffb000", "#000"), "danger": ("#e03131", "#fff")}
+
+
+def mode_badge_html(mode: str, activity: str, program_state: str, line: int | None,
+                    program_name: str) -> str:
+    """The mode indicator: a coloured badge with the mode, and what the robot is doing."""
+    bg, fg = _MODE_STYLE[mode]
+    if program_state in ("running", "stepping"):
+        doing = f"▶ RUNNING {html.escape(program_name)} · line {line}"
+    elif program_state == "paused":
+        doing = f"⏸ PAUSED {html.escape(program_name)} · line {line}"
+    elif activity == "goto":
+        doing = "⇢ GO TO"
+    elif activity == "jog":
+        doing = "✥ JOGGING"
+    else:
+        doing = "● IDLE"
+    return (
+        '<div id="pendant-mode" style="margin:0 0.5em 0.4em;display:flex;align-items:center;'
+        'gap:0.6em;font-family:system-ui,sans-serif">'
+        f'<span data-mode="{mode}" style="background:{bg};color:{fg};font-weight:800;'
+        'font-size:18px;padding:2px 10px;border-radius:5px;letter-spacing:1px;'
+        f'border:2px solid #0002">{mode}</span>'
+        '<span style="font-size:11.5px;line-height:1.25">'
+        f'<b>{html.escape(MODE_DESCRIPTIONS[mode])}</b><br>'
+        f'<span id="pendant-activity" style="font-weight:600">{doing}</span></span></div>')
+
+
+def banner_html(snapshot: Snapshot, robot, warning: float, danger: float) -> str:
+    """The singularity warning: kind, sigma_min, what to do."""
+    sing = snapshot.singularity
+    bg, fg = _SEVERITY_STYLE[snapshot.severity]
+    kind = sing.kind
+    title = (f"{kind.upper()} SINGULARITY" if kind in ("wrist", "elbow", "shoulder")
+             else f"SINGULARITY: cannot move {kind}")
+    level = "DANGER" if snapshot.severity == "danger" else "WARNING"
+    hint = _hint(kind, robot)
+    lost = sing.lost_direction
+    lin, ang = lost[:3], lost[3:]
+    if np.linalg.norm(lin) >= np.linalg.norm(ang):
+        d = np.round(lin / max(np.linalg.norm(lin), 1e-12), 2) + 0.0
+        lost_txt = "move along ({:+.2f}, {:+.2f}, {:+.2f})".format(*d)
+    else:
+        d = np.round(ang / max(np.linalg.norm(ang), 1e-12), 2) + 0.0
+        lost_txt = "rotate about ({:+.2f}, {:+.2f}, {:+.2f})".format(*d)
+    return (
+        f'<div id="pendant-singularity" data-severity="{snapshot.severity}" '
+        f'style="margin:0 0.5em 0.5em;background:{bg};color:{fg};border-radius:6px;'
+        'padding:6px 10px;font-family:system-ui,sans-serif;border:2px solid #0003">'
+        f'<div style="font-size:16px;font-weight:800">⚠ {level}: {html.escape(title)}</div>'
+        f'<div style="font-size:13px;font-weight:600">σmin = {sing.sigma_min:.4f} '
+        f"(amber &lt; {warning:.3f}, red &lt; {danger:.3f})</div>"
+        f'<div style="font-size:12px">The TCP can hardly {html.escape(lost_txt)} (arrow). '
+        f"{html.escape(hint)}</div></div>")
+
+
+def _hint(kind: str, robot) -> str:
+    names = robot.joint_names
+    if kind == "wrist" and len(names) >= 5:
+        return f"Axes 4 and 6 are aligned: turn {names[4]} away from 0°."
+    if kind == "elbow" and len(names) >= 3:
+        return f"The arm is stretched or folded: bend {names[2]}."
+    if kind == "shoulder" and len(names) >= 3:
+        return f"The wrist is over the base axis: move {names[1]} or {names[2]}."
+    return "Jog away from it: joint jogging always works."
+
+
+def readout_html(snapshot: Snapshot) -> str:
+    """TCP pose (base frame), sigma_min and TCP speed."""
+    T = snapshot.T_base_tcp
+    x, y, z = (T[:3, 3] * 1000.0).tolist()
+    a, b, c = (math.degrees(v) for v in abc_from_rotation(T[:3, :3]))
+
+    def cell(name, value, unit):
+        value = round(value, 1) + 0.0  # no "-0.0"
+        return (f'<span><span style="color:#868e96">{name}</span> '
+                f'<b style="display:inline-block;min-width:4.6em;text-align:right">{value:.1f}'
+                f'</b> <span style="color:#868e96">{unit}</span></span>')
+
+    cells = "".join([cell("X", x, "mm"), cell("Y", y, "mm"), cell("Z", z, "mm"),
+                     cell("A", a, "°"), cell("B", b, "°"), cell("C", c, "°")])
+    return (
+        '<div id="pendant-readout" style="margin:0 0.5em 0.3em;font-family:ui-monospace,Menlo,'
+        'Consolas,monospace;font-size:11.5px">'
+        '<div style="display:grid;grid-template-columns:repeat(3,auto);gap:0 0.8em">'
+        f"{cells}</div>"
+        f'<div style="color:#495057">TCP pose in the base frame · σmin '
+        f"<b>{snapshot.singularity.sigma_min:.4f}</b> · TCP speed "
+        f"<b>{snapshot.tcp_speed * 1000:.0f}</b> mm/s</div></div>")
+
+
+class StatusPanel:
+    """Mode indicator, singularity banner, mode / jog speed / STOP, readout."""
+
+    def __init__(self, app: PendantApp):
+        self.app = app
+        gui = app.server.gui
+        ui = app.ui
+        c = app.controller
+        snap = c.last_snapshot
+        # the mode and the singularity warning float over the 3D view: always in sight,
+        # whatever the control panel is scrolled to
+        self.hud = gui.add_panel()
+        with self.hud.add_tab("Status", viser.Icon.ROBOT):
+            self.mode_html = gui.add_html(mode_badge_html(c.mode, "idle", "idle", None,
+                                                          app.document.name))
+            self.banner = gui.add_html("", visible=False)
+        self.hud.float(x=-12, y=12, width=400)
+        self.mode = gui.add_dropdown("Mode", MODES, initial_value=c.mode,
+                                     hint="T1: manual reduced speed (TCP ≤ 250 mm/s); T2: manual "
+                                     "at programmed speed; AUT: programs only")
+        self.jog_speed = gui.add_slider("Jog speed [%]", 1, 100, 1, round(c.jog_override * 100),
+                                        hint="Override of every manual motion (jog, Go to)")
+        self.stop = gui.add_button("STOP", color="red", icon=viser.Icon.HAND_STOP,
+                                   hint="Stop the program, a Go to or a jog at once")
+        self.readout = gui.add_html(readout_html(snap))
+        self._shown = {}
+
+        @self.mode.on_update
+        @ui.callback
+        def _(event):
+            try:
+                c.set_mode(choice(self.mode.value, MODES, "Mode"))
+            finally:
+                ui.show(self.mode, c.mode)
+            app.refresh(force=True)
+
+        @self.jog_speed.on_update
+        @ui.callback
+        def _(event):
+            v = clamp(round(finite(self.jog_speed.value, "Jog speed [%]")), 1, 100)
+            c.set_jog_override(v / 100.0)
+            if v != self.jog_speed.value:
+                ui.show(self.jog_speed, v)
+
+        @self.stop.on_click
+        @ui.callback
+        def _(event):
+            c.stop()
+            app.refresh()
+
+    def update(self, snap: Snapshot, *, force: bool = False) -> None:
+        """Show the snapshot (the caller throttles)."""
+        app = self.app
+        badge = mode_badge_html(snap.mode, snap.activity, snap.program_state, snap.line,
+                                app.document.name)
+        self._set(self.mode_html, "content", badge, force)
+        if snap.severity == "ok":
+            if self.banner.visible:
+                self.banner.visible = False
+        else:
+            c = app.controller
+            self._set(self.banner, "content",
+                      banner_html(snap, app.robot, c.warning_sigma, c.danger_sigma), force)
+            if not self.banner.visible:
+                self.banner.visible = True
+        self._set(self.readout, "content", readout_html(snap), force)
+        if self.mode.value != snap.mode:
+            app.ui.show(self.mode, snap.mode)
+
+    def _set(self, handle, prop: str, value, force: bool) -> None:
+        key = (id(handle), prop)
+        if force or self._shown.get(key) != value:
+            self._shown[key] = value
+            setattr(handle, prop, value)

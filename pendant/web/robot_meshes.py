@@ -1,0 +1,242 @@
+"""The robot in the 3D scene: its URDF meshes under a tree of joint frames, posed from
+Pinocchio's joint values, plus a tinted copy for the singularity overlay.
+
+Built like :class:`viser.extras.ViserUrdf` (which it reads for the naming of the scene tree),
+but posed by its own fast path: only the frames of moving joints are sent, revolute joints
+send their rotation only, and the transforms are computed directly from the joint origins and
+axes (no yourdfpy scene-graph update). That is about five times cheaper than
+``ViserUrdf.update_cfg``, which matters at 50 scene updates a second.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
+
+import numpy as np
+import trimesh
+import viser
+
+from ..catalog import resolve_package_uri
+from ..robot import Robot
+from ..transforms import quaternion_from_rotation
+
+__all__ = ["RobotMeshes", "TINT_COLORS"]
+
+TINT_COLORS = {"warning": (255, 176, 0), "danger": (230, 30, 30)}
+"""Overlay colours of the robot near a singularity (RGB)."""
+
+
+@dataclass(frozen=True)
+class _Joint:
+    name: str
+    child: str
+    kind: str
+    """'revolute', 'prismatic' or 'fixed'."""
+    origin_wxyz: tuple[float, float, float, float]
+    origin_position: np.ndarray
+    origin_rotation: np.ndarray
+    axis: np.ndarray
+    source: int | None
+    """Index in Pinocchio's joint vector of the joint that drives it, or None."""
+    multiplier: float = 1.0
+    offset: float = 0.0
+    """q = multiplier * q[source] + offset (mimic joints; 1 and 0 otherwise)."""
+
+
+class RobotMeshes:
+    """The robot's meshes in the scene.
+
+    Args:
+        server: The viser server.
+        robot: The robot (its URDF is loaded with yourdfpy).
+        root: Scene name of the robot's root frame (created here).
+        geometry: 'visual' (the URDF's visual meshes) or 'collision' (its collision meshes,
+            much lighter, used by the browser tests); falls back to the visual meshes when the
+            URDF has no collision geometry.
+        tint: Also build the tinted copy used by :meth:`set_tint`.
+    """
+
+    def __init__(self, server: viser.ViserServer, robot: Robot, *, root: str = "/robot",
+                 geometry: str = "visual", tint: bool = True):
+        import yourdfpy
+
+        if geometry not in ("visual", "collision"):
+            raise ValueError(f"geometry must be 'visual' or 'collision', got {geometry!r}")
+        self._server = server
+        self._robot = robot
+        self._root = root
+        self.root_frame = server.scene.add_frame(root, show_axes=False)
+        self._tint_frame = None
+        self._frames: list[list] = []  # per copy: frame handle per joint
+        self._tint_meshes: list = []
+        self._tint_level: str | None = None
+        self._q: np.ndarray | None = None
+        self._joints: list[_Joint] = []
+        if robot.urdf_path is None:
+            return
+        path = Path(robot.urdf_path)
+        collision = geometry == "collision"
+        handler = partial(_resolve, urdf_path=path)
+        urdf = yourdfpy.URDF.load(
+            path, build_scene_graph=not collision, load_meshes=not collision,
+            build_collision_scene_graph=collision, load_collision_meshes=collision,
+            filename_handler=handler,
+        )
+        scene = urdf.collision_scene if collision else urdf.scene
+        if collision and (scene is None or not scene.geometry):
+            urdf = yourdfpy.URDF.load(path, build_scene_graph=True, load_meshes=True,
+                                      filename_handler=handler)
+            scene, collision = urdf.scene, False
+        self._joints = _joints(urdf, robot)
+        self._frames.append(self._build(urdf, scene, root, collision=collision, color=None))
+        if tint:
+            self._tint_frame = server.scene.add_frame(root + "_tint", show_axes=False,
+                                                      visible=False)
+            self._frames.append(self._build(urdf, scene, root + "_tint", collision=collision,
+                                            color=TINT_COLORS["warning"]))
+        self.set_q(robot.home)
+
+    # ------------------------------------------------------------ building
+    def _build(self, urdf, scene, root: str, *, collision: bool, color) -> list:
+        from viser.extras._urdf import _viser_name_from_frame
+
+        frames = []
+        for j in self._joints:
+            name = _viser_name_from_frame(scene, j.child, root)
+            frames.append(self._server.scene.add_frame(
+                name, show_axes=False, wxyz=j.origin_wxyz, position=j.origin_position))
+        for node, mesh in scene.geometry.items():
+            if not isinstance(mesh, trimesh.Trimesh):
+                continue
+            parent = scene.graph.transforms.parents[node]
+            T = urdf.get_transform(node, parent, collision_geometry=collision)
+            name = _viser_name_from_frame(scene, node, root)
+            placed = mesh.copy()
+            placed.apply_transform(T)
+            if color is None:
+                self._server.scene.add_mesh_trimesh(name, placed)
+            else:
+                self._tint_meshes.append(self._server.scene.add_mesh_simple(
+                    name, np.asarray(placed.vertices, dtype=np.float32),
+                    np.asarray(placed.faces, dtype=np.uint32), color=color, flat_shading=False))
+        return frames
+
+    # ------------------------------------------------------------ posing
+    def set_q(self, q: np.ndarray) -> None:
+        """Pose the robot at joint values `q` [rad or m] (Pinocchio's joint order)."""
+        self._q = np.array(q, dtype=float)
+        copies = self._frames[:1] if self._tint_level is None else self._frames
+        poses = self.joint_poses(self._q)
+        for frames in copies:
+            for (wxyz, position), frame in zip(poses, frames, strict=True):
+                if wxyz is not None:
+                    frame.wxyz = wxyz
+                if position is not None:
+                    frame.position = position
+
+    def joint_poses(self, q: np.ndarray) -> list[tuple]:
+        """Per URDF joint: (wxyz, position) of its child frame in its parent frame, each None
+        when it does not depend on q (fixed joints; the position of a revolute joint)."""
+        out = []
+        for j in self._joints:
+            if j.source is None or j.kind == "fixed":
+                out.append((None, None))
+                continue
+            v = j.multiplier * float(q[j.source]) + j.offset
+            if j.kind == "revolute":
+                s, c = math.sin(v / 2), math.cos(v / 2)
+                out.append((_qmul(j.origin_wxyz, (c, *(j.axis * s))), None))
+            else:  # prismatic
+                out.append((None, j.origin_position + j.origin_rotation @ (j.axis * v)))
+        return out
+
+    def set_tint(self, level: str | None) -> None:
+        """Show the robot tinted for a singularity: 'warning' (amber), 'danger' (red), or
+        None for its own colours."""
+        if level not in (None, *TINT_COLORS):
+            raise ValueError(f"unknown tint {level!r}")
+        if level == self._tint_level or self._tint_frame is None:
+            self._tint_level = level if self._tint_frame is not None else None
+            return
+        previous, self._tint_level = self._tint_level, level
+        with self._server.atomic():
+            if level is not None:
+                if previous is None and self._q is not None:
+                    self.set_q(self._q)  # bring the hidden copy to the current pose
+                for m in self._tint_meshes:
+                    m.color = TINT_COLORS[level]
+            self._tint_frame.visible = level is not None
+            self.root_frame.visible = level is None
+
+    @property
+    def tint(self) -> str | None:
+        return self._tint_level
+
+
+def _resolve(fname: str, *, urdf_path: Path) -> str:
+    return str(resolve_package_uri(fname, urdf_path))
+
+
+def _qmul(a, b) -> tuple[float, float, float, float]:
+    aw, ax, ay, az = a
+    bw, bx, by, bz = b
+    return (aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw)
+
+
+def _joints(urdf, robot: Robot) -> list[_Joint]:
+    index = {n: i for i, n in enumerate(robot.joint_names)}
+    locked = _locked_values(robot)
+    out = []
+    for j in urdf.joint_map.values():
+        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+        axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
+        axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
+        kind = {"revolute": "revolute", "continuous": "revolute",
+                "prismatic": "prismatic"}.get(j.type, "fixed")
+        if j.type not in ("revolute", "continuous", "prismatic", "fixed"):
+            warnings.warn(f"{j.name}: {j.type} joints are drawn fixed", stacklevel=2)
+        source, mult, offset = index.get(j.name), 1.0, 0.0
+        if j.mimic is not None and j.mimic.joint in index:
+            source = index[j.mimic.joint]
+            mult = float(j.mimic.multiplier if j.mimic.multiplier is not None else 1.0)
+            offset = float(j.mimic.offset if j.mimic.offset is not None else 0.0)
+        if source is None and kind != "fixed":
+            # a joint the robot model locked: draw it at its locked value
+            value = locked.get(j.name, 0.0)
+            origin = origin @ _motion(kind, axis, value)
+            kind = "fixed"
+        R = origin[:3, :3]
+        out.append(_Joint(j.name, j.child, kind, tuple(quaternion_from_rotation(R)),
+                          origin[:3, 3].copy(), R.copy(), axis, source, mult, offset))
+    return out
+
+
+def _motion(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
+    T = np.eye(4)
+    if kind == "revolute":
+        from ..transforms import exp_so3
+
+        T[:3, :3] = exp_so3(axis * value)
+    else:
+        T[:3, 3] = axis * value
+    return T
+
+
+def _locked_values(robot: Robot) -> dict[str, float]:
+    """Values of the joints the robot's catalog entry locks (e.g. the Panda's fingers)."""
+    try:
+        from ..catalog import resolve_robot
+
+        spec = resolve_robot(robot.name)
+        if robot.urdf_path is not None and Path(spec.urdf_path) == Path(robot.urdf_path):
+            return dict(spec.locked_joints)
+    except Exception:  # a robot loaded from a URDF path: nothing is locked
+        pass
+    return {}

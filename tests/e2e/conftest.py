@@ -1,0 +1,130 @@
+"""Fixtures of the browser tests: ``pendant serve`` in a subprocess on a free loopback port, and
+Debian's chromium driven by Playwright (never ``playwright install``).
+
+The tests run wherever /usr/bin/chromium exists. Without it they are skipped, except under CI
+(``CI`` set), where a missing browser is a failure: CI must run them for real.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                 "--no-first-run", "--disable-background-networking",
+                 "--disable-component-update", "--disable-sync", "--enable-unsafe-swiftshader"]
+READY_TIMEOUT = 30.0  # [s] for `pendant serve` to print that it is ready
+RENDER_TIMEOUT = 120_000  # [ms] software WebGL can starve the first seconds of a page
+POLL = 100  # [ms] poll page conditions on a timer: animation frames starve under software GL
+
+
+def _browser_available() -> str | None:
+    """None when the browser tests can run, else why not."""
+    if not Path(CHROMIUM).exists():
+        return f"{CHROMIUM} is missing (apt-get install -y chromium)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "Playwright for Python is not installed (pip install -e '.[test]')"
+    return None
+
+
+@pytest.fixture(scope="session")
+def browser_or_skip():
+    reason = _browser_available()
+    if reason is not None:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI must run the browser tests: {reason}")
+        pytest.skip(reason)
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class PendantServer:
+    """``pendant serve PROGRAM`` in a subprocess; stopped by its own pid."""
+
+    def __init__(self, program: Path, *, meshes: str = "collision", robot: str | None = None):
+        self.program = program
+        self.port = free_port()
+        env = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
+        cmd = [sys.executable, "-m", "pendant", "serve", str(program), "--host", "127.0.0.1",
+               "--port", str(self.port)]
+        if robot:
+            cmd += ["--robot", robot]
+        self.t_start = time.perf_counter()
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     text=True, env=env)
+        self.output: list[str] = []
+        self.ready_after = None
+        deadline = time.monotonic() + READY_TIMEOUT
+        while time.monotonic() < deadline:
+            line = self.proc.stdout.readline()
+            if not line:
+                break
+            self.output.append(line)
+            m = re.search(r"ready at http://[^:]+:(\d+)/", line)
+            if m:
+                self.port = int(m.group(1))
+                self.ready_after = time.perf_counter() - self.t_start
+                break
+        if self.ready_after is None:
+            self.stop()
+            raise RuntimeError("pendant serve did not start:\n" + "".join(self.output))
+        import threading
+
+        threading.Thread(target=self._drain, daemon=True).start()
+
+    def _drain(self) -> None:
+        for line in self.proc.stdout:
+            self.output.append(line)
+
+    @property
+    def url(self) -> str:
+        return f"http://127.0.0.1:{self.port}/"
+
+    def stop(self) -> None:
+        if self.proc.poll() is None:
+            os.kill(self.proc.pid, signal.SIGTERM)
+            try:
+                self.proc.wait(10)
+            except subprocess.TimeoutExpired:
+                os.kill(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(5)
+
+
+@pytest.fixture(scope="module")
+def chromium(browser_or_skip):
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p, tempfile.TemporaryDirectory(prefix="pendant-chromium-") as d:
+        context = p.chromium.launch_persistent_context(
+            d, executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS,
+            viewport={"width": 1400, "height": 900})
+        try:
+            yield context
+        finally:
+            context.close()
+
+
+def open_pendant(context, url: str):
+    """A new page on the pendant, once the 3D scene has rendered and the GUI responds."""
+    page = context.new_page()
+    page.goto(url)
+    page.wait_for_function("window.__viserTestpoints?.rendererInfo?.render?.triangles > 0",
+                           timeout=RENDER_TIMEOUT, polling=POLL)
+    page.get_by_role("button", name="STOP", exact=True).wait_for(timeout=RENDER_TIMEOUT)
+    return page
