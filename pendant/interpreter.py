@@ -28,7 +28,15 @@ from .program import Motion, Position, Program, Target, Wait
 from .robot import Robot
 from .transforms import transform_from_xyz_abc
 
-__all__ = ["Segment", "ProgramPlan", "plan_program", "Event", "Interpreter", "resolve_position"]
+__all__ = [
+    "Segment",
+    "ProgramPlan",
+    "plan_program",
+    "Event",
+    "Interpreter",
+    "ResolveError",
+    "resolve_position",
+]
 
 
 @dataclass(frozen=True)
@@ -93,11 +101,11 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
     """A written position in SI: ('J', q) or ('X', T_base_tcp).
 
     Raises:
-        _Resolve: a finding explains why it cannot be used.
+        ResolveError: a finding explains why it cannot be used.
     """
     if pos.kind == "J":
         if len(pos.values) != robot.dof:
-            raise _Resolve(
+            raise ResolveError(
                 Finding(
                     "wrong-arity",
                     "error",
@@ -117,7 +125,7 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
         if outside.size:
             i = int(outside[0])
             scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
-            raise _Resolve(
+            raise ResolveError(
                 Finding(
                     "joint-limit",
                     "error",
@@ -135,7 +143,7 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
         need = "6 values (x, y, z [mm], A, B, C [deg])" + (
             "" if robot.full_pose else " or 3 (x, y, z [mm])"
         )
-        raise _Resolve(
+        raise ResolveError(
             Finding(
                 "wrong-arity",
                 "error",
@@ -157,9 +165,12 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
     return "X", T
 
 
-class _Resolve(Exception):
+class ResolveError(PendantError):
+    """A position of a program cannot be used; ``finding`` says why and where."""
+
     def __init__(self, finding: Finding):
         self.finding = finding
+        super().__init__(finding.message)
 
 
 def _target(robot, program, target: Target, q_near, line):
@@ -169,7 +180,7 @@ def _target(robot, program, target: Target, q_near, line):
         pos = point.position
     try:
         return resolve_position(robot, program, pos, q_near)
-    except _Resolve as exc:
+    except ResolveError as exc:
         f = exc.finding
         if target.name is not None:  # report at the use, mention the definition
             f = Finding(
@@ -180,7 +191,7 @@ def _target(robot, program, target: Target, q_near, line):
                 col=target.col,
                 data=f.data,
             )
-        raise _Resolve(f) from None
+        raise ResolveError(f) from None
 
 
 def _still(robot, q, duration, dt) -> Trajectory:
@@ -262,7 +273,7 @@ def plan_program(
             continue
         try:
             seg, q = _plan_statement(robot, program, st, q, opt)
-        except _Resolve as exc:
+        except ResolveError as exc:
             seg = _failed(robot, q, st, exc.finding)
         findings += seg.findings
         segments.append(Segment(st.line, seg.kinds[0] if seg.kinds else "WAIT", seg, t))
@@ -295,7 +306,7 @@ def _plan_statement(robot, program, st, q, opt):
             try:
                 value = robot.ik(value, q)
             except UnreachableError as exc:
-                raise _Resolve(
+                raise ResolveError(
                     Finding(
                         "unreachable",
                         "error",
@@ -328,7 +339,7 @@ def _plan_statement(robot, program, st, q, opt):
                 options=opt,
             )
     except CircleDegenerateError as exc:
-        raise _Resolve(
+        raise ResolveError(
             Finding("circle-degenerate", "error", str(exc), line=line, col=st.targets[0].col)
         ) from None
     traj = _at(traj, line, col)

@@ -110,6 +110,7 @@ class Robot:
         home: np.ndarray | None,
         joint_kinds: Sequence[str],
         mesh_uris: Sequence[str] = (),
+        locked_joints: dict[str, float] | None = None,
         description: str = "",
     ):
         self._model = model
@@ -121,6 +122,8 @@ class Robot:
         self.urdf_path = urdf_path
         """The URDF the model was built from, or None."""
         self.mesh_uris = tuple(mesh_uris)
+        self.locked_joints = dict(locked_joints or {})
+        """URDF joints held fixed (not in the joint vector), name -> value [rad or m]."""
         self._joint_kinds = tuple(joint_kinds)
         self._lower = _readonly(model.lowerPositionLimit)
         self._upper = _readonly(model.upperPositionLimit)
@@ -247,6 +250,7 @@ class Robot:
             home=home,
             joint_kinds=joint_kinds,
             mesh_uris=info.mesh_uris,
+            locked_joints=locked,
             description=rs.description,
         )
 

@@ -94,15 +94,22 @@ def _limit_tcp_speed(robot, traj, q0, q1, velocity, acceleration, opt) -> Trajec
     peak = float(np.max(traj.tcp_speed)) if len(traj) > 1 else 0.0
     if peak <= opt.reduced_speed_limit:
         return traj
-    factor = peak / opt.reduced_speed_limit * 1.02
-    slower = plan_ptp(
-        robot,
-        q0,
-        q1,
-        velocity=velocity / factor,
-        acceleration=acceleration / factor**2,
-        options=MotionOptions(**{**opt.__dict__, "reduced_speed": False}),
-    )
+    # time scaling by f divides every TCP speed by f; aim 2 % under the limit, since the
+    # peak is measured between samples, and re-check (rounding to control periods moves it)
+    plain = MotionOptions(**{**opt.__dict__, "reduced_speed": False})
+    factor, slower = 1.0, traj
+    for _ in range(5):
+        factor *= float(np.max(slower.tcp_speed)) / (0.98 * opt.reduced_speed_limit)
+        slower = plan_ptp(
+            robot,
+            q0,
+            q1,
+            velocity=velocity / factor,
+            acceleration=acceleration / factor**2,
+            options=plain,
+        )
+        if float(np.max(slower.tcp_speed)) <= 0.98 * opt.reduced_speed_limit:
+            break
     note = Finding(
         "tcp-speed",
         "warning",

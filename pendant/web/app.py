@@ -31,7 +31,7 @@ import numpy as np
 import viser
 
 from ..errors import PendantError
-from ..interpreter import Event, ProgramPlan, _Resolve, resolve_position
+from ..interpreter import Event, ProgramPlan, ResolveError, resolve_position
 from ..motion import Trajectory
 from ..program import Program
 from ..robot import Robot
@@ -276,7 +276,7 @@ class PendantApp:
         for name, p in program.points.items():
             try:
                 kind, value = resolve_position(self.robot, program, p.position, q)
-            except (_Resolve, PendantError, KeyError):
+            except (ResolveError, PendantError, KeyError):
                 continue
             out.append((name, self.robot.fk(value) if kind == "J" else value))
         return out

@@ -230,13 +230,5 @@ def _motion(kind: str, axis: np.ndarray, value: float) -> np.ndarray:
 
 
 def _locked_values(robot: Robot) -> dict[str, float]:
-    """Values of the joints the robot's catalog entry locks (e.g. the Panda's fingers)."""
-    try:
-        from ..catalog import resolve_robot
-
-        spec = resolve_robot(robot.name)
-        if robot.urdf_path is not None and Path(spec.urdf_path) == Path(robot.urdf_path):
-            return dict(spec.locked_joints)
-    except Exception:  # a robot loaded from a URDF path: nothing is locked
-        pass
-    return {}
+    """Values of the URDF joints the robot model holds fixed (e.g. the Panda's fingers)."""
+    return dict(robot.locked_joints)

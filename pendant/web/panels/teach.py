@@ -11,7 +11,7 @@ import numpy as np
 import viser
 
 from ...errors import UnreachableError
-from ...interpreter import _Resolve, resolve_position
+from ...interpreter import ResolveError, resolve_position
 from ...program import Program, format_point_line
 from ..document import next_name
 from ..units import format_values, to_deg_mm
@@ -137,7 +137,7 @@ class TeachPanel:
         try:
             kind, value = resolve_position(app.robot, program, program.points[name].position,
                                            q_now)
-        except _Resolve as exc:
+        except ResolveError as exc:
             raise Refused("Go to", f"{name}: {exc.finding.message}") from None
         if kind == "J":
             return value
