@@ -418,7 +418,8 @@ class Robot:
                     f"shape {a.shape}",
                     argument=argument,
                 )
-        if not np.isfinite(a).all():
+        # one dot product is non-finite exactly when a value is NaN or inf (or absurdly large)
+        if not math.isfinite(float(a @ a)):
             raise InvalidInputError(f"values must be finite, got {a.tolist()}", argument=argument)
         return a
 
