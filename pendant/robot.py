@@ -282,6 +282,10 @@ class Robot:
         """Back to the TCP the robot was loaded with (frame and tool offset)."""
         frame, tool = self._default_tcp
         with self._lock:
+            if frame == self._tcp_parent_frame and np.array_equal(
+                self._tool, np.eye(4) if tool is None else tool
+            ):
+                return  # already there: keep the closed form recognised for it
             self._set_tcp(frame, tool)
 
     def set_tcp(self, frame: str | None = None, *, tool: np.ndarray | None = None) -> None:
@@ -291,8 +295,13 @@ class Robot:
         Raises:
             UnknownFrameError: `frame` is not a frame of the model.
         """
+        frame = frame or self._tcp_parent_frame
         with self._lock:
-            self._set_tcp(frame or self._tcp_parent_frame, tool)
+            if frame == self._tcp_parent_frame and np.array_equal(
+                self._tool, np.eye(4) if tool is None else np.asarray(tool, dtype=float)
+            ):
+                return  # unchanged: keep the closed form recognised for it
+            self._set_tcp(frame, tool)
 
     # ------------------------------------------------------------------ properties
     @property
