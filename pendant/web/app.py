@@ -78,7 +78,7 @@ class PendantApp:
         self.robot = robot
         self.store = store
         self.ui = Ui(server)
-        self.protections = harden(server, host=host)
+        self.protections = harden(server, host=host, refuse=self._refused)
         server.gui.configure_theme(show_share_button=False, control_width="large",
                                    brand_color=(25, 113, 194))
         server.gui.set_panel_label(f"pendant · {robot.name}")
@@ -137,6 +137,13 @@ class PendantApp:
         self._closed = True
         self.controller.close()
         self._worker.shutdown(wait=True, cancel_futures=True)
+
+    def _refused(self, client_id: int, field: str, reason: str) -> None:
+        """A browser's value or upload was dropped before any callback saw it: tell that
+        browser only (never every browser, even when it has gone)."""
+        client = self.server.get_clients().get(client_id)
+        if client is not None:
+            self.ui.notify("Not done", f"{field}: {reason}", level="warning", client=client)
 
     # ------------------------------------------------------------ permissions
     def require_editable(self, field: str) -> None:

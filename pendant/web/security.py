@@ -9,10 +9,24 @@ viser has no authentication and checks nothing a browser sends. On top of bindin
   could otherwise connect to ``ws://127.0.0.1:8080`` and jog the robot or rewrite programs.
   Connections whose ``Origin`` is not the pendant's own address are closed, and on a
   loopback bind the ``Host`` must be a loopback name (which also defeats DNS rebinding).
-* **values only**: a GUI update may carry any handle attribute (``update_cb``, ``removed``...);
-  only ``value`` updates are passed on.
-* **bounded uploads**: an upload announcing more than :data:`MAX_UPLOAD_BYTES` is dropped
-  before it is buffered.
+* **values only, of the input's type, within its limits**: a GUI update may carry any handle
+  attribute (``update_cb``, ``removed``...); only ``value`` updates are passed on, and only
+  values of the input's own type (a finite number for a slider, text for a text field...), one
+  of its options (dropdowns, button groups), no larger than :data:`MAX_VALUE_BYTES`
+  (:data:`MAX_TEXT_BYTES` for the program editor); numbers are clamped into the input's
+  ``min``/``max``. viser stores a value and sends it to every other browser *before* any
+  callback can check it: a NaN, a string cast to a number, a forged option or a 10 MB "point
+  name" would otherwise reach every browser (and every late joiner), and a callback could
+  read another browser's bad value. The callbacks check again (a value set from Python does
+  not come through here).
+* **bounded uploads, each to its own browser**: an upload announcing more than
+  :data:`MAX_UPLOAD_BYTES`, no bytes, more than :data:`MAX_UPLOAD_PARTS` parts, or while the
+  browser has :data:`MAX_UPLOADS_IN_FLIGHT` others unfinished, is dropped before it is
+  buffered; so is one whose parts exceed what it announced, or a part sent by another browser.
+  viser sends its upload acknowledgements to every browser and keeps them for late joiners
+  (one message per part, forever); they go to the uploading browser only. Each completed file
+  is kept for the upload's own callback (:func:`take_upload`): the button's value is shared,
+  and a second upload completing before the first callback ran would replace it.
 
 These reach into viser's message handlers (private attributes), so each is checked at
 install time; :func:`harden` returns what it installed and warns about what it could not.
@@ -21,16 +35,44 @@ install time; :func:`harden` returns what it installed and warns about what it c
 from __future__ import annotations
 
 import ipaddress
+import math
+import threading
 import warnings
+import weakref
+from collections import deque
+from collections.abc import Callable
 from urllib.parse import urlsplit
 
+import msgspec
 import viser
 from viser import _messages
 
-__all__ = ["harden", "is_loopback", "origin_allowed", "bind_warning", "MAX_UPLOAD_BYTES"]
+__all__ = [
+    "harden",
+    "is_loopback",
+    "origin_allowed",
+    "bind_warning",
+    "value_problem",
+    "take_upload",
+    "MAX_UPLOAD_BYTES",
+    "MAX_UPLOAD_PARTS",
+    "MAX_UPLOADS_IN_FLIGHT",
+    "MAX_VALUE_BYTES",
+    "MAX_TEXT_BYTES",
+]
 
 MAX_UPLOAD_BYTES = 1024 * 1024
 """Uploads announcing more bytes than this are dropped [bytes]."""
+MAX_UPLOAD_PARTS = 64
+"""Uploads announcing more parts than this are dropped (the browser sends 512 KiB parts)."""
+MAX_UPLOADS_IN_FLIGHT = 2
+"""Unfinished uploads a browser may have at once; more are dropped."""
+MAX_VALUE_BYTES = 4 * 1024
+"""GUI values larger than this (msgpack-encoded) are dropped [bytes] ..."""
+MAX_TEXT_BYTES = 512 * 1024
+"""... except for multi-line text fields (the program editor: programs are at most 256 KiB)."""
+Refuse = Callable[[int, str, str], None]
+"""``refuse(client_id, field, reason)``: tell a browser that its input was dropped."""
 _LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1", "[::1]")
 
 
@@ -77,14 +119,24 @@ def origin_allowed(origin: str | None, host_header: str | None, *, loopback_only
     return parts.netloc.lower() == host
 
 
-def harden(server: viser.ViserServer, *, host: str) -> list[str]:
-    """Install the protections above on `server`. Returns the names of those installed."""
+def harden(server: viser.ViserServer, *, host: str, refuse: Refuse | None = None) -> list[str]:
+    """Install the protections above on `server`. Returns the names of those installed.
+
+    Args:
+        server: The viser server.
+        host: The interface it is bound to.
+        refuse: Called (on the event loop) when a browser's GUI value or upload is dropped,
+            to tell that browser why (refused uploads are also printed).
+    """
     installed = []
     ws = server._websock_server
+    if refuse is None:
+        def refuse(client_id, field, reason):
+            pass
     for name, install in (("share-url", _no_share_url), ("origin", _same_origin),
                           ("values-only", _values_only), ("upload-size", _bounded_uploads)):
         try:
-            install(server, ws, host)
+            install(server, ws, host, refuse)
             installed.append(name)
         except Exception as exc:  # a viser whose internals changed
             warnings.warn(f"pendant: could not install the {name} protection: {exc}",
@@ -92,18 +144,18 @@ def harden(server: viser.ViserServer, *, host: str) -> list[str]:
     return installed
 
 
-def _no_share_url(server, ws, host) -> None:
+def _no_share_url(server, ws, host, refuse) -> None:
     for cls in (_messages.ShareUrlRequest, _messages.ShareUrlDisconnect):
         if cls in ws._incoming_handlers:
             ws.unregister_handler(cls)
 
-    def refuse(client_id, message) -> None:
+    def refuse_share(client_id, message) -> None:
         print(f"pendant: refused a share-URL request from browser {client_id}", flush=True)
 
-    ws.register_handler(_messages.ShareUrlRequest, refuse)
+    ws.register_handler(_messages.ShareUrlRequest, refuse_share)
 
 
-def _same_origin(server, ws, host) -> None:
+def _same_origin(server, ws, host, refuse) -> None:
     loopback_only = is_loopback(host)
     live = ws._live_connections  # checked now: fail at install, not at the first connection
 
@@ -126,31 +178,201 @@ def _same_origin(server, ws, host) -> None:
     ws.on_client_connect(check)
 
 
-def _values_only(server, ws, host) -> None:
+def value_problem(current, value) -> str | None:
+    """Why a browser's `value` cannot replace an input's `current` value (it is not of the
+    same type: a number, finite, for a number; true or false for a checkbox or a button; text
+    for text; as many of those for a vector), or None when it can."""
+    if isinstance(current, bool):
+        return None if isinstance(value, bool) else f"expected true or false, got {_brief(value)}"
+    if isinstance(current, int | float):
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            return f"expected a number, got {_brief(value)}"
+        if not math.isfinite(value):
+            return f"expected a finite number, got {value!r}"
+        return None
+    if isinstance(current, str):
+        return None if isinstance(value, str) else f"expected text, got {_brief(value)}"
+    if isinstance(current, tuple):
+        if not isinstance(value, list | tuple) or len(value) != len(current):
+            return f"expected {len(current)} values, got {_brief(value)}"
+        for c, v in zip(current, value, strict=True):
+            problem = value_problem(c, v)
+            if problem is not None:
+                return problem
+        return None
+    return "this input takes no value from a browser"
+
+
+def _brief(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _values_only(server, ws, host, refuse) -> None:
     original = server.gui._handle_gui_updates
+    handles = server.gui._gui_input_handle_from_uuid
     ws.unregister_handler(_messages.GuiUpdateMessage, original)
 
     async def values_only(client_id, message) -> None:
         updates = message.updates
         if not isinstance(updates, dict) or "value" not in updates:
             return
-        if len(updates) != 1:
-            message.updates = {"value": updates["value"]}
+        value = updates["value"]
+        handle = handles.get(message.uuid)
+        if handle is None:
+            return
+        state = handle._impl
+        props = state.props
+        field = getattr(props, "label", None) or "Input"
+        problem = value_problem(state.value, value)
+        options = getattr(props, "options", None)
+        if problem is None and options is not None and value not in options:
+            problem = f"{_brief(value)} is not one of {', '.join(map(str, options))}"
+        if problem is None and isinstance(value, str | list | tuple):
+            limit = MAX_TEXT_BYTES if getattr(props, "multiline", False) else MAX_VALUE_BYTES
+            size = len(msgspec.msgpack.encode(value))
+            if size > limit:
+                problem = f"{size} bytes is too long (at most {limit})"
+        if problem is not None:
+            refuse(client_id, field, problem)
+            return
+        clamped = value
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            lo, hi = getattr(props, "min", None), getattr(props, "max", None)
+            if lo is not None and value < lo:
+                clamped = lo
+            elif hi is not None and value > hi:
+                clamped = hi
+        message.updates = {"value": clamped}
         await original(client_id, message)
+        if clamped != value:  # the other browsers were sent the clamped value; and this one
+            client = server.get_clients().get(client_id)
+            if client is not None:
+                client._websock_connection.queue_message(
+                    _messages.GuiUpdateMessage(message.uuid, {"value": state.value}))
 
     ws.register_handler(_messages.GuiUpdateMessage, values_only)
 
 
-def _bounded_uploads(server, ws, host) -> None:
-    original = server.gui._handle_file_transfer_start
-    ws.unregister_handler(_messages.FileTransferStartUpload, original)
+class _Uploads:
+    """Completed uploads of one server, per upload button, until their callbacks take them."""
 
-    def bounded(client_id, message) -> None:
-        size = message.size_bytes
-        if not isinstance(size, int) or size < 0 or size > MAX_UPLOAD_BYTES:
-            print(f"pendant: refused an upload of {size!r} bytes from browser {client_id}",
-                  flush=True)
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._files: dict[str, deque] = {}
+
+    def put(self, uuid: str, client_id: int, file) -> None:
+        with self._lock:
+            self._files.setdefault(uuid, deque(maxlen=16)).append((client_id, file))
+
+    def discard(self, uuid: str, file) -> None:
+        with self._lock:
+            files = self._files.get(uuid, deque())
+            for k, (_, f) in enumerate(files):
+                if f is file:
+                    del files[k]
+                    return
+
+    def take(self, uuid: str, client_id: int | None):
+        with self._lock:
+            files = self._files.get(uuid)
+            for k, (cid, file) in enumerate(files or ()):
+                if cid == client_id:
+                    del files[k]
+                    return file
+        return None
+
+
+_UPLOADS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def take_upload(server: viser.ViserServer, handle, client_id: int | None):
+    """The file whose upload by browser `client_id` completed and called `handle`'s
+    callback (each file is taken once), or None (not uploaded through a hardened server:
+    use ``handle.value``)."""
+    uploads = _UPLOADS.get(server)
+    return None if uploads is None else uploads.take(handle._impl.uuid, client_id)
+
+
+def _bounded_uploads(server, ws, host, refuse) -> None:
+    gui = server.gui
+    states = gui._current_file_upload_states
+    handles = gui._gui_input_handle_from_uuid
+    buffer = ws._broadcast_buffer
+    start, part, finish = (gui._handle_file_transfer_start, gui._handle_file_transfer_part,
+                           gui._finish_file_upload)
+    ws.unregister_handler(_messages.FileTransferStartUpload, start)
+    ws.unregister_handler(_messages.FileTransferPart, part)
+    uploads = _UPLOADS[server] = _Uploads()
+
+    def route_acks(transfer: str, client_id: int) -> None:
+        """Take the acknowledgements of `transfer` out of the broadcast (every browser, and
+        kept for late joiners) and send them to the uploading browser only."""
+        acks = []
+
+        def match(m) -> bool:
+            if isinstance(m, _messages.FileTransferPartAck) and m.transfer_uuid == transfer:
+                acks.append(m)
+                return True
+            return False
+
+        buffer.remove_from_buffer(match)
+        client = server.get_clients().get(client_id)
+        if client is not None:
+            for ack in acks:
+                client._websock_connection.queue_message(ack)
+
+    def bounded_start(client_id, message) -> None:
+        size, parts = message.size_bytes, message.part_count
+        in_flight = sum(s["client_id"] == client_id for s in list(states.values()))
+        if not isinstance(size, int) or size < 1 or size > MAX_UPLOAD_BYTES:
+            problem = f"{size!r} bytes; a program has 1 to {MAX_UPLOAD_BYTES} bytes"
+        elif not isinstance(parts, int) or not 1 <= parts <= min(MAX_UPLOAD_PARTS, size):
+            problem = f"{parts!r} parts announced for {size} bytes"
+        elif message.transfer_uuid in states:
+            problem = "this transfer exists already"
+        elif in_flight >= MAX_UPLOADS_IN_FLIGHT:
+            problem = f"{in_flight} uploads are not finished yet"
+        else:
+            start(client_id, message)
             return
-        original(client_id, message)
+        print(f"pendant: refused an upload from browser {client_id}: {problem}", flush=True)
+        refuse(client_id, "Upload", problem)
 
-    ws.register_handler(_messages.FileTransferStartUpload, bounded)
+    def bounded_part(client_id, message) -> None:
+        state = states.get(message.transfer_uuid)
+        if state is None:
+            return
+        if state["client_id"] != client_id:
+            return  # another browser's transfer (its id was visible to every browser)
+        content = message.content
+        if not isinstance(content, bytes) or \
+                state["transferred_bytes"] + len(content) > state["total_bytes"]:
+            states.pop(message.transfer_uuid, None)
+            problem = f"more bytes than the {state['total_bytes']} announced"
+            print(f"pendant: dropped an upload from browser {client_id}: {problem}", flush=True)
+            refuse(client_id, "Upload", problem)
+            return
+        part(client_id, message)
+        route_acks(message.transfer_uuid, client_id)
+
+    def kept_finish(client_id, transfer_uuid, source_component_uuid) -> None:
+        # the file is kept for the callback *before* viser submits it to its thread pool
+        state = states.get(transfer_uuid)
+        handle = handles.get(source_component_uuid) if source_component_uuid else None
+        file = None
+        if state is not None and handle is not None:
+            parts = state["parts"]
+            if all(i in parts for i in range(state["part_count"])):
+                content = b"".join(parts[i] for i in range(state["part_count"]))
+                if len(content) == state["total_bytes"]:
+                    file = viser.UploadedFile(state["filename"], content)
+                    uploads.put(source_component_uuid, client_id, file)
+        before = None if handle is None else handle._impl.value
+        finish(client_id, transfer_uuid, source_component_uuid)
+        if file is not None and handle._impl.value is before:  # viser did not take it
+            uploads.discard(source_component_uuid, file)
+
+    ws.register_handler(_messages.FileTransferStartUpload, bounded_start)
+    ws.register_handler(_messages.FileTransferPart, bounded_part)
+    gui._finish_file_upload = kept_finish

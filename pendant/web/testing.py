@@ -8,18 +8,47 @@ how the tests show that the server validates what it receives.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
+import functools
+import math
+import os
 import threading
 import time
-from collections.abc import Callable
+import uuid as uuid_module
+from collections.abc import Callable, Iterator
+from pathlib import Path
 
 import msgspec
+import numpy as np
 import viser
 import zstandard
 from viser import _messages
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
-__all__ = ["RawClient", "decode_frame"]
+__all__ = [
+    "RawClient",
+    "decode_frame",
+    "wait_until",
+    "running_app",
+    "connect_clients",
+    "notifications",
+    "rss_bytes",
+    "thread_count",
+    "revolute_delta",
+    "UPLOAD_PART_BYTES",
+    "Load",
+    "LoadReport",
+    "ClientView",
+    "Reversal",
+    "LOAD_ROLES",
+    "GARBAGE_FRAMES",
+    "INVALID_POINT_NAMES",
+]
+
+UPLOAD_PART_BYTES = 512 * 1024
+"""Size of the parts the viser browser client cuts an upload into [bytes]."""
 
 
 def decode_frame(data: bytes) -> list[dict]:
@@ -40,10 +69,15 @@ class RawClient:
         host: ``Host`` header (default ``127.0.0.1:port``).
         register: Send the camera message that makes the server count the client as
             connected (GUI callbacks only run for connected clients).
+        keep: Which received messages to keep in :attr:`messages` (default: all). A long
+            run keeps only what it needs, so that the client's memory stays bounded.
+        on_message: Called on the reader thread with every received message (kept or not).
     """
 
     def __init__(self, port: int, *, origin: str | None = None, host: str | None = None,
-                 register: bool = True, timeout: float = 10.0):
+                 register: bool = True, timeout: float = 10.0,
+                 keep: Callable[[dict], bool] | None = None,
+                 on_message: Callable[[dict], None] | None = None):
         headers = {"Host": host} if host is not None else None
         self.ws = connect(f"ws://127.0.0.1:{port}", origin=origin,
                           subprotocols=[f"viser-v{viser.__version__}"],
@@ -52,6 +86,12 @@ class RawClient:
         self.messages: list[dict] = []
         """Every message received, in order, each with a ``_t`` receive time (perf_counter)."""
         self.closed = threading.Event()
+        self.frames_received = 0
+        """Websocket frames received from the server."""
+        self.largest_frame = 0
+        """Size of the largest frame received [bytes]."""
+        self._keep = keep
+        self._on_message = on_message
         self._cond = threading.Condition()
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
@@ -71,10 +111,15 @@ class RawClient:
                     continue
                 now = time.perf_counter()
                 msgs = decode_frame(data)
+                self.frames_received += 1
+                self.largest_frame = max(self.largest_frame, len(data))
                 with self._cond:
                     for m in msgs:
                         m["_t"] = now
-                        self.messages.append(m)
+                        if self._on_message is not None:
+                            self._on_message(m)
+                        if self._keep is None or self._keep(m):
+                            self.messages.append(m)
                     self._cond.notify_all()
         except Exception:
             pass
@@ -98,6 +143,30 @@ class RawClient:
     def hold(self, uuid: str, frequency: float) -> float:
         """One hold tick of a button."""
         return self.send(_messages.GuiButtonHoldMessage(uuid, frequency))
+
+    def send_bytes(self, payload: bytes | str) -> float:
+        """Send a raw websocket frame (binary for bytes, text for str): anything at all."""
+        t = time.perf_counter()
+        self.ws.send(payload)
+        return t
+
+    def upload(self, uuid: str, filename: str, content: bytes, *,
+               part_bytes: int = UPLOAD_PART_BYTES, size_bytes: int | None = None,
+               part_count: int | None = None) -> str:
+        """Upload a file to an upload button as the browser does (a start message, then the
+        content in parts). `size_bytes` and `part_count` override what is announced (a lying
+        client). Returns the transfer's id."""
+        parts = [content[i:i + part_bytes] for i in range(0, len(content), part_bytes)]
+        transfer = uuid_module.uuid4().hex
+        self.send(_messages.FileTransferStartUpload(
+            source_component_uuid=uuid, transfer_uuid=transfer, filename=filename,
+            mime_type="text/plain", part_count=len(parts) if part_count is None else part_count,
+            size_bytes=len(content) if size_bytes is None else size_bytes))
+        for i, part in enumerate(parts):
+            self.send(_messages.FileTransferPart(source_component_uuid=uuid,
+                                                 transfer_uuid=transfer, part_index=i,
+                                                 content=part))
+        return transfer
 
     # ------------------------------------------------------------ reading
     def wait_for(self, predicate: Callable[[dict], bool], *, timeout: float = 10.0,
@@ -128,6 +197,12 @@ class RawClient:
         with self._cond:
             return [m for m in self.messages if match(m)][-1]
 
+    def notifications(self) -> list[dict]:
+        """Notifications received (their props: ``title``, ``body``, ``color``...)."""
+        with self._cond:
+            return [m["props"] for m in self.messages
+                    if m.get("type") == "NotificationShowMessage"]
+
     def updates(self, uuid: str) -> list[dict]:
         """GuiUpdateMessages received for an element."""
         with self._cond:
@@ -140,3 +215,593 @@ class RawClient:
         except Exception:
             pass
         self._reader.join(timeout=2.0)
+
+
+# ---------------------------------------------------------------- test scaffolding
+def wait_until(predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
+    """Poll `predicate` every 10 ms until it is true.
+
+    Raises:
+        AssertionError: still false after `timeout` [s].
+    """
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return True
+        time.sleep(0.01)
+    raise AssertionError("timed out")
+
+
+@contextlib.contextmanager
+def running_app(folder: str | os.PathLike, robot, program_name: str, *,
+                text: str | None = None) -> Iterator:
+    """A :class:`~pendant.web.PendantApp` (collision meshes, control loop running) on a viser
+    server bound to 127.0.0.1 on a free port; closed and stopped on exit.
+
+    Args:
+        folder: The programs folder.
+        robot: The :class:`pendant.Robot`.
+        program_name: The program to open.
+        text: Written to the program file first, when given.
+    """
+    import viser
+
+    from . import PendantApp
+    from .files import ProgramStore
+
+    if text is not None:
+        (Path(folder) / program_name).write_text(text, encoding="utf-8")
+    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+    app = None
+    try:
+        app = PendantApp(server, robot, ProgramStore(folder), program_name,
+                         geometry="collision")
+        app.settle()
+        yield app
+    finally:
+        if app is not None:
+            app.close()
+        server.stop()
+
+
+def connect_clients(app, n: int = 1, **kwargs) -> list[RawClient]:
+    """`n` clients of `app`'s server from its own page (Origin = Host), each counted as
+    connected by the server before this returns. Keyword arguments go to
+    :class:`RawClient`."""
+    port = app.server.get_port()
+    before = len(app.server.get_clients())
+    clients = [RawClient(port, origin=f"http://127.0.0.1:{port}", **kwargs) for _ in range(n)]
+    wait_until(lambda: len(app.server.get_clients()) >= before + n)
+    return clients
+
+
+def notifications(client: RawClient) -> list[str]:
+    """The notifications a client received, as ``"title: body"``."""
+    return [f"{p['title']}: {p['body']}" for p in client.notifications()]
+
+
+def rss_bytes(pid: int | str = "self") -> int:
+    """Resident memory of a process (this one by default) [bytes] (Linux)."""
+    return _proc_status(pid, "VmRSS") * 1024
+
+
+def thread_count(pid: int | str = "self") -> int:
+    """Threads of a process (this one by default) (Linux)."""
+    return _proc_status(pid, "Threads")
+
+
+def _proc_status(pid, field: str) -> int:
+    with open(f"/proc/{pid}/status", encoding="ascii") as f:
+        for line in f:
+            if line.startswith(field + ":"):
+                return int(line.split()[1])
+    raise KeyError(field)
+
+
+def revolute_delta(wxyz_from, wxyz_to, axis=(0.0, 0.0, 1.0)) -> float:
+    """The signed angle [rad] about `axis` (in the frame's parent joint frame) between two
+    orientations of a frame that one revolute joint turns: the joint's motion between them,
+    whatever the joint's origin rotation."""
+    aw, ax, ay, az = (float(v) for v in wxyz_from)
+    bw, bx, by, bz = (float(v) for v in wxyz_to)
+    # conj(a) * b
+    w = aw * bw + ax * bx + ay * by + az * bz
+    x = aw * bx - ax * bw - ay * bz + az * by
+    y = aw * by + ax * bz - ay * bw - az * bx
+    z = aw * bz - ax * by + ay * bx - az * bw
+    s = x * axis[0] + y * axis[1] + z * axis[2]
+    return math.remainder(2.0 * math.atan2(s, w), 2.0 * math.pi)
+
+
+# ---------------------------------------------------------------- load
+LOAD_ROLES = ("probe", "joints", "joints", "joints", "cartesian", "cartesian", "teacher",
+              "runner", "garbage", "observer")
+"""The ten browsers of a :class:`Load`:
+
+* ``probe``: well-behaved; drags the first joint's slider back and forth at the GUI rate and
+  measures the jog latency (:class:`Reversal`);
+* ``joints``: drag the other joints' sliders at the GUI rate to random values, some beyond
+  the limits, some NaN or infinite, some of the wrong type;
+* ``cartesian``: hold the Z jog buttons (base frame) and release them;
+* ``teacher``: teaches points with valid names and invalid ones (``../x``, empty, unicode,
+  too long, a keyword), touches up existing ones (confirming or cancelling the dialog);
+* ``runner``: runs the program and stops it;
+* ``garbage``: values of the wrong type, too large, for ids that do not exist, clicks on
+  disabled buttons, lying uploads, and now and then a frame that is not a message at all
+  (then reconnects when the server drops it);
+* ``observer``: a browser that only watches.
+"""
+GARBAGE_FRAMES = (b"\xc1\xc1 not msgpack", msgspec.msgpack.encode({"type": "NoSuchMessage"}),
+                  "a text frame", msgspec.msgpack.encode([1, 2, 3]))
+"""Frames that are not viser messages (the server drops the connection that sends one)."""
+INVALID_POINT_NAMES = ("../x", "", "   ", "ñame", "名前", "p" * 40, "x" * 3000, "PTP", "1abc",
+                       "a-b", "../../etc/passwd")
+"""Point names the teacher tries; each must be refused."""
+_HOLD_HZ = 20.0  # the jog buttons' hold-callback rate (pendant.web.panels.jog)
+_NODE_CREATED = ("FrameMessage", "MeshMessage", "GlbMessage")  # the robot's scene nodes
+_MINUS = "\u2212"
+
+
+@dataclasses.dataclass(frozen=True)
+class Reversal:
+    """The probe reversed the direction of its slider drag."""
+
+    t: float
+    """When the reversing slider message was sent [s, perf_counter]."""
+    direction: int
+    """+1 or -1: the way the joint must now move."""
+    latency: float
+    """From the message to the first robot pose received that moved the joint that way [s];
+    inf when none came before the next reversal."""
+    eligible: bool
+    """No program run overlapped (jogging is refused while a program runs)."""
+
+
+@dataclasses.dataclass
+class LoadReport:
+    """What a :meth:`Load.run` did and saw."""
+
+    duration: float
+    """Length of the load [s]."""
+    roles: tuple[str, ...]
+    sent: list[int]
+    """Messages each client sent."""
+    frames: list[int]
+    """Websocket frames each client received."""
+    reversals: list[Reversal]
+    runs: list[tuple[float, float]]
+    """(Run clicked, STOP clicked) [s, perf_counter] of each program run."""
+    reconnects: int
+    """Times the garbage client was dropped by the server and connected again."""
+    taught: list[str]
+    """Point names the teacher was told were taught."""
+    errors: list[str]
+    """Failures inside the clients' loops (a well-behaved client must have none)."""
+    max_gap: float
+    """Longest time the observer received nothing, during the load [s]."""
+
+    def latencies(self) -> list[float]:
+        """Jog latencies of the eligible reversals [s] (inf: no response)."""
+        return [r.latency for r in self.reversals if r.eligible]
+
+    def messages_per_second(self) -> float:
+        return sum(self.sent) / self.duration
+
+    def frames_per_second(self) -> float:
+        return sum(self.frames) / self.duration
+
+    def latency_stats(self) -> tuple[float, float, float, int]:
+        """(median, p95, max) jog latency [s] and the number of samples."""
+        lat = sorted(self.latencies())
+        if not lat:
+            return math.nan, math.nan, math.nan, 0
+
+        def pct(p):
+            return lat[min(len(lat) - 1, math.ceil(p * len(lat)) - 1)]
+
+        return pct(0.5), pct(0.95), lat[-1], len(lat)
+
+
+class ClientView:
+    """What one client saw, kept small (the latest robot poses and GUI values, the probe's
+    joint motion, the observer's gaps) so that a long load keeps its memory bounded."""
+
+    def __init__(self, root: str, probe_frame: str, probe_axis):
+        self.root = root
+        self.probe_frame = probe_frame
+        self.probe_axis = probe_axis
+        self.poses: dict[str, list] = {}
+        """Robot frame name -> [wxyz, position] last received."""
+        self.values: dict[str, object] = {}
+        """GUI element uuid -> value last received."""
+        self.disabled: dict[str, bool] = {}
+        self.bad_values: list[tuple] = []
+        """(label, value, why) of values received that no browser should be shown."""
+        self._inputs: dict[str, dict] = {}
+        self.moves: list[tuple[float, float]] = []
+        """(time, joint motion [rad]) of the probe frame, one per orientation received."""
+        self.window = (math.inf, -math.inf)
+        self.max_gap = 0.0
+        self._last_t = None
+        self._lock = threading.Lock()
+
+    def feed(self, m: dict) -> None:
+        t = m["_t"]
+        if t != self._last_t:
+            if self._last_t is not None and self.window[0] <= t <= self.window[1]:
+                self.max_gap = max(self.max_gap, t - max(self._last_t, self.window[0]))
+            self._last_t = t
+        kind = m.get("type")
+        with self._lock:
+            if kind in _NODE_CREATED and m["name"].startswith(self.root):
+                self.poses[m["name"]] = [(1.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0)]  # viser's default
+            elif kind == "SetOrientationMessage" and m["name"].startswith(self.root):
+                pose = self.poses.setdefault(m["name"], [None, None])
+                if m["name"] == self.probe_frame and pose[0] is not None:
+                    self.moves.append((t, revolute_delta(pose[0], m["wxyz"], self.probe_axis)))
+                pose[0] = tuple(m["wxyz"])
+            elif kind == "SetPositionMessage" and m["name"].startswith(self.root):
+                self.poses.setdefault(m["name"], [None, None])[1] = tuple(m["position"])
+            elif kind == "GuiUpdateMessage":
+                updates, uuid = m["updates"], m["uuid"]
+                if uuid in self._inputs:  # limits and options: any seen so far (viser may
+                    spec = self._inputs[uuid]  # reorder a value and its new options)
+                    if updates.get("options") is not None:
+                        spec["options"] = set(spec.get("options") or ()) | set(updates["options"])
+                    for key, pick in (("min", min), ("max", max)):
+                        if updates.get(key) is not None and spec.get(key) is not None:
+                            spec[key] = pick(spec[key], updates[key])
+                if "value" in updates:
+                    self._check(uuid, updates["value"])
+                    self.values[uuid] = updates["value"]
+                if "disabled" in updates:
+                    self.disabled[uuid] = updates["disabled"]
+            elif kind and kind.startswith("Gui") and "value" in m and "uuid" in m:
+                props = m.get("props") if isinstance(m.get("props"), dict) else {}
+                self._inputs[m["uuid"]] = dict(props, _value=m["value"])
+                self.values[m["uuid"]] = m["value"]
+                if "disabled" in props:
+                    self.disabled[m["uuid"]] = props["disabled"]
+
+    def _check(self, uuid: str, value) -> None:
+        """Record a value no browser should be shown for this input (of another type, not
+        finite, outside its limits or options, too large)."""
+        from .security import MAX_TEXT_BYTES, MAX_VALUE_BYTES, value_problem
+
+        spec = self._inputs.get(uuid)
+        if spec is None:
+            return
+        problem = value_problem(spec["_value"], value)
+        if problem is None and isinstance(value, int | float) and not isinstance(value, bool):
+            lo, hi = spec.get("min"), spec.get("max")
+            if (lo is not None and value < lo) or (hi is not None and value > hi):
+                problem = f"outside [{lo}, {hi}]"
+        if problem is None and spec.get("options") is not None and value not in spec["options"]:
+            problem = "not an option"
+        if problem is None and isinstance(value, str):
+            limit = MAX_TEXT_BYTES if spec.get("multiline") else MAX_VALUE_BYTES
+            if len(value.encode("utf-8", "replace")) > limit:
+                problem = f"{len(value)} characters"
+        if problem is not None and len(self.bad_values) < 20:
+            self.bad_values.append((spec.get("label"), _brief_value(value), problem))
+
+    def robot_poses(self) -> dict[str, tuple]:
+        with self._lock:
+            return {name: tuple(p) for name, p in self.poses.items()}
+
+
+def _brief_value(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _keep(m: dict) -> bool:
+    """Messages a load client keeps: GUI elements (to find them by label), dialogs,
+    notifications; not the stream of poses and values (the views keep the latest)."""
+    kind = m.get("type", "")
+    if kind == "GuiUpdateMessage":
+        return not ({"value", "content"} & set(m["updates"]))
+    return kind.startswith("Gui") or kind in ("NotificationShowMessage", "FileTransferPartAck",
+                                              "ReplayDoneMessage")
+
+
+class Load:
+    """Several raw clients working a pendant at once, as in ``LOAD_ROLES``.
+
+    Args:
+        port: The pendant's port on 127.0.0.1.
+        joint_labels: Labels of the joint sliders, in joint order (the probe drags the first).
+        probe_frame: Scene name of the frame the first joint turns.
+        probe_axis: That joint's axis in its frame.
+        roles: One role per client (see :data:`LOAD_ROLES`).
+        seed: Seed of the clients' random choices.
+        rate: Messages per second of each dragging client (a browser sends about 20).
+        root: Scene name prefix of the robot's frames.
+    """
+
+    def __init__(self, port: int, joint_labels, *, probe_frame: str,
+                 probe_axis=(0.0, 0.0, 1.0), roles=LOAD_ROLES, seed: int = 0,
+                 rate: float = 20.0, root: str = "/robot/"):
+        self.port = port
+        self.origin = f"http://127.0.0.1:{port}"
+        self.joint_labels = list(joint_labels)
+        self.roles = tuple(roles)
+        self.rate = rate
+        self.probe_frame, self.probe_axis, self.root = probe_frame, probe_axis, root
+        self.seeds = np.random.SeedSequence(seed).spawn(len(self.roles))
+        self.views = [ClientView(root, probe_frame, probe_axis) for _ in self.roles]
+        self.clients: list[RawClient | None] = [None] * len(self.roles)
+        self.sent = [0] * len(self.roles)
+        self.errors: list[str] = []
+        self._reversals: list[tuple[float, int]] = []
+        self._runs: list[tuple[float, float]] = []
+        self._taught: list[str] = []
+        self._reconnects = 0
+        self._stop = threading.Event()
+
+    # ------------------------------------------------------------ clients
+    def _connect(self, k: int) -> RawClient:
+        c = self._client(self.views[k])
+        self.clients[k] = c
+        return c
+
+    def _client(self, view: ClientView) -> RawClient:
+        c = RawClient(self.port, origin=self.origin, keep=_keep, on_message=view.feed)
+        c.wait_for(lambda m: m.get("type") == "ReplayDoneMessage")  # has the whole state
+        return c
+
+    def watch(self) -> tuple[RawClient, ClientView]:
+        """One more client, that only watches (one joining late, say), once it has been sent
+        the whole state; the caller closes it."""
+        view = ClientView(self.root, self.probe_frame, self.probe_axis)
+        return self._client(view), view
+
+    def connect(self) -> None:
+        """Connect every client (and wait until each has the GUI)."""
+        for k in range(len(self.roles)):
+            self._connect(k)
+
+    def close(self) -> None:
+        self._stop.set()
+        for c in self.clients:
+            if c is not None:
+                c.close()
+
+    def _send(self, k: int, fn, *args, **kwargs):
+        c = self.clients[k]
+        out = fn(c, *args, **kwargs)
+        self.sent[k] += 1
+        return out
+
+    # ------------------------------------------------------------ running
+    def run(self, duration: float) -> LoadReport:
+        """Every client does its role for `duration` [s] (the program is stopped at the end);
+        returns what happened."""
+        if self.clients[0] is None:
+            self.connect()
+        t0 = time.perf_counter()
+        deadline = t0 + duration
+        for v in self.views:
+            v.window = (t0, deadline)
+        self._stop.clear()
+        threads = [threading.Thread(target=self._role, args=(k, deadline), daemon=True,
+                                    name=f"load-{k}-{role}")
+                   for k, role in enumerate(self.roles)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join(timeout=max(0.0, deadline - time.perf_counter()) + 15.0)
+        if any(t.is_alive() for t in threads):
+            self.errors.append("a client loop did not end")
+        self._stop.set()
+        reversals = self._latencies(deadline)
+        observer = [v for r, v in zip(self.roles, self.views, strict=True) if r == "observer"]
+        return LoadReport(
+            duration=duration, roles=self.roles, sent=list(self.sent),
+            frames=[0 if c is None else c.frames_received for c in self.clients],
+            reversals=reversals, runs=list(self._runs), reconnects=self._reconnects,
+            taught=list(self._taught), errors=list(self.errors),
+            max_gap=max((v.max_gap for v in observer), default=math.nan))
+
+    def _role(self, k: int, deadline: float) -> None:
+        role = self.roles[k]
+        rng = np.random.default_rng(self.seeds[k])
+        try:
+            getattr(self, f"_{role}")(k, rng, deadline)
+        except Exception as exc:  # recorded: the test says which client failed
+            if not (role == "garbage" and self._stop.is_set()):
+                self.errors.append(f"client {k} ({role}): {type(exc).__name__}: {exc}")
+
+    def _ticks(self, deadline: float, rate: float) -> Iterator[int]:
+        """0, 1, 2... at `rate` per second until the deadline (bounded in count too)."""
+        period = 1.0 / rate
+        next_t = time.perf_counter()
+        for n in range(int((deadline - next_t) * rate) + 2):
+            if time.perf_counter() >= deadline or self._stop.is_set():
+                return
+            yield n
+            next_t += period
+            time.sleep(max(0.0, next_t - time.perf_counter()))
+
+    def _sleep(self, seconds: float, deadline: float) -> None:
+        time.sleep(max(0.0, min(seconds, deadline - time.perf_counter())))
+
+    # ------------------------------------------------------------ roles
+    def _probe(self, k, rng, deadline) -> None:
+        c, view = self.clients[k], self.views[k]
+        slider = c.gui(self.joint_labels[0])["uuid"]
+        with view._lock:
+            if self.probe_frame not in view.poses:
+                raise RuntimeError(f"no pose received for {self.probe_frame}")
+            ref_wxyz = view.poses[self.probe_frame][0]
+        ref = math.radians(float(view.values[slider]))
+        per_direction = max(2, round(0.4 * self.rate))  # a reversal every 0.4 s
+        direction, target = 1, 0.0
+        for n in self._ticks(deadline, self.rate):
+            if n % per_direction == 0:
+                with view._lock:
+                    wxyz = view.poses[self.probe_frame][0]
+                angle = math.degrees(ref + revolute_delta(ref_wxyz, wxyz, self.probe_axis))
+                direction = -direction if abs(angle) < 45.0 else (-1 if angle > 0 else 1)
+                target = round(angle + 3.0 * direction, 1)
+                self._reversals.append((self._send(k, RawClient.set_value, slider, target),
+                                        direction))
+            else:
+                target = round(target + 0.5 * direction, 1)
+                self._send(k, RawClient.set_value, slider, target)
+
+    def _joints(self, k, rng, deadline) -> None:
+        c = self.clients[k]
+        sliders = [c.gui(label) for label in self.joint_labels[1:]]
+        wrong = ("abc", "12", None, [1.0], True, {"x": 1})
+        for _ in self._ticks(deadline, self.rate):
+            s = sliders[int(rng.integers(len(sliders)))]
+            lo, hi = float(s["props"]["min"]), float(s["props"]["max"])
+            r = rng.random()
+            if r < 0.8:
+                value = round(float(rng.uniform(max(lo, -170.0), min(hi, 170.0))), 1)
+            elif r < 0.9:  # beyond the limits: clamped
+                value = float(rng.choice([-1.0, 1.0]) * (hi + rng.uniform(1.0, 400.0)))
+            elif r < 0.95:  # refused
+                value = float(rng.choice([math.nan, math.inf, -math.inf]))
+            else:  # the wrong type: refused
+                value = wrong[int(rng.integers(len(wrong)))]
+            self._send(k, RawClient.set_value, s["uuid"], value)
+
+    def _cartesian(self, k, rng, deadline) -> None:
+        c = self.clients[k]
+        buttons = [c.gui(f"Z {_MINUS}")["uuid"], c.gui("Z +")["uuid"]]
+        while time.perf_counter() < deadline and not self._stop.is_set():
+            b = buttons[int(rng.integers(2))]
+            held = time.perf_counter() + float(rng.uniform(0.2, 0.6))
+            for _ in self._ticks(min(held, deadline), _HOLD_HZ):
+                self._send(k, RawClient.hold, b, _HOLD_HZ)
+            self._send(k, RawClient.set_value, b, True)  # released: the click
+            self._sleep(float(rng.uniform(0.05, 0.3)), deadline)
+
+    def _teacher(self, k, rng, deadline) -> None:
+        c = self.clients[k]
+        name, teach = c.gui("Point name")["uuid"], c.gui("Teach point")["uuid"]
+        fresh = 0
+        while time.perf_counter() < deadline and not self._stop.is_set():
+            r = rng.random()
+            if r < 0.45:
+                fresh += 1
+                value = f"t{k}_{fresh}"
+            elif r < 0.85:
+                value = INVALID_POINT_NAMES[int(rng.integers(len(INVALID_POINT_NAMES)))]
+            else:
+                value = str(rng.choice(["home", "a"]))
+            start = len(c.messages)
+            self._send(k, RawClient.set_value, name, value)
+            self._send(k, RawClient.set_value, teach, True)
+            if value in ("home", "a"):  # an existing point: this browser is asked to confirm
+                try:
+                    c.wait_for(lambda m: m.get("type") == "GuiButtonMessage"
+                               and m["props"].get("label") == "Cancel", start=start,
+                               timeout=1.0)
+                except TimeoutError:
+                    pass  # refused (a program runs)
+                else:
+                    label = f"Touch up {value}" if rng.random() < 0.5 else "Cancel"
+                    button = c.wait_for(lambda m, lb=label: m.get("type") == "GuiButtonMessage"
+                                        and m["props"].get("label") == lb, start=start)
+                    self._send(k, RawClient.set_value, button["uuid"], True)
+            self._sleep(float(rng.uniform(0.2, 0.4)), deadline)
+        for p in c.notifications():
+            if p["title"] == "Point taught":
+                self._taught.append(p["body"].split(" ", 1)[0])
+
+    def _runner(self, k, rng, deadline) -> None:
+        c = self.clients[k]
+        run, stop = c.gui("Run")["uuid"], c.gui("STOP")["uuid"]
+        try:
+            self._sleep(0.5, deadline)
+            while time.perf_counter() < deadline and not self._stop.is_set():
+                t_run = self._send(k, RawClient.set_value, run, True)
+                self._sleep(float(rng.uniform(0.5, 1.0)), deadline)
+                t_stop = self._send(k, RawClient.set_value, stop, True)
+                self._runs.append((t_run, t_stop))
+                self._sleep(float(rng.uniform(1.5, 2.5)), deadline)
+        finally:
+            self._send(k, RawClient.set_value, stop, True)
+
+    def _garbage(self, k, rng, deadline) -> None:
+        c = self.clients[k]
+        next_frame = time.perf_counter() + 1.0
+        while time.perf_counter() < deadline and not self._stop.is_set():
+            try:
+                if time.perf_counter() >= next_frame:
+                    self._send(k, RawClient.send_bytes,
+                               GARBAGE_FRAMES[int(rng.integers(len(GARBAGE_FRAMES)))])
+                    next_frame = time.perf_counter() + float(rng.uniform(1.0, 2.0))
+                    if not c.closed.wait(5.0):
+                        raise RuntimeError("the server kept a connection that sent garbage")
+                else:
+                    self._garbage_message(k, c, rng)
+                    self._sleep(float(rng.uniform(0.01, 0.05)), deadline)
+                    continue
+            except ConnectionClosed:
+                pass
+            c.close()
+            c = self._connect(k)
+            self._reconnects += 1
+
+    def _garbage_message(self, k, c: RawClient, rng) -> None:
+        view = self.views[k]
+        r = int(rng.integers(9))
+        send = functools.partial(self._send, k)
+        if r == 0:  # the wrong type for an input of every kind
+            label, value = [("Jog speed [%]", "fast"), ("Mode", 7), ("Increment", None),
+                            ("Program speed [%]", [1]), ("Start at line", "x"),
+                            ("TCP gizmo", "yes"), ("Point name", 42), ("Frame", 1.5),
+                            ("Run", "yes"), ("Upload .pnd", "file")][int(rng.integers(10))]
+            send(RawClient.set_value, c.gui(label)["uuid"], value)
+        elif r == 1:  # too large
+            label = ["Rename to", "File name", "Point name"][int(rng.integers(3))]
+            send(RawClient.set_value, c.gui(label)["uuid"], "r" * int(rng.integers(5000, 20000)))
+        elif r == 2:  # ids that do not exist, attributes that are not values
+            send(RawClient.set_value, f"no-such-{int(rng.integers(1000))}", 1.0)
+            send(RawClient.hold, "no-such", _HOLD_HZ)
+            send(RawClient.hold, c.gui("Z +")["uuid"], 13.0)
+            send(RawClient.send, _messages.GuiUpdateMessage(c.gui("Run")["uuid"],
+                                                            {"removed": True}))
+        elif r == 3:  # clicks on disabled buttons
+            for label in ("Save text", "Create", "Delete", "Rename"):
+                uuid = c.gui(label)["uuid"]
+                if view.disabled.get(uuid):
+                    send(RawClient.set_value, uuid, True)
+        elif r == 4:  # uploads that lie or name files outside
+            up = c.gui("Upload .pnd")["uuid"]
+            name = ["../evil.pnd", "/tmp/evil.pnd", "demo.pnd.bak", "sub/evil.pnd",
+                    ".evil.pnd"][int(rng.integers(5))]
+            send(RawClient.upload, up, name, b"ROBOT ur5\n# evil\n")
+            send(RawClient.upload, up, "empty.pnd", b"")
+            send(RawClient.upload, up, "liar.pnd", b"#" * 4096, size_bytes=10)
+            send(RawClient.upload, up, "parts.pnd", b"ROBOT ur5\n", part_count=10**6)
+        elif r == 5:  # out of range: clamped
+            label = ["Jog speed [%]", "Program speed [%]", "Start at line"][int(rng.integers(3))]
+            send(RawClient.set_value, c.gui(label)["uuid"], float(rng.choice([-1e9, 1e9])))
+        elif r == 6:
+            send(RawClient.send, _messages.ShareUrlRequest())
+        elif r == 7:  # a forged option
+            label = ["Mode", "Frame", "Cartesian jog", "Increment"][int(rng.integers(4))]
+            send(RawClient.set_value, c.gui(label)["uuid"], "../forged")
+        else:  # a step group hidden while a program runs, with a forged value
+            send(RawClient.set_value, c.gui(f"J2 {_MINUS}/+")["uuid"], "++")
+
+    def _observer(self, k, rng, deadline) -> None:
+        self._sleep(deadline - time.perf_counter(), deadline)
+
+    # ------------------------------------------------------------ results
+    def _latencies(self, deadline: float) -> list[Reversal]:
+        moves = list(self.views[self.roles.index("probe")].moves) \
+            if "probe" in self.roles else []
+        revs = sorted(self._reversals)
+        out = []
+        for i, (t, d) in enumerate(revs):
+            end = revs[i + 1][0] if i + 1 < len(revs) else deadline + 0.4
+            hit = next((tm for tm, dq in moves if t < tm < end and dq * d > 1e-7), None)
+            eligible = not any(a - 0.1 < end and t < b + 0.5 for a, b in self._runs)
+            out.append(Reversal(t, d, math.inf if hit is None else hit - t, eligible))
+        return out

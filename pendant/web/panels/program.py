@@ -15,6 +15,7 @@ from ...interpreter import Event, ProgramPlan
 from ...program import Program
 from ..controller import Snapshot
 from ..listing import render_findings_summary, render_listing
+from ..security import take_upload
 from ..validate import Refused, clamp, finite
 
 if TYPE_CHECKING:
@@ -102,8 +103,11 @@ class ProgramPanel:
 
     def uploaded(self, client=None) -> str:
         app = self.app
+        # this upload's own file: the button's value is shared, and a second upload may have
+        # completed since (taken before any refusal, so that it is not left for another)
+        f = take_upload(app.server, self.upload, None if client is None else client.client_id)
+        f = f if f is not None else self.upload.value
         app.require_editable("Upload")
-        f = self.upload.value
         name = app.document.upload(f.name, f.content)
         note = "" if name == f.name else f" (as {name}: {f.name} exists)"
         app.ui.notify("Program uploaded", f"{f.name} saved in the programs folder{note}",
