@@ -158,31 +158,3 @@ class Trajectory:
             segment_starts=tuple(starts),
             kinds=tuple(kinds),
         )
-
-    def resample(self, rate: float) -> Trajectory:
-        """Samples at `rate` [Hz] by linear interpolation (for CSV export and plots)."""
-        if rate <= 0:
-            raise ValueError("rate must be positive")
-        t = np.arange(0.0, self.duration + 0.5 / rate, 1.0 / rate)
-        t = t[t <= self.duration + 1e-12]
-        idx = np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 1)
-
-        def interp(a):
-            flat = a.reshape(len(a), -1)
-            out = np.stack([np.interp(t, self.t, flat[:, j]) for j in range(flat.shape[1])], 1)
-            return out.reshape((len(t),) + a.shape[1:])
-
-        tcp = interp(self.tcp)
-        return Trajectory(
-            t=t,
-            q=interp(self.q),
-            qd=interp(self.qd),
-            qdd=interp(self.qdd),
-            tcp=tcp,
-            sigma_min=interp(self.sigma_min),
-            line=self.line[idx],
-            findings=self.findings,
-            max_deviation=self.max_deviation,
-            segment_starts=(0,),
-            kinds=self.kinds,
-        )
