@@ -277,6 +277,7 @@ class Robot:
         self._tcp_parent_frame = frame
         self._tool = _readonly(T_frame_tcp)
         self._closed_form = closed_form.recognise(model, self._fid)
+        self._curvature_bound = self._second_derivative_bound()
 
     def reset_tcp(self) -> None:
         """Back to the TCP the robot was loaded with (frame and tool offset)."""
@@ -374,6 +375,26 @@ class Robot:
     def full_pose(self) -> bool:
         """True when inverse kinematics solves position and orientation (6 task rows)."""
         return self._full_pose
+
+    @property
+    def curvature_bound(self) -> float:
+        """M [m]: an upper bound of every |d2 p / dq_i dq_j| of the TCP position p, for any q.
+
+        For revolute joints these are cross products with a lever arm no longer than the
+        largest distance from a joint origin to the TCP, itself at most the sum of the link
+        lengths (plus prismatic strokes); for prismatic pairs at most 1. Recomputed with the
+        TCP."""
+        return self._curvature_bound
+
+    def _second_derivative_bound(self) -> float:
+        model = self._model
+        reach = sum(
+            float(np.linalg.norm(model.jointPlacements[j].translation))
+            for j in range(2, model.njoints)
+        )
+        reach += float(np.linalg.norm(model.frames[self._fid].placement.translation))
+        strokes = np.where(self._revolute, 0.0, np.abs(self._upper) + np.abs(self._lower))
+        return max(reach + float(np.sum(strokes)), 1.0)
 
     @property
     def closed_form_family(self) -> str | None:

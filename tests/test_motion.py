@@ -397,3 +397,20 @@ def test_finding_at_shifts_times():
     f = Finding("singularity", "warning", "m", time=1.0, data={"start": 0.5, "end": 1.5})
     g = f.at(line=7, time_offset=2.0)
     assert (g.line, g.time, g.data["start"], g.data["end"]) == (7, 3.0, 2.5, 3.5)
+
+
+@pytest.mark.parametrize("name", ["ur5", "irb120", "rr_planar", "rtt_cylindrical", "panda"])
+def test_curvature_bound_bounds_the_midpoint_deviation(name):
+    """The deviation check skips FK where |p(q_mid) - chord midpoint| <= M/8 (sum |dq|)^2
+    proves the TCP cannot leave the path: check that bound on random steps."""
+    robot = Robot.load(name)
+    M = robot.curvature_bound
+    rng = np.random.default_rng(5)
+    lo = np.maximum(robot.lower_limits, -np.pi)
+    hi = np.minimum(robot.upper_limits, np.pi)
+    for _ in range(500):
+        q = rng.uniform(lo, hi)
+        dq = rng.normal(0.0, 0.05, robot.dof)
+        p0, p1 = robot.fk(q)[:3, 3], robot.fk(q + dq)[:3, 3]
+        pm = robot.fk(q + dq / 2)[:3, 3]
+        assert np.linalg.norm(pm - (p0 + p1) / 2) <= M / 8 * np.abs(dq).sum() ** 2 + 1e-12

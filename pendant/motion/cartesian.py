@@ -326,17 +326,29 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
     if len(q):
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
-    dev = _deviation(robot, q, path)
+    dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance)
     return _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, sigma=sigma)
 
 
-def _deviation(robot, q, path) -> float:
+def _deviation(robot, q, path, p, tolerance) -> float:
     """Largest distance from the path of the TCP at the joint-space midpoints between samples
-    (where a controller interpolating joints linearly between IK points would put it)."""
+    (where a controller interpolating joints linearly between IK points would put it).
+
+    Computed by FK where it could matter; elsewhere bounded from above without FK: the TCP at
+    the joint midpoint is within M/8 (sum |dq_i|)^2 of the midpoint of the chord between the
+    two samples (Taylor, with |d2p/dqi dqj| <= M = :attr:`Robot.curvature_bound`), and the
+    chord midpoint is within its own distance of the path.
+    """
     if len(q) < 2:
         return 0.0
-    mid = 0.5 * (q[1:] + q[:-1])
-    return float(np.max(path.distance(robot.fk_positions(mid))))
+    step = np.abs(np.diff(q, axis=0)).sum(axis=1)
+    bound = path.distance(0.5 * (p[1:] + p[:-1])) + robot.curvature_bound / 8.0 * step**2
+    exact = bound > 0.1 * tolerance
+    worst = float(np.max(bound[~exact])) if (~exact).any() else 0.0
+    if exact.any():
+        mid = 0.5 * (q[1:][exact] + q[:-1][exact])
+        worst = max(worst, float(np.max(path.distance(robot.fk_positions(mid)))))
+    return worst
 
 
 def _ik_failure_finding(robot, res, time, kind) -> Finding:
