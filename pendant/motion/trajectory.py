@@ -68,7 +68,8 @@ class Trajectory:
     """(N,) program line each sample comes from (0 when not from a program)."""
     findings: tuple[Finding, ...] = ()
     max_deviation: float = 0.0
-    """Largest TCP deviation from the programmed path between samples [m] (0 for PTP)."""
+    """Largest TCP deviation from the programmed path between samples [m] (0 for PTP): exact
+    where it could approach the tolerance, a proven upper bound elsewhere."""
     segment_starts: tuple[int, ...] = (0,)
     """Index of the first sample of each motion segment."""
     kinds: tuple[str, ...] = field(default=())
