@@ -22,12 +22,12 @@ from .catalog import RobotSpec, resolve_package_uri, resolve_robot
 from .errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
 from .urdf import read_urdf
 
-__all__ = ["Robot", "Singularity", "IK_POSITION_TOLERANCE", "IK_ORIENTATION_TOLERANCE"]
+__all__ = ["Robot", "Singularity", "IkPathResult", "IK_TOLERANCE"]
 
-IK_POSITION_TOLERANCE = 1e-9
-"""Inverse kinematics converges when the TCP is this close to the target [m]."""
-IK_ORIENTATION_TOLERANCE = 1e-9
-"""... and its orientation this close [rad]."""
+IK_TOLERANCE = 1e-9
+"""Newton iterations stop when the pose error (the norm of log6 of the error transform, m and
+rad together; the position alone below six axes) is under this. Solutions are accepted within
+1e-6 m and 1e-6 rad."""
 
 _TCP_FRAME = "pendant_tcp"
 _SIX_AXIS_KINDS = ("wrist", "elbow", "shoulder")
@@ -137,7 +137,7 @@ class Robot:
         self._task_rows = self._find_task_rows()
         self._full_pose = len(self._task_rows) == 6
         self._home = _readonly(home if home is not None else self.clip(np.zeros(self.dof)))
-        self._arm_axes = self._six_axis_arm_axes()
+        self._industrial_6r = self._is_industrial_6r()
         self._w_seed = 1.0 / self._velocity  # seed distance: time-like, per axis speed
         # limits with the tolerance used when shifting revolute joints by whole turns;
         # prismatic joints cannot be shifted: their window is narrower than a turn anyway
@@ -614,7 +614,7 @@ class Robot:
             J6 = _frame_jacobian(
                 self._model, self._data, q, self._fid, pin.LOCAL_WORLD_ALIGNED
             ).copy()
-            measures = self._six_axis_measures(q) if self._arm_axes else {}
+            measures = self._six_axis_measures(q) if self._industrial_6r else {}
         J = J6[list(self._task_rows)]
         U, s, _ = np.linalg.svd(J)
         m = len(self._task_rows)
@@ -646,17 +646,14 @@ class Robot:
             measures=measures,
         )
 
-    def _six_axis_arm_axes(self):
-        """For a 6R arm whose axes 2 and 3 are parallel (the industrial geometry, UR included):
-        the joint ids; else None."""
+    def _is_industrial_6r(self) -> bool:
+        """True for a 6R arm whose axes 2 and 3 are parallel (the industrial geometry, UR
+        included): the arms whose singularities have the names wrist, elbow and shoulder."""
         if self.dof != 6 or not all(self._revolute):
-            return None
-        rng = np.random.default_rng(1)
-        q = self.clip(rng.uniform(-1, 1, 6))
+            return False
+        q = self.clip(np.random.default_rng(1).uniform(-1, 1, 6))
         axes, _ = self._axes(q)
-        if np.linalg.norm(np.cross(axes[1], axes[2])) > 1e-6:
-            return None
-        return True
+        return bool(np.linalg.norm(np.cross(axes[1], axes[2])) <= 1e-6)
 
     def _axes(self, q):
         """Joint axis directions and joint origins in the base frame (after FK at q)."""
@@ -961,7 +958,7 @@ class Robot:
         q = np.clip(q0, lo, hi)
         if self._full_pose:
             target = pin.SE3(T[:3, :3], T[:3, 3])
-            tol2 = IK_POSITION_TOLERANCE**2
+            tol2 = IK_TOLERANCE**2
             lam = 1e-8
             for _ in range(max_iterations):
                 pin.forwardKinematics(model, data, q)
@@ -986,7 +983,7 @@ class Robot:
         for _ in range(max_iterations):
             pin.forwardKinematics(model, data, q)
             err = p_target - pin.updateFramePlacement(model, data, fid).translation
-            if float(err @ err) < IK_POSITION_TOLERANCE**2:
+            if float(err @ err) < IK_TOLERANCE**2:
                 return q
             J = _frame_jacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)[rows]
             e = err[rows]

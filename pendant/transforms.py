@@ -23,11 +23,9 @@ __all__ = [
     "abc_from_rotation",
     "transform",
     "transform_from_xyz_abc",
-    "xyz_abc_from_transform",
     "quaternion_from_rotation",
     "rotation_from_quaternion",
     "slerp",
-    "rotation_angle",
     "log_so3",
     "exp_so3",
 ]
@@ -88,11 +86,6 @@ def transform_from_xyz_abc(x, y, z, a=0.0, b=0.0, c=0.0) -> np.ndarray:
     return transform(rotation_from_abc(a, b, c), (x, y, z))
 
 
-def xyz_abc_from_transform(T: np.ndarray) -> np.ndarray:
-    """(x, y, z [m], A, B, C [rad]) of a 4x4 transform."""
-    return np.array([*T[:3, 3], *abc_from_rotation(T[:3, :3])])
-
-
 def quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) with w >= 0 of a 3x3 rotation matrix."""
     m = np.asarray(R, dtype=float)
@@ -144,13 +137,6 @@ def log_so3(R: np.ndarray) -> np.ndarray:
         return 2.0 * q[1:]
     angle = 2.0 * math.atan2(s, q[0])
     return q[1:] / s * angle
-
-
-def rotation_angle(R_a: np.ndarray, R_b: np.ndarray) -> float:
-    """Angle [rad] of the rotation between two rotation matrices, in [0, pi]."""
-    c = (np.trace(R_a.T @ R_b) - 1.0) / 2.0
-    # acos loses precision near 0: use the quaternion form instead
-    return float(np.linalg.norm(log_so3(R_a.T @ R_b))) if c > 0.99 else math.acos(max(-1.0, c))
 
 
 def slerp(R_a: np.ndarray, R_b: np.ndarray, s: float | np.ndarray) -> np.ndarray:
