@@ -1,58 +1,81 @@
 """pendant: a teach pendant for industrial robots that runs in the browser.
 
-The headless core (kinematics, motion, programs) never imports viser; ``pendant.web`` does.
+The public API is re-exported here and imported lazily, on first use of a name (PEP 562):
+``import pendant`` costs nothing, so that ``pendant --version`` and ``pendant check --help``
+start without Pinocchio or viser. The headless core (kinematics, motion, language,
+execution, check) never imports viser; ``pendant.web`` does.
 """
 
-from .catalog import available_robots
-from .checking import ProgramReport, check_program, check_programs
-from .errors import (
-    InvalidInputError,
-    PendantError,
-    RobotLoadError,
-    UnknownFrameError,
-    UnreachableError,
-)
-from .findings import CODES, Finding
-from .interpreter import Event, Interpreter, ProgramPlan, plan_program
-from .motion import (
-    CircleDegenerateError,
-    MotionOptions,
-    Trajectory,
-    plan_circ,
-    plan_lin,
-    plan_ptp,
-)
-from .program import Program, load_program, parse_program, save_text_atomic
-from .robot import Robot, Singularity
+from __future__ import annotations
 
-__all__ = [
-    "CODES",
-    "CircleDegenerateError",
-    "Event",
-    "Finding",
-    "Interpreter",
-    "InvalidInputError",
-    "MotionOptions",
-    "PendantError",
-    "Program",
-    "ProgramPlan",
-    "ProgramReport",
-    "Robot",
-    "RobotLoadError",
-    "Singularity",
-    "Trajectory",
-    "UnknownFrameError",
-    "UnreachableError",
-    "available_robots",
-    "check_program",
-    "check_programs",
-    "load_program",
-    "parse_program",
-    "plan_circ",
-    "plan_lin",
-    "plan_ptp",
-    "plan_program",
-    "save_text_atomic",
-]
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+# public name -> the module that defines it
+_EXPORTS = {
+    "CODES": "findings",
+    "Finding": "findings",
+    "CircleDegenerateError": "errors",
+    "InvalidInputError": "errors",
+    "PendantError": "errors",
+    "ProgramEditError": "errors",
+    "RobotLoadError": "errors",
+    "UnknownFrameError": "errors",
+    "UnreachableError": "errors",
+    "available_robots": "catalog",
+    "ProgramReport": "checking",
+    "check_program": "checking",
+    "check_programs": "checking",
+    "Event": "interpreter",
+    "Interpreter": "interpreter",
+    "ProgramPlan": "interpreter",
+    "plan_program": "interpreter",
+    "MotionOptions": "motion",
+    "Trajectory": "motion",
+    "plan_circ": "motion",
+    "plan_lin": "motion",
+    "plan_ptp": "motion",
+    "Program": "program",
+    "load_program": "program",
+    "parse_program": "program",
+    "save_text_atomic": "storage",
+    "Robot": "robot",
+    "Singularity": "robot",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pendant' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # the next access is a plain attribute
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
+
+if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
+    from .catalog import available_robots
+    from .checking import ProgramReport, check_program, check_programs
+    from .errors import (
+        CircleDegenerateError,
+        InvalidInputError,
+        PendantError,
+        ProgramEditError,
+        RobotLoadError,
+        UnknownFrameError,
+        UnreachableError,
+    )
+    from .findings import CODES, Finding
+    from .interpreter import Event, Interpreter, ProgramPlan, plan_program
+    from .motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
+    from .program import Program, load_program, parse_program
+    from .robot import Robot, Singularity
+    from .storage import save_text_atomic

@@ -2,11 +2,31 @@
 
 Subclasses carry structured fields so that callers (the CLI, the web pendant, tests) can
 report them without parsing messages, and every message says what would have been valid.
+This module is a leaf: it imports nothing of pendant but the finding type.
+
+=========================  ==================================================================
+class                      raised when
+=========================  ==================================================================
+``RobotLoadError``         a robot cannot be loaded (unknown name, missing or malformed URDF)
+``InvalidInputError``      an argument has the wrong shape, is not finite, or out of domain
+``UnknownFrameError``      a frame name the robot model does not have
+``UnreachableError``       inverse kinematics found no solution within the joint limits
+``CircleDegenerateError``  the three points of a CIRC do not define a circle
+``ProgramEditError``       an edit of a program's text (teach, rename, delete) cannot be made
+``ResolveError``           a position written in a program cannot be used (carries a finding)
+``Refused``                a request to the pendant is not carried out (invalid value or
+                           not allowed in the current state)
+=========================  ==================================================================
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .findings import Finding
 
 __all__ = [
     "PendantError",
@@ -14,6 +34,10 @@ __all__ = [
     "InvalidInputError",
     "UnknownFrameError",
     "UnreachableError",
+    "CircleDegenerateError",
+    "ProgramEditError",
+    "ResolveError",
+    "Refused",
 ]
 
 
@@ -89,5 +113,54 @@ class UnreachableError(PendantError):
         self.best_q = best_q
         super().__init__(
             f"{message} (residual {self.position_error * 1e3:.3f} mm, "
-            f"{self.orientation_error * 180 / 3.141592653589793:.3f} deg)"
+            f"{math.degrees(self.orientation_error):.3f} deg)"
         )
+
+
+class CircleDegenerateError(PendantError):
+    """The three points of a CIRC do not define a circle (collinear or coincident).
+
+    Attributes:
+        distance: The smallest distance between two of the points, or of the auxiliary point
+            from the line through the other two [m].
+    """
+
+    code = "circle-degenerate"
+
+    def __init__(self, message: str, *, distance: float):
+        self.distance = float(distance)
+        super().__init__(message)
+
+
+class ProgramEditError(PendantError, ValueError):
+    """An edit of a program's text (teach, rename, delete a point) that cannot be made; the
+    message says what would be valid."""
+
+
+class ResolveError(PendantError):
+    """A position of a program cannot be used; ``finding`` says why and where.
+
+    Attributes:
+        finding: The finding to report (its code, line and column).
+    """
+
+    def __init__(self, finding: Finding):
+        self.finding = finding
+        super().__init__(finding.message)
+
+
+class Refused(PendantError):
+    """A request to the pendant that is not carried out: an invalid value, or an action
+    that is not allowed in the current state. The message says why and what would be
+    accepted; the web pendant shows it to the operator who asked.
+
+    Attributes:
+        field: The setting or action concerned, as the operator names it (``"Point name"``,
+            ``"Run"``, ``"Jog speed"``).
+        reason: Why it was refused.
+    """
+
+    def __init__(self, field: str, reason: str):
+        self.field = field
+        self.reason = reason
+        super().__init__(f"{field}: {reason}")

@@ -1,11 +1,14 @@
-"""Findings: what a check has to say about a motion or a program, at a time and a line."""
+"""Findings: what a check has to say about a motion or a program, at a time and a line, and
+what they mean for the exit status of a command. It imports only :mod:`pendant.units`."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 from typing import Any, Literal
 
-__all__ = ["Finding", "Severity", "CODES"]
+from .units import T1_SPEED_LIMIT
+
+__all__ = ["Finding", "Severity", "CODES", "EXIT_OK", "EXIT_FINDINGS", "EXIT_UNUSABLE"]
 
 Severity = Literal["error", "warning"]
 
@@ -23,12 +26,23 @@ CODES: dict[str, str] = {
     "joint-acceleration": "a motion needs a joint to accelerate beyond its limit",
     "singularity": "the robot passes close to a singular configuration",
     "circle-degenerate": "the three points of a CIRC are collinear or coincide",
-    "configuration-change": "the inverse kinematics changes branch in mid-path (a jump in q)",
+    "configuration-change": "the arm changes configuration: the inverse kinematics changes "
+    "branch in mid-path (a jump in q; an error), or a LIN / CIRC to a taught J(...) point ends "
+    "in another configuration than the one taught (a warning)",
     "path-deviation": "between samples the TCP leaves the programmed path by more than the "
     "tolerance",
-    "tcp-speed": "the TCP would exceed 250 mm/s in manual reduced-speed mode (T1)",
+    "tcp-speed": f"the TCP would exceed {T1_SPEED_LIMIT * 1e3:.0f} mm/s in manual reduced-speed "
+    "mode (T1)",
 }
 """Every finding code, with what it means. Codes are stable: tools may match on them."""
+
+EXIT_OK = 0
+"""Exit status of ``pendant check`` / ``pendant run``: no error finding (warnings allowed)."""
+EXIT_FINDINGS = 1
+"""Exit status: an error finding in some program."""
+EXIT_UNUSABLE = 2
+"""Exit status: unusable input (a missing or unreadable file, not UTF-8, a syntax error, an
+unknown robot, a bad command-line value)."""
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ from typing import Literal
 
 import numpy as np
 
-from .errors import PendantError, UnknownFrameError, UnreachableError
+from .errors import PendantError, ResolveError, UnknownFrameError, UnreachableError
 from .findings import Finding
 from .motion import (
     CircleDegenerateError,
@@ -163,14 +163,6 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
         fa, fb, fc = (math.radians(v) for v in fdef.position.values[3:])
         T = transform_from_xyz_abc(fx, fy, fz, fa, fb, fc) @ T
     return "X", T
-
-
-class ResolveError(PendantError):
-    """A position of a program cannot be used; ``finding`` says why and where."""
-
-    def __init__(self, finding: Finding):
-        self.finding = finding
-        super().__init__(finding.message)
 
 
 def _target(robot, program, target: Target, q_near, line):

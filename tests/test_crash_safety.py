@@ -15,7 +15,8 @@ from pendant.program import load_program
 
 TEACHER = r"""
 import itertools, sys
-from pendant.program import load_program, parse_program, save_text_atomic
+from pendant.program import load_program, parse_program
+from pendant.storage import save_text_atomic
 path = sys.argv[1]
 for k in itertools.count():
     prog = load_program(path)

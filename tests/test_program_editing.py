@@ -15,8 +15,8 @@ from pendant.program import (
     format_point_line,
     load_program,
     parse_program,
-    save_text_atomic,
 )
+from pendant.storage import save_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
 FILES = sorted((ROOT / "programs").glob("*.pnd")) + sorted(

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import InvalidInputError, PendantError
+from ..errors import CircleDegenerateError, InvalidInputError
 from ..findings import Finding
 from ..transforms import log_so3, slerp
 from .checks import jump_findings, limit_rate_findings, sigma_min_of, singularity_findings
@@ -23,21 +23,6 @@ __all__ = [
     "ArcPath",
     "circle_through",
 ]
-
-
-class CircleDegenerateError(PendantError):
-    """The three points of a CIRC do not define a circle (collinear or coincident).
-
-    Attributes:
-        distance: The smallest distance between two of the points, or of the auxiliary point
-            from the line through the other two [m].
-    """
-
-    code = "circle-degenerate"
-
-    def __init__(self, message: str, *, distance: float):
-        self.distance = float(distance)
-        super().__init__(message)
 
 
 # ---------------------------------------------------------------- path geometry

@@ -1,7 +1,7 @@
 """The program open in the pendant, and every change the operator makes to it.
 
 Each change (teach, touch-up, rename, delete, edited text, upload) is written to the program
-file at once and atomically (:func:`pendant.program.save_text_atomic`), so nothing is lost on
+file at once and atomically (:func:`pendant.storage.save_text_atomic`), so nothing is lost on
 reload or crash. Before changing the file, the document re-reads it: an edit made meanwhile by
 another tool is kept, not overwritten.
 

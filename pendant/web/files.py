@@ -12,7 +12,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from ..program import save_text_atomic
+from ..storage import save_text_atomic
 from .validate import Refused, program_file_name
 
 __all__ = ["ProgramStore", "MAX_PROGRAM_BYTES"]

@@ -11,7 +11,7 @@ import math
 import re
 from collections.abc import Sequence
 
-from ..errors import PendantError
+from ..errors import Refused
 from ..program import KEYWORDS
 
 __all__ = [
@@ -30,20 +30,6 @@ POINT_NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,31}")
 PROGRAM_NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]{0,59}\.pnd")
 """A program file name: a plain basename ending in ``.pnd`` (no folders, no dot files)."""
 _RESERVED = {k.upper() for k in KEYWORDS} | {"J", "X", "IN"}
-
-
-class Refused(PendantError):
-    """A request from the UI that the server does not carry out: an invalid value, or an
-    action that is not allowed in the current state. The message says why and what would be
-    accepted; it is shown to the operator as a notification.
-
-    Attributes:
-        field: The input or action concerned (e.g. ``"Point name"``, ``"Run"``).
-    """
-
-    def __init__(self, field: str, message: str):
-        self.field = field
-        super().__init__(f"{field}: {message}")
 
 
 def finite(value, field: str) -> float:

@@ -1,0 +1,82 @@
+"""Units at the edges: the one place where millimetres and degrees meet SI.
+
+Inside pendant everything is SI: joint values [rad] (revolute) or [m] (prismatic), lengths
+[m], angles [rad], times [s]. Program files and the web pendant speak millimetres and
+degrees; they convert here and nowhere else. It imports only numpy and :mod:`pendant.transforms`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from .transforms import transform_from_xyz_abc
+
+__all__ = [
+    "MM",
+    "DEG",
+    "T1_SPEED_LIMIT",
+    "joint_scale",
+    "joint_unit",
+    "to_deg_mm",
+    "from_deg_mm",
+    "format_joint_value",
+    "format_values",
+    "pose_from_mm_deg",
+]
+
+MM = 1e-3
+"""One millimetre [m]."""
+DEG = math.pi / 180.0
+"""One degree [rad]."""
+
+T1_SPEED_LIMIT = 0.25
+"""Largest TCP speed in manual reduced-speed mode T1 [m/s] (ISO 10218-1: 250 mm/s)."""
+
+
+def joint_scale(revolute: Sequence[bool] | np.ndarray) -> np.ndarray:
+    """(n,) factors from SI to the display unit of each joint: 180/pi (rad -> deg) for
+    revolute joints, 1000 (m -> mm) for prismatic ones."""
+    return np.where(np.asarray(revolute, dtype=bool), 1.0 / DEG, 1.0 / MM)
+
+
+def joint_unit(revolute: bool) -> str:
+    """'deg' for a revolute joint, 'mm' for a prismatic one."""
+    return "deg" if revolute else "mm"
+
+
+def to_deg_mm(q, revolute) -> np.ndarray:
+    """Joint values [rad or m] in degrees (revolute) or millimetres (prismatic)."""
+    return np.asarray(q, dtype=float) * joint_scale(revolute)
+
+
+def from_deg_mm(values, revolute) -> np.ndarray:
+    """Joint values in degrees (revolute) or millimetres (prismatic), in [rad or m]."""
+    return np.asarray(values, dtype=float) / joint_scale(revolute)
+
+
+def format_joint_value(value: float, revolute: bool, per: str = "", digits: int = 1) -> str:
+    """A joint quantity [SI] for a message: ``'12.3 deg/s'``, ``'4.0 mm'``; `per` is what it
+    is per ('', 's', 's^2', 'sample')."""
+    scale = 1.0 / DEG if revolute else 1.0 / MM
+    unit = joint_unit(revolute) + (f"/{per}" if per else "")
+    return f"{value * scale:.{digits}f} {unit}"
+
+
+def format_values(values: Iterable[float], digits: int = 2) -> str:
+    """``'0, -90, 90.5'``: at most `digits` decimals, trailing zeros dropped, no ``-0``."""
+    out = []
+    for v in values:
+        s = f"{v:.{digits}f}".rstrip("0").rstrip(".")
+        out.append("0" if s in ("-0", "") else s)
+    return ", ".join(out)
+
+
+def pose_from_mm_deg(values: Sequence[float]) -> np.ndarray:
+    """The 4x4 transform [m] of a pose written ``x, y, z [mm], A, B, C [deg]`` (KUKA's
+    A B C: ``R = Rz(A) Ry(B) Rx(C)``); three values give a pure translation."""
+    x, y, z = (v * MM for v in values[:3])
+    a, b, c = (v * DEG for v in values[3:6]) if len(values) >= 6 else (0.0, 0.0, 0.0)
+    return transform_from_xyz_abc(x, y, z, a, b, c)
