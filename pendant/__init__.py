@@ -24,7 +24,7 @@ _EXPORTS = {
     "RobotLoadError": "errors",
     "UnknownFrameError": "errors",
     "UnreachableError": "errors",
-    "available_robots": "catalog",
+    "available_robots": "kinematics",
     "ProgramReport": "checking",
     "check_program": "checking",
     "check_programs": "checking",
@@ -41,8 +41,9 @@ _EXPORTS = {
     "load_program": "program",
     "parse_program": "program",
     "save_text_atomic": "storage",
-    "Robot": "robot",
-    "Singularity": "robot",
+    "Robot": "kinematics",
+    "Singularity": "kinematics",
+    "Tool": "kinematics",
 }
 
 __all__ = sorted(_EXPORTS)
@@ -62,7 +63,6 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from .catalog import available_robots
     from .checking import ProgramReport, check_program, check_programs
     from .errors import (
         CircleDegenerateError,
@@ -77,5 +77,5 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     from .interpreter import Event, Interpreter, ProgramPlan, plan_program
     from .motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
     from .program import Program, load_program, parse_program
-    from .robot import Robot, Singularity
+    from .kinematics import Robot, Singularity, Tool, available_robots
     from .storage import save_text_atomic

@@ -95,7 +95,7 @@ def open_program(path: str | os.PathLike, robot_spec: str | None = None):
         robot (all 'unusable', exit code 2).
     """
     from .program import load_program
-    from .robot import Robot
+    from .kinematics import Robot
 
     p = str(path)
     try:

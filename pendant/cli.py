@@ -72,12 +72,12 @@ def _version() -> str:
 
 
 def _cmd_robots(args) -> int:
-    from .catalog import available_robots, resolve_robot
+    from .kinematics.catalog import available_robots, resolve_robot
 
     for name in available_robots():
         line = f"{name:18s} {resolve_robot(name).description}"
         if args.verbose:
-            from .robot import Robot
+            from .kinematics import Robot
 
             r = Robot.load(name)
             line += f"  [{r.dof} axes, TCP {r.tcp_frame}, IK {r.closed_form_family or 'numerical'}]"

@@ -25,8 +25,9 @@ from .motion import (
 )
 from .motion.checks import sample_kinematics
 from .program import Motion, Position, Program, Target, Wait
-from .robot import Robot
+from .kinematics import Robot, Tool
 from .transforms import transform_from_xyz_abc
+from .units import pose_from_mm_deg
 
 __all__ = [
     "Segment",
@@ -217,7 +218,8 @@ def plan_program(
     home), collecting every finding. Starting at `start_line` plans from the first executable
     statement on or after it (the first motion then approaches its target from `q_start`).
 
-    The program's TOOL statement selects the robot's TCP (this changes `robot`).
+    The program's TOOL statement selects the TCP: the plan is made with
+    ``robot.with_tool(...)`` (`robot` itself never changes).
     X positions are solved by IK nearest the configuration before the motion. After a
     statement with an error, planning goes on from the configuration that statement was
     meant to reach, so that one bad line does not hide the findings of the others. A statement
@@ -229,21 +231,16 @@ def plan_program(
     """
     opt = options or MotionOptions()
     findings: list[Finding] = list(program.errors)
-    q = robot.home.copy() if q_start is None else robot._check_q(q_start, "q_start").copy()
+    q = robot.home.copy() if q_start is None else robot.check_q(q_start, "q_start").copy()
     q0 = q.copy()
     segments: list[Segment] = []
     if program.tool is None:
-        robot.reset_tcp()  # a program without TOOL uses the robot's own TCP
+        robot = robot.with_tool(None)  # a program without TOOL uses the robot's own TCP
     else:
         frame, offset, line, col = program.tool
-        tool = None
-        if offset is not None:
-            v = offset.values
-            tool = transform_from_xyz_abc(
-                v[0] / 1000, v[1] / 1000, v[2] / 1000, *(math.radians(a) for a in v[3:])
-            )
+        tool = Tool(frame) if offset is None else Tool(frame, pose_from_mm_deg(offset.values))
         try:
-            robot.set_tcp(frame, tool=tool)
+            robot = robot.with_tool(tool)
         except UnknownFrameError as exc:
             findings.append(
                 Finding(
@@ -441,7 +438,7 @@ class Interpreter:
         self._lock = threading.RLock()
         self._subscribers: list[Callable[[Event], None]] = []
         self._program = program
-        self._q = robot.home.copy() if q_start is None else robot._check_q(q_start).copy()
+        self._q = robot.home.copy() if q_start is None else robot.check_q(q_start).copy()
         self._override = 1.0
         self._state: State = "idle"
         self._play: _Playback | None = None
@@ -520,7 +517,7 @@ class Interpreter:
         with self._lock:
             if self._state in ("running", "stepping"):
                 raise PendantError("cannot move the robot by hand while a program runs")
-            self._q = self.robot._check_q(q).copy()
+            self._q = self.robot.check_q(q).copy()
 
     def plan(self, start_line: int | None = None) -> ProgramPlan:
         """Plan the program from the current configuration (see :func:`plan_program`)."""

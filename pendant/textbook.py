@@ -14,7 +14,7 @@ import sys
 import numpy as np
 
 from .motion import MotionOptions, Trajectory, plan_lin
-from .robot import Robot
+from .kinematics import Robot
 
 __all__ = ["abcd_points", "abcd_trajectory", "rr_joint_rates_eq_3_15"]
 

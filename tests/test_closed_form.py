@@ -1,4 +1,4 @@
-"""Closed-form IK (pendant.closed_form) against Pinocchio's forward kinematics.
+"""Closed-form IK (pendant.kinematics.ik.closed_form) against Pinocchio's forward kinematics.
 
 Every check goes through Pinocchio FK: a solution row is accepted only if FK(row) reproduces the
 target pose within POSE_TOL (rotation entries [-] and translation [m], max abs difference).
@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pendant.closed_form import ClosedFormIK, recognise
+from pendant.kinematics.ik.closed_form import ClosedFormIK, recognise
 
 POSE_TOL = 1e-9  # FK(solution) vs target, max abs entry difference [-] / [m]
 Q_TOL = 1e-7  # a solution row vs the sampled q, modulo 2 pi [rad]

@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from pendant.findings import CODES
 from pendant.interpreter import plan_program
 from pendant.program import parse_program
-from pendant.robot import Robot
+from pendant.kinematics import Robot
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = sorted((ROOT / "programs").glob("*.pnd")) + sorted((ROOT / "tests").rglob("*.pnd"))

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from pendant import Robot, RobotLoadError
-from pendant.urdf import MAX_URDF_BYTES
+from pendant.kinematics.urdf import MAX_URDF_BYTES
 
 GOOD_JOINT = (
     "<link name='base'/><link name='l1'>{visual}</link>"

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import CircleDegenerateError, InvalidInputError
 from ..findings import Finding
+from ..kinematics.checks import check_transform
 from ..transforms import log_so3, slerp
 from .checks import jump_findings, limit_rate_findings, sigma_min_of, singularity_findings
 from .profile import Trapezoid
@@ -186,7 +187,7 @@ def plan_lin(
     line with their TCP position only.
     """
     opt = options or MotionOptions()
-    q0 = robot._check_q(q_start, "q_start")
+    q0 = robot.check_q(q_start, "q_start")
     T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
     path = LinePath(T0[:3, 3].copy(), T1[:3, 3].copy())
@@ -214,7 +215,7 @@ def plan_circ(
         CircleDegenerateError: collinear or coincident points.
     """
     opt = options or MotionOptions()
-    q0 = robot._check_q(q_start, "q_start")
+    q0 = robot.check_q(q_start, "q_start")
     Ta = _in_base(robot, T_aux, frame, "T_aux")
     T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
@@ -223,10 +224,10 @@ def plan_circ(
 
 
 def _in_base(robot, T, frame, argument) -> np.ndarray:
-    T = robot._check_transform(T, argument)
+    T = check_transform(T, argument)
     if frame is None:
         return T
-    return robot._check_transform(frame, "frame") @ T
+    return check_transform(frame, "frame") @ T
 
 
 def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Trajectory:

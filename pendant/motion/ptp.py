@@ -62,8 +62,8 @@ def plan_ptp(
     error finding and a trajectory that stops at the start.
     """
     opt = options or MotionOptions()
-    q0 = robot._check_q(q_start, "q_start")
-    q1 = robot._check_q(q_target, "q_target")
+    q0 = robot.check_q(q_start, "q_start")
+    q1 = robot.check_q(q_target, "q_target")
     for name, frac in (("velocity", velocity), ("acceleration", acceleration)):
         if not (0 < frac <= 1) or not math.isfinite(frac):
             raise InvalidInputError(f"must be a fraction in (0, 1], got {frac}", argument=name)

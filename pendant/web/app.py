@@ -34,7 +34,7 @@ from ..errors import PendantError
 from ..interpreter import Event, ProgramPlan, ResolveError, resolve_position
 from ..motion import Trajectory
 from ..program import Program
-from ..robot import Robot
+from ..kinematics import Robot
 from .callbacks import Ui
 from .controller import Controller, Notice, Snapshot
 from .document import ProgramDocument
@@ -82,7 +82,6 @@ class PendantApp:
         server.gui.configure_theme(show_share_button=False, control_width="large",
                                    brand_color=(25, 113, 194))
         server.gui.set_panel_label(f"pendant · {robot.name}")
-        self._default_tcp = (robot.tcp_frame, robot.tool.copy())
         self.document = ProgramDocument(store, program_name, robot_name=robot.name)
         self.controller = Controller(robot, self.document.program, period=period)
         self.scene = SceneView(server, robot, geometry=geometry)
@@ -229,9 +228,6 @@ class PendantApp:
             self._pending_program = program
             self.ui.notify("Saved while running", f"{self.document.name} changed on disk; the "
                            "change applies when the program stops", level="warning")
-        if program.tool is None:  # a program without TOOL uses the robot's own TCP
-            frame, tool = self._default_tcp
-            self.robot.set_tcp(frame, tool=tool)
         if program.robot is not None and not _same_robot(program.robot[0], self.robot):
             self.ui.notify("Another robot's program",
                            f"{self.document.name} is written for {program.robot[0]}; this "

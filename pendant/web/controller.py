@@ -36,7 +36,7 @@ from ..errors import PendantError, UnreachableError
 from ..interpreter import Event, Interpreter, ProgramPlan
 from ..motion import MotionOptions, Trajectory, plan_ptp
 from ..program import Program
-from ..robot import Robot, Singularity
+from ..kinematics import Robot, Singularity
 from .jogging import (
     JogSpeeds,
     advance_pose,

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..robot import Robot
+from ..kinematics import Robot
 from ..transforms import exp_so3, log_so3
 
 __all__ = [

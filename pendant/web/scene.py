@@ -11,7 +11,7 @@ import threading
 import numpy as np
 import viser
 
-from ..robot import Robot, Singularity
+from ..kinematics import Robot, Singularity
 from ..transforms import quaternion_from_rotation, rotation_from_quaternion
 from .robot_meshes import TINT_COLORS, RobotMeshes
 

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..robot import Robot
+from ..kinematics import Robot
 
 __all__ = ["joint_scale", "joint_unit", "to_deg_mm", "from_deg_mm", "format_values"]
 

@@ -13,7 +13,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import RobotLoadError
+from ..errors import RobotLoadError
 
 __all__ = ["UrdfJoint", "UrdfInfo", "read_urdf", "MAX_URDF_BYTES"]
 

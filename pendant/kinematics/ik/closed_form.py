@@ -181,10 +181,13 @@ class ClosedFormIK:
             return None
         hs = self._home_sign
         if hs is None:
-            hs = self._home_sign = tuple(zip(self.q_home.tolist(), self.q_sign.tolist(),
-                                             strict=True))
-        joints = [(h, sg, s0, lo, hi, w) for (h, sg), s0, lo, hi, w
-                  in zip(hs, seed, lower, upper, weights)]
+            hs = self._home_sign = tuple(
+                zip(self.q_home.tolist(), self.q_sign.tolist(), strict=True)
+            )
+        joints = [
+            (h, sg, s0, lo, hi, w)
+            for (h, sg), s0, lo, hi, w in zip(hs, seed, lower, upper, weights, strict=True)
+        ]
         best, best_d = None, math.inf
         for b in range(0, 48, 6):
             row = out[b : b + 6]
@@ -192,7 +195,7 @@ class ClosedFormIK:
                 continue
             d = 0.0
             q = []
-            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints):
+            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints, strict=True):
                 v = home + sign * angle
                 v += _TAU * round((s0 - v) / _TAU)
                 if v < lo:

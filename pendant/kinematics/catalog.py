@@ -26,7 +26,7 @@ from functools import cache
 from importlib import metadata
 from pathlib import Path
 
-from .errors import RobotLoadError
+from ..errors import RobotLoadError
 
 __all__ = ["RobotSpec", "available_robots", "resolve_robot", "resolve_package_uri", "robots_dirs"]
 
@@ -55,7 +55,7 @@ class RobotSpec:
 def robots_dirs() -> list[Path]:
     """The folders searched for robot names, first match wins."""
     dirs = [Path(p) for p in os.environ.get("PENDANT_ROBOT_PATH", "").split(os.pathsep) if p]
-    dirs.append(Path(__file__).resolve().parent.parent / "robots")
+    dirs.append(Path(__file__).resolve().parents[2] / "robots")
     return [d for d in dirs if d.is_dir()]
 
 

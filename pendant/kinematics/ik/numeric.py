@@ -1,0 +1,198 @@
+"""Numeric inverse kinematics for any arm: Levenberg-Marquardt Newton on the pose error
+(log6 in the TCP frame for six or more axes, the position alone below six), clamped into the
+joint limits, from the seed first and then from random restarts."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..chain import Chain
+from ..differential import damped_solve
+from ..joints import Joints
+from .base import IK_TOLERANCE, IkPathResult, IkSolver
+
+__all__ = ["NumericSolver", "distinct_branches"]
+
+_LWA = pin.LOCAL_WORLD_ALIGNED
+
+
+class NumericSolver(IkSolver):
+    """Damped Newton (Levenberg-Marquardt) within the joint limits.
+
+    Args:
+        chain: The TCP's kinematics.
+        joints: Names and limits.
+        task_rows: The rows of the twist the arm controls (all six, or the position rows it
+            moves when it has fewer than six axes).
+    """
+
+    family = "numeric"
+
+    def __init__(self, chain: Chain, joints: Joints, task_rows: tuple[int, ...]):
+        self.chain = chain
+        self.joints = joints
+        self.task_rows = tuple(task_rows)
+        self.full_pose = len(self.task_rows) == 6
+        self._infinite = np.full(joints.dof, np.inf)
+
+    # ---------------------------------------------------------------- IkSolver
+    def solve(self, T, seed, *, restarts: int = 50, max_iterations: int = 100):
+        joints = self.joints
+        q = self.newton(T, seed, max_iterations)
+        if q is not None:
+            q = joints.nearest_equivalent(q, seed) if np.any(joints.revolute) else q
+            if q is not None:
+                return q
+        rng = np.random.default_rng(12345)
+        candidates = []
+        for _ in range(restarts):
+            q = self.newton(T, joints.random(rng), max_iterations)
+            if q is not None:
+                q = joints.nearest_equivalent(q, seed)
+                if q is not None:
+                    candidates.append(q)
+                    if len(candidates) >= 4:
+                        break
+        if candidates:
+            w = 1.0 / joints.velocity
+            return min(candidates, key=lambda c: float(np.sum(((c - seed) * w) ** 2)))
+        return None
+
+    def solutions(self, T, *, seeds: int = 200) -> list[np.ndarray]:
+        rng = np.random.default_rng(7)
+        found = []
+        for _ in range(seeds):
+            q = self.newton(T, self.joints.random(rng), 100)
+            if q is not None:
+                found.append(q)
+        return distinct_branches(found, self.joints)
+
+    def solve_path(self, T_path, seed) -> IkPathResult:
+        out = np.empty((len(T_path), self.joints.dof))
+        q = seed
+        for k in range(len(T_path)):
+            q_new = self.newton(T_path[k], q, 30)
+            if q_new is None:
+                return self.diagnose(out[:k], T_path[k], q)
+            out[k] = q_new
+            q = q_new
+        return IkPathResult(out)
+
+    # ---------------------------------------------------------------- shared with closed forms
+    def newton(self, T, q0, max_iterations: int, *, limits: bool = True) -> np.ndarray | None:
+        """Damped Newton from `q0`: the converged q (within the limits unless `limits` is
+        False), or None."""
+        chain = self.chain
+        model, data, fid = chain.model, chain.data, chain.frame_id
+        if limits:
+            lo, hi = self.joints.lower, self.joints.upper
+        else:
+            lo, hi = -self._infinite, self._infinite
+        q = np.clip(q0, lo, hi)
+        if self.full_pose:
+            target = pin.SE3(T[:3, :3], T[:3, 3])
+            tol2 = IK_TOLERANCE**2
+            lam = 1e-8
+            for _ in range(max_iterations):
+                pin.forwardKinematics(model, data, q)
+                iMd = pin.updateFramePlacement(model, data, fid).actInv(target)
+                err = pin.log6(iMd).vector
+                e2 = float(err @ err)
+                if e2 < tol2:
+                    return q
+                J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL).reshape(6, chain.dof)
+                J = pin.Jlog6(iMd) @ J
+                # Levenberg-Marquardt step on err(q + dq) ~ err - J dq
+                JJt = J @ J.T
+                JJt[np.diag_indices_from(JJt)] += lam + 1e-3 * min(e2, 1.0)
+                dq = J.T @ np.linalg.solve(JJt, err)
+                step = float(np.max(np.abs(dq)))
+                if step > 0.5:  # a full Newton step far from the solution overshoots
+                    dq *= 0.5 / step
+                q = np.clip(q + dq, lo, hi)
+            return None
+        rows = list(self.task_rows)
+        p_target = T[:3, 3]
+        for _ in range(max_iterations):
+            pin.forwardKinematics(model, data, q)
+            err = p_target - pin.updateFramePlacement(model, data, fid).translation
+            if float(err @ err) < IK_TOLERANCE**2:
+                return q
+            J = pin.computeFrameJacobian(model, data, q, fid, _LWA).reshape(6, chain.dof)[rows]
+            e = err[rows]
+            JJt = J @ J.T
+            JJt[np.diag_indices_from(JJt)] += 1e-8 + 1e-3 * min(float(e @ e), 1.0)
+            dq = J.T @ np.linalg.solve(JJt, e)
+            step = float(np.max(np.abs(dq)))
+            if step > 0.5:
+                dq *= 0.5 / step
+            q_new = np.clip(q + dq, lo, hi)
+            if np.max(np.abs(q_new - q)) < 1e-14:
+                # stuck (e.g. a target off the plane of a planar arm)
+                return None if float(err @ err) > 1e-12 else q_new
+            q = q_new
+        return None
+
+    def residual(self, q, T) -> tuple[float, float] | None:
+        """(position [m], orientation [rad]) error of the TCP at `q` from `T` when within the
+        1e-6 m / 1e-6 rad tolerance, else None."""
+        R, p = self.chain.fk_rotation_translation(q)
+        dp = p - T[:3, 3]
+        dp = math.sqrt(float(dp @ dp))
+        if not self.full_pose:
+            return (dp, 0.0) if dp <= 1e-6 else None
+        # |R_a - R_b|_F = 2 sqrt(2) sin(angle / 2) ~ sqrt(2) angle for small angles
+        dR = R - T[:3, :3]
+        dr = math.sqrt(float(np.einsum("ij,ij->", dR, dR)) / 2.0)
+        return (dp, dr) if dp <= 1e-6 and dr <= 1e-6 else None
+
+    def diagnose(self, done: np.ndarray, T, q_prev) -> IkPathResult:
+        """Why a path has no solution at `T` after `done`: a joint limit (a solution exists
+        without the limits) or the workspace (with the residual from the last sample)."""
+        q = self.newton(T, q_prev, 60, limits=False)
+        if q is not None:
+            over = np.maximum(self.joints.lower - q, q - self.joints.upper)
+            return IkPathResult(
+                done, failed_at=len(done), reason="joint-limit", joint=int(np.argmax(over))
+            )
+        _, p = self.chain.fk_rotation_translation(q_prev)
+        return IkPathResult(
+            done,
+            failed_at=len(done),
+            reason="unreachable",
+            residual=float(np.linalg.norm(p - T[:3, 3])),
+        )
+
+    def best_attempt(self, T, seed) -> tuple[np.ndarray, float, float]:
+        """(q, position error [m], orientation error [rad]) of the nearest the arm gets to
+        `T` from `seed` within the limits (damped resolved-rate descent), for messages."""
+        joints, rows = self.joints, list(self.task_rows)
+        best = joints.clip(seed)
+        for _ in range(200):
+            R, p = self.chain.fk_rotation_translation(best)
+            err = np.concatenate([T[:3, 3] - p, pin.log3(T[:3, :3] @ R.T)])
+            J = self.chain.jacobian(best)[rows]
+            dq = damped_solve(J, err[rows], 5e-2, 1.0)
+            step = float(np.max(np.abs(dq))) if dq.size else 0.0
+            if step > 0.2:
+                dq *= 0.2 / step
+            best = joints.clip(best + dq)
+        R, p = self.chain.fk_rotation_translation(best)
+        dp = float(np.linalg.norm(p - T[:3, 3]))
+        dr = float(np.linalg.norm(pin.log3(R.T @ T[:3, :3]))) if self.full_pose else 0.0
+        return best, dp, dr
+
+
+def distinct_branches(found: list[np.ndarray], joints: Joints) -> list[np.ndarray]:
+    """The solutions of `found` that differ by more than 1e-4 once revolute joints are
+    wrapped (joint values differing by whole turns are one branch), sorted."""
+    distinct: list[np.ndarray] = []
+    for q in found:
+        wrapped = joints.wrap(q)
+        if all(np.max(np.abs(joints.wrap(wrapped - joints.wrap(d)))) > 1e-4 for d in distinct):
+            distinct.append(q)
+    distinct.sort(key=lambda q: tuple(np.round(q, 6)))
+    return distinct

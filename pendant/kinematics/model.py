@@ -1,0 +1,502 @@
+"""The robot model: an immutable fixed-base serial robot with a TCP. Forward kinematics,
+the Jacobian, singularity measures, inverse velocity, resolved-motion-rate control and
+inverse kinematics, on Pinocchio.
+
+Everything is SI: joint values [rad] (revolute) or [m] (prismatic), poses as 4x4 homogeneous
+``T_base_tcp`` arrays [m], twists as (vx, vy, vz, wx, wy, wz) [m/s, rad/s] in the base frame.
+
+A :class:`Robot` never changes after loading. Its TCP is part of its value: another tool
+gives another robot (:meth:`Robot.with_tool`), which shares the loaded model and costs a
+cache lookup once made. So two programs with different tools can be planned on one robot,
+from two threads, each getting what it would get alone.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
+from .chain import Chain
+from .checks import check_q, check_transform, check_twist
+from .differential import damped_solve, rate_limited
+from .ik import IkPathResult, IkSolver, make_solver
+from .joints import Joints
+from .loading import RobotDefinition, load_definition
+from .singularity import Singularity, measure_singularity, six_axis_measures
+from .tool import Tool
+
+__all__ = ["Robot"]
+
+_MAX_VIEWS = 64  # tools kept per loaded robot (each costs a model copy and a recognition)
+
+
+class Robot:
+    """A fixed-base serial robot with a TCP; immutable.
+
+    Build it with :meth:`Robot.load`; change the TCP with :meth:`with_tool`. Every method
+    may be called from several threads at once (each thread has its own Pinocchio data).
+    """
+
+    __slots__ = (
+        "_definition",
+        "_joints",
+        "_tool",
+        "_chain",
+        "_solver",
+        "_task_rows",
+        "_rows",
+        "_full_pose",
+        "_curvature_bound",
+    )
+
+    def __init__(self, definition: RobotDefinition, tool: Tool):
+        if tool.frame not in definition.frame_names:
+            raise UnknownFrameError(tool.frame, definition.frame_names)
+        chain = Chain(definition.model, tool)
+        joints = definition.joints
+        task_rows = _find_task_rows(chain, joints)
+        init = object.__setattr__
+        init(self, "_definition", definition)
+        init(self, "_joints", joints)
+        init(self, "_tool", tool)
+        init(self, "_chain", chain)
+        init(self, "_task_rows", task_rows)
+        init(self, "_rows", list(task_rows))
+        init(self, "_full_pose", len(task_rows) == 6)
+        init(self, "_solver", make_solver(chain, joints, task_rows))
+        strokes = np.where(joints.revolute, 0.0, np.abs(joints.upper) + np.abs(joints.lower))
+        init(self, "_curvature_bound", max(chain.reach_bound() + float(np.sum(strokes)), 1.0))
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"a Robot is immutable; for another TCP use with_tool(...) ({name})")
+
+    def __delattr__(self, name):
+        raise AttributeError("a Robot is immutable")
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def load(
+        cls,
+        spec: str | Path,
+        *,
+        tcp_frame: str | None = None,
+        tool: np.ndarray | None = None,
+    ) -> Robot:
+        """Load a robot by name (``robots/``, e.g. ``"ur5"``, ``"irb120"``, ``"rr_planar"``),
+        by the path of a folder with a ``robot.toml``, or by the path of a URDF file.
+
+        Args:
+            spec: The robot name or path.
+            tcp_frame: Frame to use as the TCP (default: the robot's own, else ``tool0``, else
+                the last link).
+            tool: Optional 4x4 tool offset ``T_frame_tcp`` [m] from that frame to the TCP.
+
+        Raises:
+            RobotLoadError: unknown name (listing the available ones), missing or malformed
+                URDF (naming the file and the problem).
+            UnknownFrameError: `tcp_frame` is not a frame of the model.
+        """
+        definition = load_definition(spec, tcp_frame=tcp_frame, tool=tool)
+        robot = cls(definition, definition.default_tool)
+        definition.views[definition.default_tool] = robot
+        return robot
+
+    def with_tool(self, tool: Tool | None) -> Robot:
+        """This robot with another TCP (None: the one it was loaded with). The loaded model
+        is shared; the robot with a given tool is made once and then reused.
+
+        Raises:
+            UnknownFrameError: the tool's frame is not a frame of the model.
+        """
+        d = self._definition
+        tool = d.default_tool if tool is None else tool
+        if tool == self._tool:
+            return self
+        with d.views_lock:
+            robot = d.views.get(tool)
+        if robot is None:
+            robot = Robot(d, tool)  # outside the lock: it takes milliseconds
+            with d.views_lock:
+                if len(d.views) >= _MAX_VIEWS:
+                    d.views.pop(next(k for k in d.views if k != d.default_tool))
+                robot = d.views.setdefault(tool, robot)
+        return robot
+
+    def with_tcp(self, frame: str | None = None, *, tool: np.ndarray | None = None) -> Robot:
+        """:meth:`with_tool` for a frame name (default: the current TCP frame) and a 4x4
+        offset [m] from it (default: none)."""
+        return self.with_tool(Tool(frame or self._tool.frame, np.eye(4) if tool is None else tool))
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def name(self) -> str:
+        """Robot name."""
+        return self._definition.name
+
+    @property
+    def description(self) -> str:
+        return self._definition.description
+
+    @property
+    def urdf_path(self) -> Path | None:
+        """The URDF the model was built from, or None."""
+        return self._definition.urdf_path
+
+    @property
+    def mesh_uris(self) -> tuple[str, ...]:
+        """Every visual mesh filename of the URDF, as written."""
+        return self._definition.mesh_uris
+
+    @property
+    def locked_joints(self) -> dict[str, float]:
+        """URDF joints held fixed (not in the joint vector), name -> value [rad or m]."""
+        return dict(self._definition.locked_joints)
+
+    @property
+    def joints(self) -> Joints:
+        """The moving joints: names, kinds, limits and home, as one value."""
+        return self._joints
+
+    @property
+    def dof(self) -> int:
+        """Number of joints moved by the robot."""
+        return self._joints.dof
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names as in the URDF, in the order of every joint vector."""
+        return self._joints.names
+
+    @property
+    def joint_kinds(self) -> tuple[str, ...]:
+        """'revolute' or 'prismatic' per joint."""
+        return self._joints.kinds
+
+    @property
+    def revolute(self) -> np.ndarray:
+        """(n,) bool: True for revolute joints (values in rad), False for prismatic (m)."""
+        return self._joints.revolute
+
+    @property
+    def lower_limits(self) -> np.ndarray:
+        """(n,) lower position limits [rad or m], read-only."""
+        return self._joints.lower
+
+    @property
+    def upper_limits(self) -> np.ndarray:
+        """(n,) upper position limits [rad or m], read-only."""
+        return self._joints.upper
+
+    @property
+    def velocity_limits(self) -> np.ndarray:
+        """(n,) velocity limits [rad/s or m/s], read-only."""
+        return self._joints.velocity
+
+    @property
+    def acceleration_limits(self) -> np.ndarray:
+        """(n,) acceleration limits [rad/s^2 or m/s^2], read-only."""
+        return self._joints.acceleration
+
+    @property
+    def home(self) -> np.ndarray:
+        """(n,) home configuration [rad or m], read-only."""
+        return self._joints.home
+
+    @property
+    def tool(self) -> Tool:
+        """The TCP: its frame and the offset ``T_frame_tcp`` from it."""
+        return self._tool
+
+    @property
+    def default_tool(self) -> Tool:
+        """The TCP the robot was loaded with."""
+        return self._definition.default_tool
+
+    @property
+    def tcp_frame(self) -> str:
+        """Name of the frame the TCP is attached to."""
+        return self._tool.frame
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Every frame of the model (links, joints, fixed frames)."""
+        return self._definition.frame_names
+
+    @property
+    def task_rows(self) -> tuple[int, ...]:
+        """Rows of the 6-row Jacobian (vx vy vz wx wy wz) that the robot controls: all six for
+        arms of six or more axes; the position rows it can move for fewer axes."""
+        return self._task_rows
+
+    @property
+    def full_pose(self) -> bool:
+        """True when inverse kinematics solves position and orientation (6 task rows)."""
+        return self._full_pose
+
+    @property
+    def curvature_bound(self) -> float:
+        """M [m]: an upper bound of every |d2 p / dq_i dq_j| of the TCP position p, for any q.
+
+        For revolute joints these are cross products with a lever arm no longer than the
+        largest distance from a joint origin to the TCP, itself at most the sum of the link
+        lengths (plus prismatic strokes); for prismatic pairs at most 1."""
+        return self._curvature_bound
+
+    @property
+    def solver(self) -> IkSolver:
+        """The inverse kinematics of this TCP (closed form or numeric)."""
+        return self._solver
+
+    @property
+    def closed_form_family(self) -> str | None:
+        """Name of the closed-form IK family recognised for this arm, or None (numerical IK)."""
+        family = self._solver.family
+        return None if family == "numeric" else family
+
+    def mesh_paths(self) -> list[Path]:
+        """Files the URDF's visual meshes resolve to (some may be missing)."""
+        return self._definition.mesh_paths()
+
+    def check_meshes(self) -> None:
+        """Raise if a visual mesh of the URDF cannot be found (the kinematics do not need
+        them; drawing the robot does).
+
+        Raises:
+            RobotLoadError: naming the URDF, the mesh URIs and where they were looked for.
+        """
+        missing = [
+            (uri, path)
+            for uri, path in zip(self.mesh_uris, self.mesh_paths(), strict=True)
+            if not path.is_file()
+        ]
+        if missing:
+            listed = "; ".join(f"{uri} (looked for {path})" for uri, path in missing[:5])
+            more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+            raise RobotLoadError(
+                f"{self.urdf_path}: {len(missing)} mesh file(s) not found: {listed}{more}. "
+                "Set PENDANT_PACKAGE_PATH to the folder holding the package",
+                spec=self.name,
+            )
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, dof={self.dof}, tcp={self.tcp_frame!r})"
+
+    # ------------------------------------------------------------------ checking input
+    def check_q(self, q, argument: str = "q") -> np.ndarray:
+        """`q` as a finite (n,) float array of joint values.
+
+        Raises:
+            InvalidInputError: another shape, or a value that is not finite.
+        """
+        return check_q(q, self._joints.dof, self._joints.names, argument)
+
+    def within_limits(self, q, *, tolerance: float = 1e-9) -> bool:
+        """True when every joint value is within its position limits."""
+        q = self.check_q(q)
+        return not self._joints.outside(q, tolerance).size
+
+    def clip(self, q) -> np.ndarray:
+        """`q` clamped into the joint position limits."""
+        return self._joints.clip(q)
+
+    # ------------------------------------------------------------------ kinematics
+    def fk(self, q) -> np.ndarray:
+        """Forward kinematics: ``T_base_tcp`` (4x4) at joint values `q` [rad or m]."""
+        return self._chain.fk(self.check_q(q))
+
+    def frame_pose(self, q, frame: str) -> np.ndarray:
+        """``T_base_frame`` (4x4) of any frame of the model at `q`."""
+        q = self.check_q(q)
+        if frame not in self._definition.frame_names:
+            raise UnknownFrameError(frame, self._definition.frame_names)
+        return self._chain.frame_pose(q, self._chain.model.getFrameId(frame))
+
+    def jacobian(self, q) -> np.ndarray:
+        """Geometric Jacobian at the TCP, 6 x n: rows (vx, vy, vz, wx, wy, wz) in the base
+        frame, so that ``[v; w] = J @ qdot`` (the chapter's eq. 3.1); v is the velocity of the
+        TCP point itself."""
+        return self._chain.jacobian(self.check_q(q)).copy()
+
+    def task_jacobian(self, q) -> np.ndarray:
+        """The rows :attr:`task_rows` of :meth:`jacobian`."""
+        return self.jacobian(q)[self._rows]
+
+    def sample(self, Q) -> tuple[np.ndarray, np.ndarray]:
+        """Poses and task Jacobians at many configurations at once.
+
+        Args:
+            Q: (N, n) joint values.
+
+        Returns:
+            (tcp, J): (N, 4, 4) poses ``T_base_tcp`` and (N, m, n) task Jacobians.
+        """
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim != 2 or Q.shape[1] != self.dof or not np.all(np.isfinite(Q)):
+            raise InvalidInputError(f"expected finite (N, {self.dof}) joint values", argument="Q")
+        tcp, J6 = self._chain.sample(Q)
+        return tcp, (J6 if len(self._rows) == 6 else J6[:, self._rows])
+
+    def fk_positions(self, Q) -> np.ndarray:
+        """(N, 3) TCP positions [m] at (N, n) joint values."""
+        return self._chain.positions(np.asarray(Q, dtype=float))
+
+    # ------------------------------------------------------------------ singularities
+    def singularity(self, q) -> Singularity:
+        """Singularity measures at `q` over the task directions (see :class:`Singularity`)."""
+        q = self.check_q(q)
+        chain = self._chain
+        J6 = chain.jacobian(q).copy()
+        measures = six_axis_measures(*chain.joint_axes(q)) if self._definition.industrial_6r else {}
+        return measure_singularity(J6, self._task_rows, measures)
+
+    # ------------------------------------------------------------------ inverse velocity
+    def inverse_velocity(
+        self, q, v, *, damping: float = 1e-2, threshold: float = 1e-2
+    ) -> np.ndarray:
+        """Joint rates [rad/s or m/s] that produce the TCP twist `v` at `q`.
+
+        ``J^-1 v`` (the chapter's eq. 3.12) for a square, regular task Jacobian; the
+        minimum-norm ``J^+ v`` for redundant arms. Near a singularity (sigma_min below
+        `threshold`) the solution is damped least squares with a damping that grows smoothly
+        to `damping` at the singularity, so the rates stay bounded by ``|v| / (2 damping)``.
+
+        Args:
+            q: Joint values [rad or m].
+            v: Twist (vx, vy, vz [m/s], wx, wy, wz [rad/s]) in the base frame, or only the
+                :attr:`task_rows` of it. Uncontrolled rows are ignored.
+        """
+        q = self.check_q(q)
+        v = check_twist(v, self._task_rows, "v")
+        J = self._chain.jacobian(q)[self._rows]
+        return damped_solve(J, v[self._rows], damping, threshold)
+
+    def rmrc_step(
+        self,
+        q,
+        T_desired,
+        twist_desired=None,
+        *,
+        dt: float,
+        gain: float = 20.0,
+        damping: float = 1e-2,
+        respect_limits: bool = True,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """One step of resolved motion rate control (Whitney 1969; the chapter's section 3.3):
+        ``qdot = J^+ (xdot_d + K (x_d - x))``.
+
+        The pose error ``x_d - x`` is the position difference [m] and the rotation vector of
+        ``R_d R^T`` [rad] in the base frame (the chapter writes Euler-angle differences; those
+        are not an angular velocity, the rotation vector is). Joint rates are scaled down
+        together to respect the velocity limits, and a joint at a position limit only moves
+        away from it, so jogging out of a limit or a singularity always works.
+
+        Args:
+            q: Current joint values.
+            T_desired: Desired pose ``T_base_tcp`` (4x4).
+            twist_desired: Feed-forward twist (6,) [m/s, rad/s], default zero.
+            dt: Step duration [s].
+            gain: K [1/s].
+
+        Returns:
+            (q_next, qdot): joint values after `dt` and the joint rates used.
+        """
+        q = self.check_q(q)
+        Td = check_transform(T_desired, "T_desired")
+        xd_dot = (
+            np.zeros(6)
+            if twist_desired is None
+            else check_twist(twist_desired, self._task_rows, "twist_desired")
+        )
+        if not (math.isfinite(dt) and dt > 0):
+            raise InvalidInputError(f"must be a positive duration [s], got {dt}", argument="dt")
+        T = self._chain.fk(q)
+        err = np.concatenate([Td[:3, 3] - T[:3, 3], pin.log3(Td[:3, :3] @ T[:3, :3].T)])
+        qdot = self.inverse_velocity(q, xd_dot + gain * err, damping=damping)
+        j = self._joints
+        if respect_limits:
+            qdot = rate_limited(q, qdot, j.lower, j.upper, j.velocity)
+        q_next = q + qdot * dt
+        if respect_limits:
+            q_next = j.clip(q_next)
+        return q_next, qdot
+
+    # ------------------------------------------------------------------ inverse kinematics
+    def ik(
+        self, T_target, seed=None, *, restarts: int = 50, max_iterations: int = 100
+    ) -> np.ndarray:
+        """Joint values within the limits that put the TCP at `T_target`, nearest to `seed`.
+
+        Arms with fewer than six axes solve the position only (the translation of
+        `T_target`). Closed-form solutions are used where the arm's geometry is recognised
+        (UR family, spherical-wrist arms), Newton-Raphson with damped least squares otherwise,
+        from the seed first and then from random restarts.
+
+        Args:
+            T_target: ``T_base_tcp`` (4x4) [m].
+            seed: Joint values to stay near (default :attr:`home`).
+            restarts: Random restarts allowed when the seed does not converge.
+
+        Raises:
+            UnreachableError: no solution within the joint limits; carries the residual.
+        """
+        T = check_transform(T_target, "T_target")
+        seed = self._joints.home if seed is None else self.check_q(seed, "seed")
+        q = self._solver.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+        if q is None:
+            raise self._unreachable(T, seed)
+        return q
+
+    def ik_solutions(self, T_target, *, seeds: int = 200) -> list[np.ndarray]:
+        """The distinct solutions (branches) for `T_target` within limits: all of them for a
+        closed-form arm, those found from `seeds` random seeds otherwise. Each branch appears
+        once (joint values differing by 2 pi count as the same branch); sorted."""
+        return self._solver.solutions(check_transform(T_target, "T_target"), seeds=seeds)
+
+    def ik_path(self, T_path, seed) -> IkPathResult:
+        """Inverse kinematics at every sample of a path, each warm-started from the previous
+        one so that the arm stays on one branch (what keeps a LIN on one configuration).
+
+        Closed-form arms solve all samples at once and follow, sample to sample, the branch
+        nearest to the previous one; other arms use Newton from the previous sample. Revolute
+        joints are unwrapped along the path (no 2 pi jumps). The path stops at the first sample
+        without a solution within limits.
+
+        Args:
+            T_path: (N, 4, 4) TCP poses [m].
+            seed: Joint values the path starts from (the first sample is solved nearest it).
+        """
+        T_path = np.asarray(T_path, dtype=float)
+        if T_path.ndim != 3 or T_path.shape[1:] != (4, 4) or not np.all(np.isfinite(T_path)):
+            raise InvalidInputError("expected finite (N, 4, 4) poses", argument="T_path")
+        return self._solver.solve_path(T_path, self.check_q(seed, "seed"))
+
+    def _unreachable(self, T, seed) -> UnreachableError:
+        numeric = getattr(self._solver, "numeric", self._solver)
+        best, dp, dr = numeric.best_attempt(T, seed)
+        return UnreachableError(
+            f"{self.name}: no joint solution within limits reaches the target "
+            f"(x={T[0, 3] * 1e3:.1f} y={T[1, 3] * 1e3:.1f} z={T[2, 3] * 1e3:.1f} mm)",
+            position_error=dp,
+            orientation_error=dr,
+            best_q=best,
+        )
+
+
+def _find_task_rows(chain: Chain, joints: Joints) -> tuple[int, ...]:
+    """The rows of the Jacobian that some joint moves (at 16 random configurations); below
+    six axes, only position rows."""
+    rng = np.random.default_rng(0)
+    lo = np.where(np.isfinite(joints.lower), joints.lower, -math.pi)
+    hi = np.where(np.isfinite(joints.upper), joints.upper, math.pi)
+    peak = np.zeros(6)
+    for _ in range(16):
+        J = chain.jacobian(rng.uniform(lo, hi))
+        peak = np.maximum(peak, np.abs(J).max(axis=1))
+    moving = [i for i in range(6) if peak[i] > 1e-9]
+    if joints.dof < 6:
+        moving = [i for i in moving if i < 3]
+    return tuple(moving)
