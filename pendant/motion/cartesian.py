@@ -12,8 +12,15 @@ from ..errors import CircleDegenerateError, InvalidInputError
 from ..findings import Finding
 from ..kinematics.checks import check_transform
 from ..transforms import log_so3, slerp
-from .checks import jump_findings, limit_rate_findings, sigma_min_of, singularity_findings
+from .checks import (
+    jump_findings,
+    limit_rate_findings,
+    sample_kinematics,
+    sigma_min_of,
+    singularity_findings,
+)
 from .profile import Trapezoid
+from .protocol import Kinematics
 from .trajectory import MotionOptions, Trajectory
 
 __all__ = [
@@ -169,7 +176,7 @@ def circle_through(
 
 # ---------------------------------------------------------------- planning
 def plan_lin(
-    robot,
+    robot: Kinematics,
     q_start,
     T_target,
     *,
@@ -195,7 +202,7 @@ def plan_lin(
 
 
 def plan_circ(
-    robot,
+    robot: Kinematics,
     q_start,
     T_aux,
     T_target,
@@ -359,8 +366,6 @@ def _ik_failure_finding(robot, res, time, kind) -> Finding:
 
 def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None) -> Trajectory:
     if sigma is None:
-        from .checks import sample_kinematics
-
         tcp, sigma = sample_kinematics(robot, q)
     qdd = np.gradient(qd, opt.dt, axis=0) if len(t) > 1 else np.zeros_like(qd)
     findings = list(findings)

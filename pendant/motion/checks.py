@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from ..findings import Finding
+from ..units import format_joint_value, joint_scale, joint_unit
 
 __all__ = [
     "sample_kinematics",
@@ -15,6 +16,7 @@ __all__ = [
     "singularity_findings",
     "limit_rate_findings",
     "jump_findings",
+    "joint_limit_finding",
 ]
 
 
@@ -76,9 +78,23 @@ def singularity_findings(robot, t, q, sigma, opt, *, severity="warning", what="m
     return out
 
 
+def joint_limit_finding(robot, i: int, value: float, *, time: float | None = None) -> Finding:
+    """'joint-limit': joint `i` at `value` [rad or m] is outside its position limits."""
+    rev = bool(robot.revolute[i])
+    scale, unit = float(joint_scale([rev])[0]), joint_unit(rev)
+    lo, hi = float(robot.lower_limits[i]), float(robot.upper_limits[i])
+    return Finding(
+        "joint-limit",
+        "error",
+        f"joint {robot.joint_names[i]} = {value * scale:.2f} {unit} is outside its limits "
+        f"[{lo * scale:.2f}, {hi * scale:.2f}] {unit}",
+        time=time,
+        data={"joint": robot.joint_names[i], "value": value, "lower": lo, "upper": hi},
+    )
+
+
 def _joint_text(robot, i, value, per):
-    scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
-    return f"{value * scale:.1f} {unit}/{per}"
+    return format_joint_value(value, bool(robot.revolute[i]), per)
 
 
 def limit_rate_findings(robot, t, q, qd, qdd, dt):

@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
 from ..errors import InvalidInputError
 from ..findings import Finding
+from .checks import joint_limit_finding, sample_kinematics, singularity_findings
 from .profile import Trapezoid
+from .protocol import Kinematics
 from .trajectory import MotionOptions, Trajectory
 
 __all__ = ["plan_ptp", "ptp_profile"]
 
 
-def ptp_profile(robot, dq: np.ndarray, velocity: float, acceleration: float):
+def ptp_profile(robot: Kinematics, dq: np.ndarray, velocity: float, acceleration: float):
     """The one normalised profile s(t) in [0, 1] shared by every axis of a synchronized PTP.
 
     Axis i moves dq_i * s(t). Its speed is |dq_i| * sdot and its acceleration |dq_i| * sddot,
@@ -43,7 +46,7 @@ def ptp_profile(robot, dq: np.ndarray, velocity: float, acceleration: float):
 
 
 def plan_ptp(
-    robot,
+    robot: Kinematics,
     q_start,
     q_target,
     *,
@@ -71,7 +74,7 @@ def plan_ptp(
     outside = np.flatnonzero((q1 < robot.lower_limits - 1e-9) | (q1 > robot.upper_limits + 1e-9))
     if outside.size:
         for i in outside:
-            findings.append(_limit_finding(robot, int(i), float(q1[i]), time=0.0))
+            findings.append(joint_limit_finding(robot, int(i), float(q1[i]), time=0.0))
         return _still(robot, q0, opt, tuple(findings))
     dq = q1 - q0
     profile, lead = ptp_profile(robot, dq, velocity, acceleration)
@@ -96,7 +99,7 @@ def _limit_tcp_speed(robot, traj, q0, q1, velocity, acceleration, opt) -> Trajec
         return traj
     # time scaling by f divides every TCP speed by f; aim 2 % under the limit, since the
     # peak is measured between samples, and re-check (rounding to control periods moves it)
-    plain = MotionOptions(**{**opt.__dict__, "reduced_speed": False})
+    plain = replace(opt, reduced_speed=False)
     factor, slower = 1.0, traj
     for _ in range(5):
         factor *= float(np.max(slower.tcp_speed)) / (0.98 * opt.reduced_speed_limit)
@@ -118,25 +121,7 @@ def _limit_tcp_speed(robot, traj, q0, q1, velocity, acceleration, opt) -> Trajec
         time=0.0,
         data={"peak_speed": peak, "factor": factor},
     )
-    return Trajectory(**{**slower.__dict__, "findings": slower.findings + (note,)})
-
-
-def _limit_finding(robot, i: int, value: float, *, time: float) -> Finding:
-    unit_scale, unit = (180 / math.pi, "deg") if robot.revolute[i] else (1000.0, "mm")
-    return Finding(
-        "joint-limit",
-        "error",
-        f"joint {robot.joint_names[i]} = {value * unit_scale:.2f} {unit} is outside its limits "
-        f"[{robot.lower_limits[i] * unit_scale:.2f}, "
-        f"{robot.upper_limits[i] * unit_scale:.2f}] {unit}",
-        time=time,
-        data={
-            "joint": robot.joint_names[i],
-            "value": value,
-            "lower": float(robot.lower_limits[i]),
-            "upper": float(robot.upper_limits[i]),
-        },
-    )
+    return slower.with_findings((note,))
 
 
 def _still(robot, q0, opt, findings) -> Trajectory:
@@ -154,8 +139,6 @@ def _still(robot, q0, opt, findings) -> Trajectory:
 
 
 def _finish(robot, t, q, qd, qdd, opt, findings, *, kind) -> Trajectory:
-    from .checks import sample_kinematics, singularity_findings
-
     tcp, sigma = sample_kinematics(robot, q)
     findings = tuple(findings) + tuple(singularity_findings(robot, t, q, sigma, opt))
     return Trajectory(

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from ..findings import Finding
+from ..units import T1_SPEED_LIMIT
 
 __all__ = ["Trajectory", "MotionOptions", "DEFAULT_DT"]
 
@@ -31,7 +32,7 @@ class MotionOptions:
     velocity limit allows) is a change of IK branch [rad or m]."""
     reduced_speed: bool = False
     """Manual reduced-speed mode (T1): the TCP must stay under `reduced_speed_limit`."""
-    reduced_speed_limit: float = 0.25
+    reduced_speed_limit: float = T1_SPEED_LIMIT
     """TCP speed limit in T1 [m/s] (ISO 10218-1: 250 mm/s)."""
     orientation_speed: float = np.pi
     """Largest TCP angular speed of LIN/CIRC motions [rad/s] (180 deg/s)."""
@@ -106,18 +107,45 @@ class Trajectory:
 
     def with_line(self, line: int) -> Trajectory:
         """The trajectory with every sample and finding attributed to program `line`."""
-        return Trajectory(
-            t=self.t,
-            q=self.q,
-            qd=self.qd,
-            qdd=self.qdd,
-            tcp=self.tcp,
-            sigma_min=self.sigma_min,
+        return replace(
+            self,
             line=np.full(len(self.t), line, dtype=int),
             findings=tuple(f.at(line=line) for f in self.findings),
-            max_deviation=self.max_deviation,
-            segment_starts=self.segment_starts,
-            kinds=self.kinds,
+        )
+
+    def with_findings(self, findings: Iterable[Finding]) -> Trajectory:
+        """The trajectory with `findings` added after its own."""
+        return replace(self, findings=self.findings + tuple(findings))
+
+    def at(self, t: float) -> np.ndarray:
+        """(n,) joint values at time `t` [s], interpolated linearly between samples (as a
+        controller does between control periods), clamped to the first and last sample."""
+        n = len(self.t)
+        if n < 2:
+            return self.q[0].copy()
+        k = int(np.searchsorted(self.t, t, side="right")) - 1
+        k = min(max(k, 0), n - 2)
+        t0, t1 = self.t[k], self.t[k + 1]
+        w = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
+        w = min(max(w, 0.0), 1.0)
+        return (1 - w) * self.q[k] + w * self.q[k + 1]
+
+    def until(self, t_end: float) -> Trajectory:
+        """The samples up to time `t_end` [s] (at least two when there are), with the
+        findings and segments that start by then."""
+        k = int(np.searchsorted(self.t, t_end + 1e-9, side="right"))
+        k = max(min(2, len(self)), min(k, len(self)))
+        return replace(
+            self,
+            t=self.t[:k],
+            q=self.q[:k],
+            qd=self.qd[:k],
+            qdd=self.qdd[:k],
+            tcp=self.tcp[:k],
+            sigma_min=self.sigma_min[:k],
+            line=self.line[:k],
+            findings=tuple(f for f in self.findings if (f.time or 0.0) <= t_end),
+            segment_starts=tuple(s for s in self.segment_starts if s < k),
         )
 
     @staticmethod
