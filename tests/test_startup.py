@@ -1,0 +1,71 @@
+"""Start-up is lazy, as promised: ``import pendant``, ``pendant --version`` and
+``pendant check --help`` import neither Pinocchio nor viser; ``pendant check`` imports
+Pinocchio (it plans) but never viser."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+
+PROBE = r"""
+import contextlib, io, json, sys
+argv = json.loads(sys.argv[1])
+out = io.StringIO()
+code = None
+with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
+    if argv is None:
+        import pendant  # noqa: F401
+        code = 0
+    else:
+        from pendant.cli import main
+        try:
+            code = main(argv)
+        except SystemExit as exc:
+            code = exc.code
+heavy = [m for m in ("pinocchio", "viser", "matplotlib", "trimesh", "yourdfpy") if m in sys.modules]
+print(json.dumps({"code": code, "heavy": heavy, "out": out.getvalue()}))
+"""
+
+
+def _probe(argv, cwd=ROOT):
+    r = subprocess.run(
+        [sys.executable, "-c", PROBE, json.dumps(argv)],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [None, ["--version"], ["--help"], ["check", "--help"], ["run", "--help"], ["serve", "--help"]],
+    ids=["import", "version", "help", "check-help", "run-help", "serve-help"],
+)
+def test_help_and_version_import_neither_pinocchio_nor_viser(argv):
+    result = _probe(argv)
+    assert result["code"] in (0, None)
+    assert result["heavy"] == []
+
+
+def test_version_is_printed():
+    from pendant import __version__
+
+    assert _probe(["--version"])["out"].strip() == f"pendant {__version__}"
+
+
+def test_check_plans_without_viser(tmp_path):
+    program = tmp_path / "p.pnd"
+    program.write_text("ROBOT ur5\nPOINT h = J(0, -90, 90, -90, -90, 0)\nPTP h\n")
+    result = _probe(["check", str(program)])
+    assert result["code"] == 0
+    assert "pinocchio" in result["heavy"]
+    assert "viser" not in result["heavy"] and "trimesh" not in result["heavy"]
