@@ -8,7 +8,7 @@ import sys
 
 __all__ = ["main", "build_parser"]
 
-EXIT_OK, EXIT_FINDINGS, EXIT_UNUSABLE = 0, 1, 2
+# nothing of pendant at the top: --help and --version answer before any of it is imported
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -72,6 +72,7 @@ def _version() -> str:
 
 
 def _cmd_robots(args) -> int:
+    from .findings import EXIT_OK
     from .kinematics.catalog import available_robots, resolve_robot
 
     for name in available_robots():
@@ -86,88 +87,29 @@ def _cmd_robots(args) -> int:
 
 
 def _cmd_check(args) -> int:
-    from .checking import check_programs, exit_code, format_json, format_junit, format_text
+    from .check import FORMATS, check_programs, exit_code
 
     reports = check_programs(args.programs, args.robot, reduced_speed=args.t1)
-    fmt = {"text": format_text, "json": format_json, "junit": format_junit}[args.format]
-    sys.stdout.write(fmt(reports))
+    sys.stdout.write(FORMATS[args.format](reports))
     return exit_code(reports)
 
 
 def _cmd_run(args) -> int:
-    from .checking import format_finding, open_program
-    from .interpreter import Interpreter
-    from .motion import MotionOptions
+    from .check import run_program
 
-    if args.rate is not None and not (args.rate > 0 and args.rate < float("inf")):
-        print(f"pendant run: error: --rate must be a positive number of Hz, got {args.rate}",
-              file=sys.stderr)
-        return EXIT_UNUSABLE
-    program, robot, unusable = open_program(args.program, args.robot)
-    if unusable is not None:
-        for f in unusable.findings:
-            print(format_finding(args.program, f), file=sys.stderr)
-        return EXIT_UNUSABLE
-    it = Interpreter(robot, program, options=MotionOptions(reduced_speed=args.t1))
-
-    def show(event):
-        if event.kind == "finding" and event.finding is not None:
-            print(format_finding(args.program, event.finding), file=sys.stderr)
-        elif event.kind == "error":
-            where = f" before line {event.line}" if event.line is not None else ""
-            print(f"pendant run: error: stopped{where}: the program has errors", file=sys.stderr)
-        elif event.kind in ("done", "stopped"):
-            print(f"pendant run: {event.kind}: {event.message}", file=sys.stderr)
-
-    it.subscribe(show)
-    plan = it.start()
-    dt = 1.0 / args.rate if args.rate else it.options.dt
-    rows = [(it.time, it.current_line or 0, it.q)]
-    while it.state in ("running", "stepping"):
-        q = it.advance(dt)
-        rows.append((it.time, it.current_line or 0, q))
-    try:
-        if args.csv:
-            _write_csv(args.csv, robot, rows)
-            print(f"pendant run: wrote {len(rows)} samples to {args.csv}", file=sys.stderr)
-        if args.plot:
-            from .motion import Trajectory
-            from .plots import plot_trajectory
-
-            done = [s.trajectory for s in plan.segments if s.start_time <= it.time + 1e-9]
-            if done:
-                plot_trajectory(robot, Trajectory.concatenate(done), args.plot,
-                                title=f"{program.name} on {robot.name}: joint velocities")
-                print(f"pendant run: wrote {args.plot}", file=sys.stderr)
-    except OSError as exc:
-        print(f"pendant run: error: cannot write {exc.filename or 'the output'}: "
-              f"{exc.strerror or exc}", file=sys.stderr)
-        return EXIT_UNUSABLE
-    return EXIT_OK if plan.ok and it.state == "done" else EXIT_FINDINGS
-
-
-def _write_csv(path, robot, rows) -> None:
-    """t [s], line, joints [rad or m], TCP position [m]: one row per sample."""
-    import csv
-
-    import numpy as np
-
-    Q = np.array([r[2] for r in rows])
-    P = robot.fk_positions(Q)
-    with open(path, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "line", *robot.joint_names, "tcp_x", "tcp_y", "tcp_z"])
-        for (t, line, q), p in zip(rows, P, strict=True):
-            w.writerow([f"{t:.6f}", line, *(f"{v:.9f}" for v in q), *(f"{v:.9f}" for v in p)])
+    return run_program(args.program, args.robot, csv_path=args.csv, rate=args.rate,
+                       plot_path=args.plot, reduced_speed=args.t1)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from .errors import PendantError
+    from .findings import EXIT_OK, EXIT_UNUSABLE
+
     if args.command is None:
         parser.print_help()
         return EXIT_OK
-    from .errors import PendantError
 
     try:
         if args.command == "robots":

@@ -22,6 +22,8 @@ __all__ = [
     "joint_unit",
     "to_deg_mm",
     "from_deg_mm",
+    "mm",
+    "radians",
     "format_joint_value",
     "format_values",
     "pose_from_mm_deg",
@@ -53,8 +55,22 @@ def to_deg_mm(q, revolute) -> np.ndarray:
 
 
 def from_deg_mm(values, revolute) -> np.ndarray:
-    """Joint values in degrees (revolute) or millimetres (prismatic), in [rad or m]."""
-    return np.asarray(values, dtype=float) / joint_scale(revolute)
+    """Joint values in degrees (revolute) or millimetres (prismatic), in [rad or m].
+
+    Exactly ``math.radians(v)`` or ``v / 1000`` per value, as for every other length and
+    angle read from a program (:func:`mm`, :func:`radians`)."""
+    v = np.asarray(values, dtype=float)
+    return np.where(np.asarray(revolute, dtype=bool), v * DEG, v / 1000.0)
+
+
+def mm(value: float) -> float:
+    """A length in millimetres, in [m]."""
+    return value / 1000.0
+
+
+def radians(value: float) -> float:
+    """An angle in degrees, in [rad] (``math.radians``)."""
+    return value * DEG
 
 
 def format_joint_value(value: float, revolute: bool, per: str = "", digits: int = 1) -> str:
@@ -77,6 +93,6 @@ def format_values(values: Iterable[float], digits: int = 2) -> str:
 def pose_from_mm_deg(values: Sequence[float]) -> np.ndarray:
     """The 4x4 transform [m] of a pose written ``x, y, z [mm], A, B, C [deg]`` (KUKA's
     A B C: ``R = Rz(A) Ry(B) Rx(C)``); three values give a pure translation."""
-    x, y, z = (v * MM for v in values[:3])
-    a, b, c = (v * DEG for v in values[3:6]) if len(values) >= 6 else (0.0, 0.0, 0.0)
+    x, y, z = (mm(v) for v in values[:3])
+    a, b, c = (radians(v) for v in values[3:6]) if len(values) >= 6 else (0.0, 0.0, 0.0)
     return transform_from_xyz_abc(x, y, z, a, b, c)

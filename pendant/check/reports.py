@@ -1,0 +1,143 @@
+"""What checking found, for people and for tools: one :class:`ProgramReport` per program,
+written as ``FILE:LINE:COL: severity: code: message`` lines, as JSON, or as JUnit XML, and
+the exit status it means."""
+
+from __future__ import annotations
+
+import json
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
+
+__all__ = [
+    "ProgramReport",
+    "exit_code",
+    "format_finding",
+    "format_text",
+    "format_json",
+    "format_junit",
+    "FORMATS",
+]
+
+
+@dataclass(frozen=True)
+class ProgramReport:
+    """What checking one program found."""
+
+    path: str
+    """The program file, as given."""
+    robot: str | None
+    """The robot it was checked for (name or path), or None when the file could not be read."""
+    findings: tuple[Finding, ...] = ()
+    """Every finding, sorted by line and column."""
+    cycle_time_s: float | None = None
+    """Duration of the whole program [s], or None when it could not be planned."""
+    unusable: str | None = None
+    """Why the program could not be checked at all (missing file, unknown robot, syntax),
+    or None."""
+    data: dict = field(default_factory=dict, compare=False)
+    """Room for more details (unused by the formats)."""
+
+    @property
+    def ok(self) -> bool:
+        return self.unusable is None and not any(f.severity == "error" for f in self.findings)
+
+    @property
+    def error_codes(self) -> frozenset[str]:
+        """The codes of the error findings."""
+        return frozenset(f.code for f in self.findings if f.severity == "error")
+
+
+def exit_code(reports) -> int:
+    """0 when no error, 1 when any error finding, 2 when any program was unusable."""
+    if any(r.unusable for r in reports):
+        return EXIT_UNUSABLE
+    if any(not r.ok for r in reports):
+        return EXIT_FINDINGS
+    return EXIT_OK
+
+
+def format_finding(path: str, f: Finding) -> str:
+    return f"{path}:{f.line or 1}:{f.col or 1}: {f.severity}: {f.code}: {f.message}"
+
+
+def format_text(reports) -> str:
+    out = []
+    for r in reports:
+        for f in r.findings:
+            out.append(format_finding(r.path, f))
+        errors = sum(f.severity == "error" for f in r.findings)
+        warnings = sum(f.severity == "warning" for f in r.findings)
+        status = f"unusable ({r.unusable})" if r.unusable else "ok" if r.ok else "failed"
+        cycle = f", cycle time {r.cycle_time_s:.3f} s" if r.cycle_time_s is not None else ""
+        robot = f" [robot {r.robot}]" if r.robot else ""
+        out.append(f"{r.path}: {status}: {errors} error(s), {warnings} warning(s){cycle}{robot}")
+    return "\n".join(out) + ("\n" if out else "")
+
+
+def format_json(reports) -> str:
+    doc = {
+        "programs": [
+            {
+                "path": r.path,
+                "ok": r.ok,
+                "robot": r.robot,
+                "cycle_time_s": None if r.cycle_time_s is None else round(r.cycle_time_s, 6),
+                "unusable": r.unusable,
+                "findings": [
+                    {
+                        "line": f.line,
+                        "col": f.col,
+                        "severity": f.severity,
+                        "code": f.code,
+                        "message": f.message,
+                        **({"time_s": round(f.time, 6)} if f.time is not None else {}),
+                    }
+                    for f in r.findings
+                ],
+            }
+            for r in reports
+        ]
+    }
+    return json.dumps(doc, indent=2) + "\n"
+
+
+def format_junit(reports) -> str:
+    """JUnit XML: a test suite per program, a failing test case per error finding (warnings as
+    passing cases with their message in system-out), a passing 'plan' case when clean."""
+    suites = ET.Element("testsuites", name="pendant check")
+    for r in reports:
+        errors = [f for f in r.findings if f.severity == "error"]
+        suite = ET.SubElement(
+            suites,
+            "testsuite",
+            name=r.path,
+            tests=str(max(1, len(r.findings))),
+            failures=str(len(errors)),
+            errors="0",
+            time=f"{r.cycle_time_s or 0.0:.3f}",
+        )
+        if not r.findings:
+            ET.SubElement(suite, "testcase", classname=r.path, name="plan")
+        for f in r.findings:
+            case = ET.SubElement(
+                suite,
+                "testcase",
+                classname=r.path,
+                name=f"line {f.line}:{f.col} {f.code}",
+                file=r.path,
+                line=str(f.line or 1),
+            )
+            text = format_finding(r.path, f)
+            if f.severity == "error":
+                failure = ET.SubElement(case, "failure", type=f.code, message=f.message)
+                failure.text = text
+            else:
+                ET.SubElement(case, "system-out").text = text
+    ET.indent(suites)
+    return ET.tostring(suites, encoding="unicode", xml_declaration=True) + "\n"
+
+
+FORMATS = {"text": format_text, "json": format_json, "junit": format_junit}
+"""``--format`` name -> the function writing the reports in it."""

@@ -1,0 +1,23 @@
+"""Executing programs: the planner (program -> plan, pure: the tool is the program's, the
+robot is never changed) and the interpreter (a state machine that plays a plan on an
+injected clock and emits events). Headless."""
+
+from __future__ import annotations
+
+from .interpreter import Event, EventKind, Interpreter, State
+from .planner import ProgramPlan, Segment, plan_program, tool_of
+from .resolve import joint_values, resolve_position, resolve_target
+
+__all__ = [
+    "Event",
+    "EventKind",
+    "Interpreter",
+    "ProgramPlan",
+    "Segment",
+    "State",
+    "joint_values",
+    "plan_program",
+    "resolve_position",
+    "resolve_target",
+    "tool_of",
+]
