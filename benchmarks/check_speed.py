@@ -44,7 +44,7 @@ from pendant.checking import (  # noqa: E402
     format_text,
 )
 from pendant.interpreter import plan_program  # noqa: E402
-from pendant.program import format_point_line, load_program  # noqa: E402
+from pendant.language import format_point_line, load_program  # noqa: E402
 from pendant.transforms import transform_from_xyz_abc  # noqa: E402
 
 STARTUP_BAR = 1.0  # [s]

@@ -34,7 +34,7 @@ from pathlib import Path
 from web_speed import start_server, stop_server
 
 from pendant import Robot
-from pendant.program import parse_program
+from pendant.language import parse_program
 from pendant.web.testing import LOAD_ROLES, Load, rss_bytes, thread_count
 
 PROGRAM = """\

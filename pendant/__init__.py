@@ -37,9 +37,9 @@ _EXPORTS = {
     "plan_circ": "motion",
     "plan_lin": "motion",
     "plan_ptp": "motion",
-    "Program": "program",
-    "load_program": "program",
-    "parse_program": "program",
+    "Program": "language",
+    "load_program": "language",
+    "parse_program": "language",
     "save_text_atomic": "storage",
     "Robot": "robot",
     "Singularity": "robot",
@@ -75,7 +75,7 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
     )
     from .findings import CODES, Finding
     from .interpreter import Event, Interpreter, ProgramPlan, plan_program
+    from .language import Program, load_program, parse_program
     from .motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
-    from .program import Program, load_program, parse_program
     from .robot import Robot, Singularity
     from .storage import save_text_atomic

@@ -78,7 +78,7 @@ def robot_spec_of(program, robot_spec: str | None = None) -> str:
         return robot_spec
     if program.robot is None:
         return DEFAULT_ROBOT
-    spec = program.robot[0]
+    spec = program.robot.spec
     if program.path is not None and ("/" in spec or spec.lower().endswith((".urdf", ".toml"))):
         beside = program.path.parent / spec
         if not os.path.isabs(spec) and beside.exists():
@@ -94,7 +94,7 @@ def open_program(path: str | os.PathLike, robot_spec: str | None = None):
         a report that says why not: a missing or non-UTF-8 file, a syntax error, an unknown
         robot (all 'unusable', exit code 2).
     """
-    from .program import load_program
+    from .language import load_program
     from .robot import Robot
 
     p = str(path)
@@ -120,7 +120,7 @@ def open_program(path: str | os.PathLike, robot_spec: str | None = None):
         robot = Robot.load(spec)
     except PendantError as exc:
         here = program.robot is not None and not robot_spec
-        line, col = (program.robot[1], program.robot[2]) if here else (1, 1)
+        line, col = (program.robot.line, program.robot.col) if here else (1, 1)
         where = "ROBOT" if here else "--robot"
         f = Finding("unknown-robot", "error", f"{where} {spec}: {exc}", line=line, col=col)
         return (

@@ -15,6 +15,7 @@ import numpy as np
 
 from .errors import PendantError, ResolveError, UnknownFrameError, UnreachableError
 from .findings import Finding
+from .language import Motion, Position, Program, Target, Wait
 from .motion import (
     CircleDegenerateError,
     MotionOptions,
@@ -24,7 +25,6 @@ from .motion import (
     plan_ptp,
 )
 from .motion.checks import sample_kinematics
-from .program import Motion, Position, Program, Target, Wait
 from .robot import Robot
 from .transforms import transform_from_xyz_abc
 
@@ -235,7 +235,8 @@ def plan_program(
     if program.tool is None:
         robot.reset_tcp()  # a program without TOOL uses the robot's own TCP
     else:
-        frame, offset, line, col = program.tool
+        frame, offset = program.tool.frame, program.tool.offset
+        line, col = program.tool.line, program.tool.col
         tool = None
         if offset is not None:
             v = offset.values

@@ -11,18 +11,18 @@ import sys
 import time
 from pathlib import Path
 
-from pendant.program import load_program
+from pendant.language import load_program
 
 TEACHER = r"""
 import itertools, sys
-from pendant.program import load_program, parse_program
+from pendant.language import editing, load_program, parse_program
 from pendant.storage import save_text_atomic
 path = sys.argv[1]
 for k in itertools.count():
     prog = load_program(path)
     # touch up one point and add a new one each cycle: the file grows and changes
-    text = prog.with_point("p0", [k % 360, -90, 90, -90, -90, 0])
-    text = parse_program(text, path).with_point(f"q{k}", [k, 0, 0, 0, 0, 0])
+    text = editing.with_point(prog, "p0", [k % 360, -90, 90, -90, -90, 0])
+    text = editing.with_point(parse_program(text, path), f"q{k}", [k, 0, 0, 0, 0, 0])
     save_text_atomic(path, text)
     if k == 0:
         print("ready", flush=True)

@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 
 from pendant.findings import CODES
 from pendant.interpreter import plan_program
-from pendant.program import parse_program
+from pendant.language import parse_program
 from pendant.robot import Robot
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -12,8 +12,8 @@ import pytest
 
 from pendant import Robot
 from pendant.interpreter import Interpreter, plan_program
+from pendant.language import load_program, parse_program
 from pendant.motion import MotionOptions, Trajectory
-from pendant.program import load_program, parse_program
 from pendant.textbook import abcd_trajectory
 from pendant.transforms import transform_from_xyz_abc
 
@@ -438,7 +438,7 @@ def test_a_program_without_tool_uses_the_robots_own_tcp_after_one_with_tool():
 
     from pendant import Robot
     from pendant.interpreter import plan_program
-    from pendant.program import parse_program
+    from pendant.language import parse_program
 
     robot = Robot.load("ur5")
     T_plain = robot.fk(robot.home)

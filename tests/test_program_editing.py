@@ -10,12 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from pendant.program import (
-    ProgramEditError,
-    format_point_line,
-    load_program,
-    parse_program,
-)
+from pendant.errors import ProgramEditError
+from pendant.language import editing, load_program, parse_program
 from pendant.storage import save_text_atomic
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -79,7 +75,7 @@ def changed_lines(old: str, new: str):
 @pytest.mark.parametrize("name, text", list(variants(CELL)), ids=[n for n, _ in variants(CELL)])
 def test_teaching_an_existing_point_changes_only_its_line(name, text):
     prog = parse_program(text)
-    new = prog.with_point("pick", [12.5, -81, 101.25, -110, -90, 0.0001])
+    new = editing.with_point(prog, "pick", [12.5, -81, 101.25, -110, -90, 0.0001])
     removed, added = changed_lines(text, new)
     assert len(removed) == len(added) == 1
     ending = "\r\n" if "\r\n" in text else "\r" if "\r" in text else "\n"
@@ -105,7 +101,7 @@ def test_teaching_an_existing_point_changes_only_its_line(name, text):
 @pytest.mark.parametrize("name, text", list(variants(CELL)), ids=[n for n, _ in variants(CELL)])
 def test_teaching_a_new_point_adds_exactly_one_line_after_the_last_point(name, text):
     prog = parse_program(text)
-    new = prog.with_point("place", [-20, -90, 90, -90, -90, 45])
+    new = editing.with_point(prog, "place", [-20, -90, 90, -90, -90, 45])
     old_lines, new_lines = text.splitlines(keepends=True), new.splitlines(keepends=True)
     assert len(new_lines) == len(old_lines) + 1
     assert new_lines[4].rstrip("\r\n") == "POINT place = J(-20, -90, 90, -90, -90, 45)"
@@ -120,17 +116,17 @@ def test_teaching_a_new_point_adds_exactly_one_line_after_the_last_point(name, t
 
 def test_a_new_point_in_a_file_without_points_goes_after_the_header():
     text = "# header\nROBOT ur5\nTOOL tool0\nPTP J(0, -90, 90, -90, -90, 0)\n"
-    new = parse_program(text).with_point("p1", [1, 2, 3, 4, 5, 6])
+    new = editing.with_point(parse_program(text), "p1", [1, 2, 3, 4, 5, 6])
     assert new == (
         "# header\nROBOT ur5\nTOOL tool0\nPOINT p1 = J(1, 2, 3, 4, 5, 6)\n"
         "PTP J(0, -90, 90, -90, -90, 0)\n"
     )
-    assert parse_program("").with_point("p1", [0, 0]) == "POINT p1 = J(0, 0)\n"
+    assert editing.with_point(parse_program(""), "p1", [0, 0]) == "POINT p1 = J(0, 0)\n"
 
 
 def test_appending_after_a_last_line_without_newline_keeps_the_file_without_one():
     text = "ROBOT ur5\nPOINT a = J(0, 0, 0, 0, 0, 0)"
-    new = parse_program(text).with_point("b", [1, 1, 1, 1, 1, 1])
+    new = editing.with_point(parse_program(text), "b", [1, 1, 1, 1, 1, 1])
     assert new == "ROBOT ur5\nPOINT a = J(0, 0, 0, 0, 0, 0)\nPOINT b = J(1, 1, 1, 1, 1, 1)"
 
 
@@ -139,13 +135,13 @@ def test_teaching_replaces_an_x_point_by_its_joint_values():
         "POINT p = X(400, 0, 300, 180, 0, 0) IN table  # keep me\n"
         "BASE table = X(0, 0, 0, 0, 0, 0)\n"
     )
-    new = parse_program(text).with_point("p", [0, -90, 90, -90, -90, 0])
+    new = editing.with_point(parse_program(text), "p", [0, -90, 90, -90, -90, 0])
     assert new.splitlines()[0] == "POINT p = J(0, -90, 90, -90, -90, 0)  # keep me"
 
 
 def test_point_lines_are_written_to_a_thousandth():
     assert (
-        format_point_line("p", [1.23456, -0.0004, 90, 1e-9, -12.5])
+        editing.format_point_line("p", [1.23456, -0.0004, 90, 1e-9, -12.5])
         == "POINT p = J(1.235, 0, 90, 0, -12.5)"
     )
 
@@ -155,7 +151,7 @@ def test_rename_touches_the_definition_and_the_uses_only():
         "POINT a = J(0, 0)   # a is the start\nPOINT b = J(1, 1)\n"
         "PTP a a=50%\nCIRC a b v=1m/s a=1m/s2\nLIN X(1, 2, 3) IN a\nBASE a = X(0, 0, 0, 0, 0, 0)\n"
     )
-    new = parse_program(text).with_point_renamed("a", "start")
+    new = editing.with_point_renamed(parse_program(text), "a", "start")
     assert new == (
         "POINT start = J(0, 0)   # a is the start\nPOINT b = J(1, 1)\n"
         "PTP start a=50%\nCIRC start b v=1m/s a=1m/s2\nLIN X(1, 2, 3) IN a\n"
@@ -167,29 +163,29 @@ def test_rename_touches_the_definition_and_the_uses_only():
 def test_rename_refuses_a_taken_or_invalid_name_and_a_missing_point():
     prog = parse_program("POINT a = J(0, 0)\nPOINT b = J(1, 1)\n")
     with pytest.raises(ProgramEditError, match="already exists"):
-        prog.with_point_renamed("a", "b")
+        editing.with_point_renamed(prog, "a", "b")
     with pytest.raises(ProgramEditError, match="reserved word"):
-        prog.with_point_renamed("a", "Lin")
+        editing.with_point_renamed(prog, "a", "Lin")
     with pytest.raises(ProgramEditError, match=r"there is no point 'c' \(points: a, b\)"):
-        prog.with_point_renamed("c", "d")
+        editing.with_point_renamed(prog, "c", "d")
 
 
 def test_delete_removes_exactly_the_point_line():
     prog = parse_program(CELL)
-    new = prog.without_point("pick")
+    new = editing.without_point(prog, "pick")
     removed, added = changed_lines(CELL, new)
     assert len(removed) == 1 and not added and "POINT pick" in removed[0]
     assert [f.code for f in parse_program(new).errors] == ["unknown-point"]  # LIN pick
     # the last line of a file without a final newline: the file still has none
-    assert parse_program("A\nPOINT p = J(0)").without_point("p") == "A"
+    assert editing.without_point(parse_program("A\nPOINT p = J(0)"), "p") == "A"
     with pytest.raises(ProgramEditError, match="points: home, pick"):
-        prog.without_point("nope")
+        editing.without_point(prog, "nope")
 
 
 @pytest.mark.parametrize("bad", ["", "1a", "a-b", "a b", "PTP", "j", "X", "In", "ä"])
 def test_invalid_point_names_are_refused(bad):
     with pytest.raises(ProgramEditError):
-        parse_program(CELL).with_point(bad, [0] * 6)
+        editing.with_point(parse_program(CELL), bad, [0] * 6)
 
 
 # ---------------------------------------------------------------- atomic saves
@@ -210,7 +206,7 @@ def test_save_keeps_the_previous_version_as_bak(tmp_path):
 def test_a_failure_in_mid_save_leaves_the_original_intact(tmp_path, monkeypatch, failing):
     path = tmp_path / "cell.pnd"
     path.write_bytes(CELL.encode())
-    new = parse_program(CELL).with_point("pick", [1, 2, 3, 4, 5, 6]) * 50  # a longer file
+    new = editing.with_point(parse_program(CELL), "pick", [1, 2, 3, 4, 5, 6]) * 50  # a longer file
     calls = {"n": 0}
 
     def boom(*args, **kwargs):
@@ -282,7 +278,7 @@ def test_teach_then_save_round_trip(tmp_path):
     path = tmp_path / "cell.pnd"
     path.write_bytes(CELL.replace("\n", "\r\n").encode())
     prog = load_program(path)
-    save_text_atomic(path, prog.with_point("pick", [0, -90, 90, -90, -90, 0]))
+    save_text_atomic(path, editing.with_point(prog, "pick", [0, -90, 90, -90, -90, 0]))
     after = path.read_bytes()
     before = CELL.replace("\n", "\r\n").encode()
     assert after.count(b"\r\n") == before.count(b"\r\n") and b"\n" not in after.replace(

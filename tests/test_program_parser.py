@@ -8,7 +8,7 @@ import math
 import pytest
 
 from pendant.findings import CODES
-from pendant.program import DEFAULTS, Motion, Wait, parse_program
+from pendant.language import DEFAULTS, Motion, RobotStatement, Wait, parse_program
 
 FULL = """\
 # a comment on its own line
@@ -37,10 +37,10 @@ def only(program):
 
 def test_every_statement_form():
     prog = only(parse_program(FULL, "full.pnd"))
-    assert prog.robot == ("ur5", 2, 7)
-    frame, offset, line, col = prog.tool
-    assert (frame, line, col) == ("tool0", 3, 6)
-    assert offset.kind == "X" and offset.values == (0, 0, 150, 0, 0, 0)
+    assert prog.robot == RobotStatement("ur5", 2, 7)
+    tool = prog.tool
+    assert (tool.frame, tool.line, tool.col) == ("tool0", 3, 6)
+    assert tool.offset.kind == "X" and tool.offset.values == (0, 0, 150, 0, 0, 0)
     assert prog.frames["table"].position.values == (500, 0, 200, 0, 0, 90)
     home, p1, p2 = prog.points["home"], prog.points["p1"], prog.points["p2"]
     assert home.position.kind == "J" and home.position.values == (0, -90, 90, -90, -90, 0)
@@ -85,7 +85,7 @@ def test_keywords_parameters_and_units_are_case_insensitive():
         "wait 2S\nWAIT 20MS\n"
     )
     prog = only(parse_program(text))
-    assert prog.robot[0] == "UR5"  # names keep their case (robot names are looked up as is)
+    assert prog.robot.spec == "UR5"  # names keep their case (robot names are looked up as is)
     assert set(prog.points) == {"Home", "P"} and prog.points["P"].position.frame == "Table"
     ptp, lin, circ, wait, wait_ms = prog.statements
     assert (ptp.kind, ptp.param("v"), ptp.param("a")) == ("PTP", 0.5, 0.2)
@@ -127,7 +127,7 @@ def test_comments_blank_lines_and_line_endings():
 
 def test_a_byte_order_mark_is_ignored():
     prog = only(parse_program("\ufeffROBOT ur5\nPTP J(0, 0)\n"))
-    assert prog.robot[0] == "ur5"
+    assert prog.robot.spec == "ur5"
 
 
 def test_only_lf_crlf_and_cr_end_a_line():

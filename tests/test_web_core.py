@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pendant import Robot
-from pendant.program import parse_program
+from pendant.language import parse_program
 from pendant.web import validate
 from pendant.web.controller import Controller
 from pendant.web.document import ProgramDocument, next_name, uses_of
@@ -171,7 +171,7 @@ def test_rename_and_delete(store):
 
 def test_new_document_is_created_at_the_first_change(store):
     doc = ProgramDocument(store, "fresh.pnd", robot_name="ur5")
-    assert not doc.saved and doc.program.robot[0] == "ur5"
+    assert not doc.saved and doc.program.robot.spec == "ur5"
     doc.teach("p1", HOME_DEG)
     assert (store.root / "fresh.pnd").read_text().startswith("# program created by the pendant")
 

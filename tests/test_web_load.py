@@ -26,7 +26,7 @@ import pytest
 from viser import _messages
 
 from pendant import Robot
-from pendant.program import parse_program
+from pendant.language import parse_program
 from pendant.web.files import MAX_PROGRAM_BYTES
 from pendant.web.testing import (
     INVALID_POINT_NAMES,
@@ -37,7 +37,7 @@ from pendant.web.testing import (
     thread_count,
     wait_until,
 )
-from pendant.web.validate import POINT_NAME_PATTERN
+from pendant.web.validate import point_name
 
 PROGRAM = """\
 ROBOT ur5
@@ -426,7 +426,7 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
     # the program file: parseable, only valid point names, the taught ones there
     program = parse_program(file_text(app))
     assert not program.errors
-    assert all(POINT_NAME_PATTERN.fullmatch(name) for name in program.points)
+    assert all(point_name(name) == name for name in program.points)
     assert not set(INVALID_POINT_NAMES) & set(program.points)
     assert report.taught and set(report.taught) <= set(program.points)
     assert sorted(p.name for p in store.iterdir()) == ["demo.pnd", "demo.pnd.bak"]

@@ -32,8 +32,8 @@ import viser
 
 from ..errors import PendantError
 from ..interpreter import Event, ProgramPlan, ResolveError, resolve_position
+from ..language import Program
 from ..motion import Trajectory
-from ..program import Program
 from ..robot import Robot
 from .callbacks import Ui
 from .controller import Controller, Notice, Snapshot
@@ -232,9 +232,9 @@ class PendantApp:
         if program.tool is None:  # a program without TOOL uses the robot's own TCP
             frame, tool = self._default_tcp
             self.robot.set_tcp(frame, tool=tool)
-        if program.robot is not None and not _same_robot(program.robot[0], self.robot):
+        if program.robot is not None and not _same_robot(program.robot.spec, self.robot):
             self.ui.notify("Another robot's program",
-                           f"{self.document.name} is written for {program.robot[0]}; this "
+                           f"{self.document.name} is written for {program.robot.spec}; this "
                            f"pendant runs {self.robot.name} (start it with pendant serve "
                            f"{self.document.name})", level="warning")
         self.teach.show_program(program)
@@ -435,7 +435,7 @@ def serve_main(args) -> int:
         try:
             prog = ProgramDocument(store, name, robot_name=DEFAULT_ROBOT).program
             if prog.robot is not None:
-                spec = prog.robot[0]
+                spec = prog.robot.spec
         except Refused:
             pass
     robot = Robot.load(spec)

@@ -34,8 +34,8 @@ import numpy as np
 
 from ..errors import PendantError, UnreachableError
 from ..interpreter import Event, Interpreter, ProgramPlan
+from ..language import Program
 from ..motion import MotionOptions, Trajectory, plan_ptp
-from ..program import Program
 from ..robot import Robot, Singularity
 from .jogging import (
     JogSpeeds,

@@ -15,7 +15,7 @@ import threading
 from collections.abc import Callable, Iterable
 from typing import Literal
 
-from ..program import Motion, Program, parse_program
+from ..language import Motion, Program, editing, parse_program
 from .files import MAX_PROGRAM_BYTES, ProgramStore, check_text
 from .validate import Refused, point_name
 
@@ -26,7 +26,7 @@ class ProgramDocument:
     """The open program: its file name in the store, its text and its parse.
 
     Thread-safe: every method holds the document's lock. Subscribers are called with the new
-    :class:`~pendant.program.Program` after every change, outside the lock.
+    :class:`~pendant.language.Program` after every change, outside the lock.
 
     Args:
         store: The programs folder.
@@ -165,7 +165,7 @@ class ProgramDocument:
             if exists and not touch_up:
                 raise Refused("Teach point", f"{name} exists (line {program.points[name].line}); "
                               "confirm the touch-up to replace it")
-            program = self._commit(program.with_point(name, values))
+            program = self._commit(editing.with_point(program, name, values))
         self._publish(program)
         return "touched-up" if exists else "added"
 
@@ -178,7 +178,7 @@ class ProgramDocument:
                 raise Refused("Point", f"{old} is not a point of {self._name}")
             if new in program.points:
                 raise Refused("New name", f"{new} exists already (line {program.points[new].line})")
-            program = self._commit(program.with_point_renamed(old, new))
+            program = self._commit(editing.with_point_renamed(program, old, new))
         self._publish(program)
         return program
 
@@ -197,7 +197,7 @@ class ProgramDocument:
             if users:
                 raise Refused("Delete", f"{name} is used on line{'s' if len(users) > 1 else ''} "
                               f"{', '.join(map(str, users))}: change those motions first")
-            program = self._commit(program.without_point(name))
+            program = self._commit(editing.without_point(program, name))
         self._publish(program)
         return program
 

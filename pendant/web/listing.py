@@ -12,7 +12,7 @@ from collections import defaultdict
 from collections.abc import Iterable
 
 from ..findings import Finding
-from ..program import Program
+from ..language import Program
 
 __all__ = ["render_listing", "render_findings_summary"]
 

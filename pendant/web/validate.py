@@ -11,8 +11,8 @@ import math
 import re
 from collections.abc import Sequence
 
-from ..errors import Refused
-from ..program import KEYWORDS
+from ..errors import ProgramEditError, Refused
+from ..language.names import check_name
 
 __all__ = [
     "Refused",
@@ -21,15 +21,15 @@ __all__ = [
     "choice",
     "point_name",
     "program_file_name",
-    "POINT_NAME_PATTERN",
+    "POINT_NAME_MAX_LENGTH",
     "PROGRAM_NAME_PATTERN",
 ]
 
-POINT_NAME_PATTERN = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,31}")
-"""A point name: a letter or _, then letters, digits or _; at most 32 characters."""
+POINT_NAME_MAX_LENGTH = 32
+"""The longest point name the pendant accepts; the language itself
+(:mod:`pendant.language.names`) sets no limit."""
 PROGRAM_NAME_PATTERN = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_\-]{0,59}\.pnd")
 """A program file name: a plain basename ending in ``.pnd`` (no folders, no dot files)."""
-_RESERVED = {k.upper() for k in KEYWORDS} | {"J", "X", "IN"}
 
 
 def finite(value, field: str) -> float:
@@ -64,21 +64,20 @@ def choice(value, options: Sequence[str], field: str) -> str:
 
 
 def point_name(value, field: str = "Point name") -> str:
-    """A valid point name (surrounding blanks removed).
+    """A valid point name (surrounding blanks removed): the language's rule
+    (:func:`pendant.language.names.check_name`), at most :data:`POINT_NAME_MAX_LENGTH`
+    characters.
 
     Raises:
         Refused: empty, too long, a character other than letters, digits and _, or a
-            keyword of the program language.
+            reserved word of the program language.
     """
     if not isinstance(value, str):
         raise Refused(field, "expected text")
-    name = value.strip()
-    if not POINT_NAME_PATTERN.fullmatch(name):
-        raise Refused(field, f"{value!r} is not a valid name: use a letter or _ followed by up "
-                      "to 31 letters, digits or _ (e.g. p1, pick_up)")
-    if name.upper() in _RESERVED:
-        raise Refused(field, f"{name!r} is a keyword of the program language")
-    return name
+    try:
+        return check_name(value.strip(), max_length=POINT_NAME_MAX_LENGTH)
+    except ProgramEditError as exc:
+        raise Refused(field, str(exc)) from None
 
 
 def program_file_name(value, field: str = "Program") -> str:

@@ -12,7 +12,7 @@ import viser
 
 from ...findings import Finding
 from ...interpreter import Event, ProgramPlan
-from ...program import Program
+from ...language import Program
 from ..controller import Snapshot
 from ..listing import render_findings_summary, render_listing
 from ..security import take_upload
@@ -222,7 +222,7 @@ class ProgramPanel:
                    "<b style='color:#2b8a3e'>✔ check passed</b>")
         warn = f", <b style='color:#b35c00'>⚠ {warnings} warning(s)</b>" if warnings else ""
         mode = app.controller.mode
-        other = program.robot[0] if program.robot and program.robot[0] != app.robot.name \
+        other = program.robot.spec if program.robot and program.robot.spec != app.robot.name \
             else None
         if other:
             saved += (f" · <b style='color:#b35c00'>⚠ written for {html.escape(other)}, this "

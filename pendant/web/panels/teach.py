@@ -12,7 +12,7 @@ import viser
 
 from ...errors import UnreachableError
 from ...interpreter import ResolveError, resolve_position
-from ...program import Program, format_point_line
+from ...language import Program, format_point_line
 from ..document import next_name
 from ..units import format_values, to_deg_mm
 from ..validate import Refused, choice, point_name
