@@ -37,14 +37,14 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from pendant import Robot  # noqa: E402
-from pendant.checking import (  # noqa: E402
+from pendant.check import (  # noqa: E402
     ProgramReport,
     check_program,
     check_programs,
     format_text,
 )
-from pendant.interpreter import plan_program  # noqa: E402
-from pendant.program import format_point_line, load_program  # noqa: E402
+from pendant.execution import plan_program  # noqa: E402
+from pendant.language import format_point_line, load_program  # noqa: E402
 from pendant.transforms import transform_from_xyz_abc  # noqa: E402
 
 STARTUP_BAR = 1.0  # [s]

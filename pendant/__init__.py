@@ -25,21 +25,21 @@ _EXPORTS = {
     "UnknownFrameError": "errors",
     "UnreachableError": "errors",
     "available_robots": "kinematics",
-    "ProgramReport": "checking",
-    "check_program": "checking",
-    "check_programs": "checking",
-    "Event": "interpreter",
-    "Interpreter": "interpreter",
-    "ProgramPlan": "interpreter",
-    "plan_program": "interpreter",
+    "ProgramReport": "check",
+    "check_program": "check",
+    "check_programs": "check",
+    "Event": "execution",
+    "Interpreter": "execution",
+    "ProgramPlan": "execution",
+    "plan_program": "execution",
     "MotionOptions": "motion",
     "Trajectory": "motion",
     "plan_circ": "motion",
     "plan_lin": "motion",
     "plan_ptp": "motion",
-    "Program": "program",
-    "load_program": "program",
-    "parse_program": "program",
+    "Program": "language",
+    "load_program": "language",
+    "parse_program": "language",
     "save_text_atomic": "storage",
     "Robot": "kinematics",
     "Singularity": "kinematics",
@@ -63,7 +63,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eagerly
-    from .checking import ProgramReport, check_program, check_programs
+    from .check import ProgramReport, check_program, check_programs
     from .errors import (
         CircleDegenerateError,
         InvalidInputError,
@@ -74,8 +74,8 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
         UnreachableError,
     )
     from .findings import CODES, Finding
-    from .interpreter import Event, Interpreter, ProgramPlan, plan_program
+    from .execution import Event, Interpreter, ProgramPlan, plan_program
+    from .language import Program, load_program, parse_program
     from .motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
-    from .program import Program, load_program, parse_program
     from .kinematics import Robot, Singularity, Tool, available_robots
     from .storage import save_text_atomic

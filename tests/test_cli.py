@@ -146,7 +146,7 @@ def test_junit_report_has_a_failure_per_error(files, capsys):
 
 
 def test_many_programs_are_checked_in_parallel_in_order(files, capsys):
-    from pendant.checking import check_programs
+    from pendant.check import check_programs
 
     paths = [files["errors"], files["clean"], files["warning"], files["clean"]]
     parallel = check_programs(paths, jobs=2)
@@ -204,7 +204,7 @@ def test_run_rate_option(files, capsys, tmp_path):
     status, _ = run(capsys, files["clean"], "--headless", "--csv", out, "--rate", 50)
     assert status == 0
     _, data = read_csv(out)
-    from pendant.checking import check_program
+    from pendant.check import check_program
 
     cycle = check_program(files["clean"]).cycle_time_s
     assert np.diff(data[:, 0])[:-1] == pytest.approx(0.02)

@@ -14,9 +14,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from pendant.findings import CODES
-from pendant.interpreter import plan_program
-from pendant.program import parse_program
+from pendant.execution import plan_program
 from pendant.kinematics import Robot
+from pendant.language import parse_program
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = sorted((ROOT / "programs").glob("*.pnd")) + sorted((ROOT / "tests").rglob("*.pnd"))

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from pendant import Robot
-from pendant.interpreter import Interpreter, plan_program
+from pendant.execution import Interpreter, plan_program
+from pendant.language import load_program, parse_program
 from pendant.motion import MotionOptions, Trajectory
-from pendant.program import load_program, parse_program
 from pendant.textbook import abcd_trajectory
 from pendant.transforms import transform_from_xyz_abc
 
@@ -437,8 +437,8 @@ def test_a_plan_uses_its_programs_tool_and_leaves_the_robot_as_it_was():
     import numpy as np
 
     from pendant import Robot
-    from pendant.interpreter import plan_program
-    from pendant.program import parse_program
+    from pendant.execution import plan_program
+    from pendant.language import parse_program
 
     robot = Robot.load("ur5")
     T_plain = robot.fk(robot.home)

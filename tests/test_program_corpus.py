@@ -22,7 +22,7 @@ from pathlib import Path
 import pytest
 
 from pendant import cli
-from pendant.checking import check_program, expected_codes, meets_expectation
+from pendant.check import check_program, expected_codes, meets_expectation
 from pendant.findings import CODES
 
 ROOT = Path(__file__).resolve().parent.parent

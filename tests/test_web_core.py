@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from pendant import Robot
-from pendant.program import parse_program
+from pendant.language import parse_program
 from pendant.web import validate
 from pendant.web.controller import Controller
 from pendant.web.document import ProgramDocument, next_name, uses_of
@@ -59,7 +59,7 @@ def test_headless_modules_do_not_import_viser():
         "sys.modules['pendant.web'] = pkg\n"
         "import pendant.web.validate, pendant.web.files, pendant.web.document\n"
         "import pendant.web.jogging, pendant.web.controller, pendant.web.listing\n"
-        "import pendant.web.units, pendant.checking, pendant.cli, pendant.interpreter\n"
+        "import pendant.web.units, pendant.check, pendant.cli, pendant.execution\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'viser')\n"
         "assert not bad, bad\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -171,7 +171,7 @@ def test_rename_and_delete(store):
 
 def test_new_document_is_created_at_the_first_change(store):
     doc = ProgramDocument(store, "fresh.pnd", robot_name="ur5")
-    assert not doc.saved and doc.program.robot[0] == "ur5"
+    assert not doc.saved and doc.program.robot.spec == "ur5"
     doc.teach("p1", HOME_DEG)
     assert (store.root / "fresh.pnd").read_text().startswith("# program created by the pendant")
 

@@ -31,9 +31,10 @@ import numpy as np
 import viser
 
 from ..errors import PendantError
-from ..interpreter import Event, ProgramPlan, ResolveError, resolve_position
+from ..errors import ResolveError
+from ..execution import Event, ProgramPlan, resolve_position
+from ..language import Program
 from ..motion import Trajectory
-from ..program import Program
 from ..kinematics import Robot
 from .callbacks import Ui
 from .controller import Controller, Notice, Snapshot
@@ -228,9 +229,9 @@ class PendantApp:
             self._pending_program = program
             self.ui.notify("Saved while running", f"{self.document.name} changed on disk; the "
                            "change applies when the program stops", level="warning")
-        if program.robot is not None and not _same_robot(program.robot[0], self.robot):
+        if program.robot is not None and not _same_robot(program.robot.spec, self.robot):
             self.ui.notify("Another robot's program",
-                           f"{self.document.name} is written for {program.robot[0]}; this "
+                           f"{self.document.name} is written for {program.robot.spec}; this "
                            f"pendant runs {self.robot.name} (start it with pendant serve "
                            f"{self.document.name})", level="warning")
         self.teach.show_program(program)
@@ -417,7 +418,7 @@ def serve_main(args) -> int:
     meshes (the browser tests use it: software rendering is slow with the visual meshes).
     """
     t0 = time.perf_counter()
-    from ..checking import DEFAULT_ROBOT
+    from ..check import DEFAULT_ROBOT
 
     host = args.host or "127.0.0.1"
     warning = bind_warning(host)
@@ -431,7 +432,7 @@ def serve_main(args) -> int:
         try:
             prog = ProgramDocument(store, name, robot_name=DEFAULT_ROBOT).program
             if prog.robot is not None:
-                spec = prog.robot[0]
+                spec = prog.robot.spec
         except Refused:
             pass
     robot = Robot.load(spec)

@@ -8,7 +8,7 @@ latest value wins, and the robot follows it at a limited rate.
 
 What moves the robot, in order of precedence on each tick of the loop:
 
-1. the program, executed by :class:`pendant.interpreter.Interpreter` (``advance(dt)`` on the
+1. the program, executed by :class:`pendant.execution.Interpreter` (``advance(dt)`` on the
    wall clock: real-time replay);
 2. a ``Go to`` point-to-point motion (:func:`pendant.motion.plan_ptp` at jog speed);
 3. a Cartesian jog (held: continuous while the browser keeps sending hold ticks, a deadman;
@@ -33,9 +33,9 @@ from typing import Literal
 import numpy as np
 
 from ..errors import PendantError, UnreachableError
-from ..interpreter import Event, Interpreter, ProgramPlan
+from ..execution import Event, Interpreter, ProgramPlan
+from ..language import Program
 from ..motion import MotionOptions, Trajectory, plan_ptp
-from ..program import Program
 from ..kinematics import Robot, Singularity
 from .jogging import (
     JogSpeeds,
@@ -502,7 +502,7 @@ class Controller:
         path preview and the check's findings), without running it."""
         with self._lock:
             program, q, options = self._interp.program, self._q.copy(), self.motion_options()
-        from ..interpreter import plan_program
+        from ..execution import plan_program
 
         return plan_program(program, self.robot, q_start=q, options=options)
 

@@ -11,8 +11,9 @@ import numpy as np
 import viser
 
 from ...errors import UnreachableError
-from ...interpreter import ResolveError, resolve_position
-from ...program import Program, format_point_line
+from ...errors import ResolveError
+from ...execution import resolve_position
+from ...language import Program, format_point_line
 from ..document import next_name
 from ..units import format_values, to_deg_mm
 from ..validate import Refused, choice, point_name
