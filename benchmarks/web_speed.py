@@ -169,7 +169,7 @@ def bench_tick(program: Path) -> None:
 
     from pendant import Robot
     from pendant.web import PendantApp
-    from pendant.web.files import ProgramStore
+    from pendant.cell.store import ProgramStore
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = PendantApp(server, Robot.load("ur5"), ProgramStore(program.parent), program.name,

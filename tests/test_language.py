@@ -31,7 +31,7 @@ from pendant.language.lexer import UNITS, tokenize, unit
 from pendant.language.parser import STATEMENT_PARSERS
 from pendant.language.text import code_part, dominant_ending, split_ending, split_lines
 from pendant.units import DEG, MM
-from pendant.web import validate
+from pendant.cell import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "pendant" / "language"

@@ -14,7 +14,7 @@ from viser import GuiEvent, UploadedFile
 
 from pendant import Robot
 from pendant.web import PendantApp
-from pendant.web.files import ProgramStore
+from pendant.cell.store import ProgramStore
 from pendant.web.panels.jog import CARTESIAN_MODES
 from pendant.web.scene import PATH_COLORS, sigma_colors
 
@@ -158,7 +158,7 @@ def test_gizmo_drag_solves_ik(app, ur5):
     assert np.allclose(snap.T_base_tcp, T, atol=1e-6)
     far = T.copy()
     far[:3, 3] = [3.0, 0, 0]
-    from pendant.web.validate import Refused
+    from pendant.errors import Refused
 
     with pytest.raises(Refused, match="out of reach"):
         app.gizmo_moved(far)

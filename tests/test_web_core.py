@@ -13,14 +13,14 @@ import pytest
 
 from pendant import Robot
 from pendant.language import parse_program
-from pendant.web import validate
-from pendant.web.controller import Controller
-from pendant.web.document import ProgramDocument, next_name, uses_of
-from pendant.web.files import MAX_PROGRAM_BYTES, ProgramStore
-from pendant.web.jogging import advance_pose, jog_twist, limit_tcp_speed, pose_error
+from pendant.cell import validate
+from pendant.cell.controller import Controller
+from pendant.cell.document import ProgramDocument, next_name, uses_of
+from pendant.cell.store import MAX_PROGRAM_BYTES, ProgramStore
+from pendant.cell.jogging import advance_pose, jog_twist, limit_tcp_speed, pose_error
 from pendant.web.listing import render_listing
 from pendant.web.security import bind_warning, is_loopback, origin_allowed
-from pendant.web.validate import Refused
+from pendant.errors import Refused
 
 PROGRAM = """\
 # a short program
@@ -51,15 +51,13 @@ def controller(ur5):
 
 
 def test_headless_modules_do_not_import_viser():
-    # pendant.web's __init__ imports the app (and viser): load its headless modules alone
+    # everything below the web view: the cell (controller, jogging, document, store,
+    # validation), checking, execution, the CLI
     code = (
-        "import sys, types, pathlib, pendant\n"
-        "pkg = types.ModuleType('pendant.web')\n"
-        "pkg.__path__ = [str(pathlib.Path(pendant.__path__[0]) / 'web')]\n"
-        "sys.modules['pendant.web'] = pkg\n"
-        "import pendant.web.validate, pendant.web.files, pendant.web.document\n"
-        "import pendant.web.jogging, pendant.web.controller, pendant.web.listing\n"
-        "import pendant.web.units, pendant.check, pendant.cli, pendant.execution\n"
+        "import sys\n"
+        "import pendant.cell, pendant.cell.session, pendant.cell.validate, pendant.cell.store\n"
+        "import pendant.cell.document, pendant.cell.jogging, pendant.cell.controller\n"
+        "import pendant.check, pendant.cli, pendant.execution, pendant.language, pendant.motion\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'viser')\n"
         "assert not bad, bad\n")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -27,7 +27,7 @@ from viser import _messages
 
 from pendant import Robot
 from pendant.language import parse_program
-from pendant.web.files import MAX_PROGRAM_BYTES
+from pendant.cell.store import MAX_PROGRAM_BYTES
 from pendant.web.testing import (
     INVALID_POINT_NAMES,
     Load,
@@ -37,7 +37,7 @@ from pendant.web.testing import (
     thread_count,
     wait_until,
 )
-from pendant.web.validate import point_name
+from pendant.cell.validate import point_name
 
 PROGRAM = """\
 ROBOT ur5

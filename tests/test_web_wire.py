@@ -14,7 +14,7 @@ from viser import _messages
 
 from pendant import Robot
 from pendant.web import PendantApp
-from pendant.web.files import ProgramStore
+from pendant.cell.store import ProgramStore
 from pendant.web.testing import RawClient
 
 PROGRAM = """\

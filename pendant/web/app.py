@@ -4,8 +4,8 @@ Architecture (one process, one robot state shared by every browser):
 
 * viser's event loop receives browser messages; plain callbacks run on viser's thread pool.
   Every callback is guarded (:class:`~pendant.web.callbacks.Ui`) and validates what it
-  receives (:mod:`~pendant.web.validate`); it only sets the latest setpoint on the
-  :class:`~pendant.web.controller.Controller` and returns.
+  receives (:mod:`~pendant.cell.validate`); it only sets the latest setpoint on the
+  :class:`~pendant.cell.Controller` and returns.
 * the controller's loop thread is the only one that moves the robot: it executes the program
   on the wall clock (the interpreter is deterministic on an injected clock), a Go to, a jog;
   after each tick it calls :meth:`PendantApp._render` (on the loop thread), which updates the
@@ -15,6 +15,9 @@ Architecture (one process, one robot state shared by every browser):
   latest pose wins).
 * locks: the controller's (robot state and setpoints), the document's (the program file),
   the interpreter's own; no lock is held while calling into another component's listeners.
+* the headless state and its rules are :class:`pendant.cell.Session`'s; this module and the
+  panels only present it. Each panel is given what it needs (GUI, callback guard, the
+  session or controller, callbacks), never the app.
 """
 
 from __future__ import annotations
@@ -30,16 +33,13 @@ from pathlib import Path
 import numpy as np
 import viser
 
-from ..errors import PendantError
-from ..errors import ResolveError
-from ..execution import Event, ProgramPlan, resolve_position
+from ..cell import Notice, ProgramChange, ProgramDocument, ProgramStore, Session, Snapshot
+from ..errors import PendantError, Refused
+from ..execution import Event, ProgramPlan
+from ..kinematics import Robot
 from ..language import Program
 from ..motion import Trajectory
-from ..kinematics import Robot
 from .callbacks import Ui
-from .controller import Controller, Notice, Snapshot
-from .document import ProgramDocument
-from .files import ProgramStore
 from .panels.jog import JogPanel
 from .panels.plots import PlotsPanel
 from .panels.program import ProgramPanel
@@ -47,7 +47,6 @@ from .panels.status import StatusPanel
 from .panels.teach import TeachPanel
 from .scene import SceneView
 from .security import bind_warning, harden
-from .validate import Refused
 
 __all__ = ["PendantApp", "serve_main", "DEFAULT_PROGRAM", "choose_program"]
 
@@ -83,19 +82,23 @@ class PendantApp:
         server.gui.configure_theme(show_share_button=False, control_width="large",
                                    brand_color=(25, 113, 194))
         server.gui.set_panel_label(f"pendant · {robot.name}")
-        self.document = ProgramDocument(store, program_name, robot_name=robot.name)
-        self.controller = Controller(robot, self.document.program, period=period)
+        self.session = session = Session(robot, store, program_name, period=period)
+        self.document = session.document
+        self.controller = session.controller
         self.scene = SceneView(server, robot, geometry=geometry)
-        self.status = StatusPanel(self)
+        gui, ui = server.gui, self.ui
+        self.status = StatusPanel(gui, ui, self.controller, robot,
+                                  program_name=lambda: self.document.name, on_change=self.refresh)
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Jog", viser.Icon.ARROWS_MOVE):
-            self.jog = JogPanel(self)
+            self.jog = JogPanel(gui, ui, self.controller, robot, self.scene.gizmo)
         with tabs.add_tab("Teach", viser.Icon.MAP_PIN):
-            self.teach = TeachPanel(self)
+            self.teach = TeachPanel(gui, ui, session)
         with tabs.add_tab("Program", viser.Icon.FILE_PENCIL):
-            self.program = ProgramPanel(self)
+            self.program = ProgramPanel(server, ui, session, on_change=self.refresh,
+                                        on_run_started=self.run_started)
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
-            self.plots = PlotsPanel(self)
+            self.plots = PlotsPanel(gui, robot)
         self.tabs = tabs
         server.gui.main_panel.dock_right()
         server.gui.main_panel.set_width(430)
@@ -109,7 +112,6 @@ class PendantApp:
         self._last_gui = 0.0
         self._last_overlay = 0.0
         self._overlay_stale = False
-        self._pending_program: Program | None = None
         self._state_key = None
         self._was_jogging = False
         self._closed = False
@@ -119,11 +121,11 @@ class PendantApp:
         """Scene updates of the robot so far (the benchmark counts them)."""
 
         self.scene.gizmo.on_update(self._gizmo_event)
-        self.document.subscribe(self._program_changed)
+        session.on_program_change(self._program_changed)
         self.controller.on_snapshot(self._render)
-        self.controller.on_event(self._on_event)
+        session.on_event(self._on_event)
         self.controller.on_notice(self._on_notice)
-        self._program_changed(self.document.program)
+        self._show_program(self.document.program)
         self._render(self.controller.last_snapshot)
         if run_loop:
             self.controller.start()
@@ -148,11 +150,7 @@ class PendantApp:
     # ------------------------------------------------------------ permissions
     def require_editable(self, field: str) -> None:
         """Refuse changes to the program while it runs (or a Go to moves the robot)."""
-        c = self.controller
-        if c.program_active():
-            raise Refused(field, f"the program is {c.program_state}: stop it first")
-        if c.goto_active:
-            raise Refused(field, "a Go to motion is in progress: stop it first")
+        self.session.require_editable(field)
 
     def refresh(self, *, force: bool = False) -> None:
         """Enable and disable controls for the current state (the server checks again on
@@ -218,17 +216,16 @@ class PendantApp:
             self._was_jogging = jogging
 
     # ------------------------------------------------------------ program
-    def _program_changed(self, program: Program) -> None:
+    def _program_changed(self, change: ProgramChange) -> None:
         """The document changed (opened, taught, edited...): on the caller's thread."""
-        try:
-            self.controller.set_program(program)
-            self._pending_program = None
-        except Refused:
+        if not change.applied:
             # another browser started the program meanwhile: the file is saved; the
             # interpreter takes the new text when the run ends
-            self._pending_program = program
             self.ui.notify("Saved while running", f"{self.document.name} changed on disk; the "
                            "change applies when the program stops", level="warning")
+        self._show_program(change.program)
+
+    def _show_program(self, program: Program) -> None:
         if program.robot is not None and not _same_robot(program.robot.spec, self.robot):
             self.ui.notify("Another robot's program",
                            f"{self.document.name} is written for {program.robot.spec}; this "
@@ -270,20 +267,9 @@ class PendantApp:
                                 danger=c.danger_sigma)
         else:
             self.scene.set_path(None, None, warning=c.warning_sigma, danger=c.danger_sigma)
-        self.scene.set_points(self._point_poses(plan.program))
+        self.scene.set_points(self.session.point_poses(plan.program))
         self.program.show_plan(plan)
         return plan
-
-    def _point_poses(self, program: Program) -> list[tuple[str, np.ndarray]]:
-        out = []
-        q = self.controller.q
-        for name, p in program.points.items():
-            try:
-                kind, value = resolve_position(self.robot, program, p.position, q)
-            except (ResolveError, PendantError, KeyError):
-                continue
-            out.append((name, self.robot.fk(value) if kind == "J" else value))
-        return out
 
     def run_started(self, plan: ProgramPlan) -> None:
         """A run (or a step) started with this plan."""
@@ -313,9 +299,6 @@ class PendantApp:
                      "error": "Program error"}[event.kind]
             self.ui.notify(title, f"{name}: {outcome}", level=level)
             self.plot_last_run(outcome)
-            pending, self._pending_program = self._pending_program, None
-            if pending is not None:
-                self.ui.guard(lambda: self._program_changed(pending))
             self.program.render()
 
     def plot_last_run(self, outcome: str = "") -> Trajectory | None:
@@ -323,7 +306,7 @@ class PendantApp:
         traj = plan.trajectory if plan is not None else None
         if traj is None:
             return None
-        traj = crop(traj, self.controller.program_time)
+        traj = traj.until(self.controller.program_time)
         self.plots.show(traj, name=self.document.name, outcome=outcome)
         return traj
 
@@ -372,18 +355,6 @@ def _same_robot(spec: str, robot: Robot) -> bool:
         return Path(spec).resolve() == Path(robot.urdf_path).resolve()
     except (TypeError, OSError):
         return False
-
-
-def crop(traj: Trajectory, t_end: float) -> Trajectory:
-    """The samples of `traj` up to time `t_end` [s]."""
-    k = int(np.searchsorted(traj.t, t_end + 1e-9, side="right"))
-    k = max(2, min(k, len(traj)))
-    return Trajectory(t=traj.t[:k], q=traj.q[:k], qd=traj.qd[:k], qdd=traj.qdd[:k],
-                      tcp=traj.tcp[:k], sigma_min=traj.sigma_min[:k], line=traj.line[:k],
-                      findings=tuple(f for f in traj.findings if (f.time or 0.0) <= t_end),
-                      max_deviation=traj.max_deviation,
-                      segment_starts=tuple(s for s in traj.segment_starts if s < k),
-                      kinds=traj.kinds)
 
 
 # ---------------------------------------------------------------- pendant serve

@@ -1,7 +1,7 @@
 """Plumbing shared by every panel: guarded callbacks, notifications, quiet updates.
 
 * :meth:`Ui.callback` wraps a GUI callback so that an exception never escapes into viser's
-  thread pool: a :class:`~pendant.web.validate.Refused` becomes a yellow notification that
+  thread pool: a :class:`~pendant.errors.Refused` becomes a yellow notification that
   says why, any other error a red one (with the traceback printed on the server).
 * :meth:`Ui.quiet` marks updates the server makes itself (showing the robot's joint values
   on the sliders, say): setting ``handle.value`` from Python calls the handle's callbacks
@@ -21,8 +21,7 @@ from dataclasses import dataclass
 
 import viser
 
-from ..errors import PendantError
-from .validate import Refused
+from ..errors import PendantError, Refused
 
 __all__ = ["Ui", "Notification"]
 

@@ -20,8 +20,8 @@ import numpy as np
 import trimesh
 import viser
 
-from ..kinematics.catalog import resolve_package_uri
 from ..kinematics import Robot
+from ..kinematics.catalog import resolve_package_uri
 from ..transforms import quaternion_from_rotation
 
 __all__ = ["RobotMeshes", "TINT_COLORS"]

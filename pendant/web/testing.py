@@ -247,7 +247,7 @@ def running_app(folder: str | os.PathLike, robot, program_name: str, *,
     import viser
 
     from . import PendantApp
-    from .files import ProgramStore
+    from ..cell import ProgramStore
 
     if text is not None:
         (Path(folder) / program_name).write_text(text, encoding="utf-8")

@@ -4,18 +4,16 @@ frame (held: continuous, a deadman; or by increments), and the TCP gizmo."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
 
-from ..controller import Snapshot
-from ..jogging import JOG_AXES
-from ..units import joint_scale, joint_unit
-from ..validate import Refused, choice, clamp, finite
-
-if TYPE_CHECKING:
-    from ..app import PendantApp
+from ...cell import JOG_AXES, Controller, Snapshot
+from ...cell.validate import choice, clamp, finite
+from ...errors import Refused
+from ...kinematics import Robot
+from ...units import joint_scale, joint_unit
+from ..callbacks import Ui
 
 __all__ = ["JogPanel", "INCREMENTS", "CARTESIAN_MODES", "FRAMES"]
 
@@ -29,12 +27,23 @@ _MINUS, _PLUS = "−", "+"
 
 
 class JogPanel:
-    """The Jog tab."""
+    """The Jog tab.
 
-    def __init__(self, app: PendantApp):
-        self.app = app
-        gui, ui, c, robot = app.server.gui, app.ui, app.controller, app.robot
-        self.scale = joint_scale(robot)
+    Args:
+        gui: Where the controls go (``server.gui``).
+        ui: Callback guard and notifications.
+        controller: Takes the jog requests.
+        robot: The robot (joint names, kinds and limits).
+        gizmo: The TCP gizmo in the scene (shown or hidden from here).
+    """
+
+    def __init__(self, gui: viser.GuiApi, ui: Ui, controller: Controller, robot: Robot,
+                 gizmo: viser.TransformControlsHandle):
+        self.ui = ui
+        self.controller = controller
+        self.gizmo_handle = gizmo
+        c = controller
+        self.scale = joint_scale(robot.revolute)
         self.increment = gui.add_dropdown(
             "Increment", tuple(INCREMENTS), initial_value="1 mm | 1°",
             hint="Step of the −/+ buttons and of Cartesian steps (mm for X/Y/Z and prismatic "
@@ -46,10 +55,10 @@ class JogPanel:
             for i, name in enumerate(robot.joint_names):
                 lo = float(robot.lower_limits[i] * self.scale[i])
                 hi = float(robot.upper_limits[i] * self.scale[i])
-                slider = gui.add_slider(f"{name} [{joint_unit(robot, i)}]", round(lo, 2),
+                unit = joint_unit(bool(robot.revolute[i]))
+                slider = gui.add_slider(f"{name} [{unit}]", round(lo, 2),
                                         round(hi, 2), 0.1, float(clamp(round(q[i], 1), lo, hi)),
-                                        hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} "
-                                        f"{joint_unit(robot, i)}")
+                                        hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} {unit}")
                 step = gui.add_button_group(f"J{i + 1} {_MINUS}/{_PLUS}", (_MINUS, _PLUS),
                                             hint=f"Step joint {i + 1} ({name}) by the increment")
                 slider.on_update(ui.callback(self._slider_callback(i)))
@@ -80,7 +89,7 @@ class JogPanel:
         @self.gizmo.on_update
         @ui.callback
         def _(event):
-            app.scene.gizmo.visible = bool(self.gizmo.value) and c.jog_refusal() is None
+            gizmo.visible = bool(self.gizmo.value) and c.jog_refusal() is None
 
         for h in (self.increment, self.frame, self.cart_mode):
             h.on_update(ui.callback(self._check_dropdown(h)))
@@ -93,7 +102,7 @@ class JogPanel:
         def cb(event):
             if handle.value not in options:
                 bad = handle.value
-                self.app.ui.show(handle, default)
+                self.ui.show(handle, default)
                 raise Refused(handle.label, f"{bad!r} is not one of {', '.join(options)}")
 
         return cb
@@ -103,7 +112,7 @@ class JogPanel:
         return INCREMENTS[choice(self.increment.value, tuple(INCREMENTS), "Increment")]
 
     def _slider_callback(self, i: int):
-        c, ui = self.app.controller, self.app.ui
+        c, ui = self.controller, self.ui
 
         def cb(event):
             s = self.sliders[i]
@@ -120,7 +129,7 @@ class JogPanel:
         return cb
 
     def _step_callback(self, i: int):
-        c = self.app.controller
+        c = self.controller
 
         def cb(event):
             g = self.steps[i]
@@ -137,7 +146,7 @@ class JogPanel:
             CARTESIAN_MODES[0]
 
     def _hold_callback(self, axis: str, sign: int):
-        c = self.app.controller
+        c = self.controller
 
         def cb(event):
             if self._hold_mode():
@@ -146,7 +155,7 @@ class JogPanel:
         return cb
 
     def _click_callback(self, axis: str, sign: int):
-        c = self.app.controller
+        c = self.controller
 
         def cb(event):
             if self._hold_mode():
@@ -162,13 +171,13 @@ class JogPanel:
     def show_joints(self, snap: Snapshot) -> None:
         """Show the robot's joint values on the sliders (not while a slider drag is being
         followed: the operator's value is the target then)."""
-        if self.app.controller.joint_target is not None:
+        if self.controller.joint_target is not None:
             return
         values = np.asarray(snap.q) * self.scale
         for s, raw in zip(self.sliders, values, strict=True):
             v = round(float(raw), 1) + 0.0  # + 0.0: no "-0.0"
             if abs(float(s.value) - v) > 0.05:
-                self.app.ui.show(s, float(clamp(v, s.min, s.max)))
+                self.ui.show(s, float(clamp(v, s.min, s.max)))
 
     def set_enabled(self, enabled: bool) -> None:
         for h in (*self.sliders, *self.cart_buttons.values()):
@@ -177,4 +186,4 @@ class JogPanel:
         for g in self.steps:  # viser cannot disable a button group: hide it
             if g.visible != enabled:
                 g.visible = enabled
-        self.app.scene.gizmo.visible = enabled and bool(self.gizmo.value)
+        self.gizmo_handle.visible = enabled and bool(self.gizmo.value)

@@ -4,15 +4,13 @@ figure 3.7) and the TCP speed, as uPlot charts."""
 from __future__ import annotations
 
 import html
-from typing import TYPE_CHECKING
 
 import numpy as np
+import viser
 
+from ...kinematics import Robot
 from ...motion import Trajectory
-from ..units import joint_scale, joint_unit
-
-if TYPE_CHECKING:
-    from ..app import PendantApp
+from ...units import joint_scale, joint_unit
 
 __all__ = ["PlotsPanel", "COLORS"]
 
@@ -24,23 +22,24 @@ _MAX_POINTS = 1200
 class PlotsPanel:
     """The Plots tab."""
 
-    def __init__(self, app: PendantApp):
-        self.app = app
-        gui, robot = app.server.gui, app.robot
+    def __init__(self, gui: viser.GuiApi, robot: Robot):
+        self.robot = robot
         self.title = gui.add_html(_title(None))
-        units = sorted({joint_unit(robot, i) for i in range(robot.dof)})
+        units = sorted({joint_unit(bool(r)) for r in robot.revolute})
         unit = " | ".join(units)
         t0 = np.array([0.0, 1.0])
         zeros = tuple(np.zeros(2) for _ in range(robot.dof))
         series = ({"label": "t [s]"},) + tuple(
-            {"label": f"{name} [{joint_unit(robot, i)}]", "stroke": COLORS[i % len(COLORS)],
+            {"label": f"{name} [{joint_unit(bool(robot.revolute[i]))}]",
+             "stroke": COLORS[i % len(COLORS)],
              "width": 1.5} for i, name in enumerate(robot.joint_names))
         common = {"scales": {"x": {"time": False}}, "aspect": 1.6, "visible": False}
         self.positions = gui.add_uplot(
             (t0, *zeros), series, title=f"Joint positions [{unit}]",
             axes=({"label": "t [s]"}, {"label": unit}), **common)
         vseries = ({"label": "t [s]"},) + tuple(
-            {"label": f"{name} [{joint_unit(robot, i)}/s]", "stroke": COLORS[i % len(COLORS)],
+            {"label": f"{name} [{joint_unit(bool(robot.revolute[i]))}/s]",
+             "stroke": COLORS[i % len(COLORS)],
              "width": 1.5} for i, name in enumerate(robot.joint_names))
         self.velocities = gui.add_uplot(
             (t0, *zeros), vseries, title=f"Joint velocities [{unit}/s]",
@@ -60,11 +59,11 @@ class PlotsPanel:
                 h.visible = False
             self.title.content = _title(None)
             return
-        robot = self.app.robot
+        robot = self.robot
         tr = trajectory
         idx = np.unique(np.linspace(0, len(tr) - 1, min(len(tr), _MAX_POINTS)).astype(int))
         t = tr.t[idx]
-        scale = joint_scale(robot)
+        scale = joint_scale(robot.revolute)
         q = tr.q[idx] * scale
         qd = tr.qd[idx] * scale
         speed = tr.tcp_speed[idx] * 1000.0

@@ -6,33 +6,48 @@ from __future__ import annotations
 
 import html
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
 import viser
 
-from ...findings import Finding
+from ...cell import Session, Snapshot
+from ...cell.validate import clamp, finite
+from ...errors import Refused
 from ...execution import Event, ProgramPlan
+from ...findings import Finding
 from ...language import Program
-from ..controller import Snapshot
+from ..callbacks import Ui
 from ..listing import render_findings_summary, render_listing
 from ..security import take_upload
-from ..validate import Refused, clamp, finite
-
-if TYPE_CHECKING:
-    from ..app import PendantApp
 
 __all__ = ["ProgramPanel"]
 
 
 class ProgramPanel:
-    """The Program tab."""
+    """The Program tab.
 
-    def __init__(self, app: PendantApp):
-        self.app = app
-        gui, ui, c = app.server.gui, app.ui, app.controller
-        doc = app.document
+    Args:
+        server: The viser server (its GUI, and the upload each browser sent).
+        ui: Callback guard and notifications.
+        session: The program document, the programs folder and the controller that runs it.
+        on_change: Called after a control changed the state (the app re-enables controls).
+        on_run_started: Called with the plan of a run (or step) that started.
+    """
+
+    def __init__(self, server: viser.ViserServer, ui: Ui, session: Session, *,
+                 on_change: Callable[..., None],
+                 on_run_started: Callable[[ProgramPlan], None]):
+        self.server = server
+        self.ui = ui
+        self.session = session
+        self.document = doc = session.document
+        self.store = session.store
+        self.controller = c = session.controller
+        self._on_change = on_change
+        self._on_run_started = on_run_started
+        gui = server.gui
         self.file = gui.add_dropdown("Program file", self._file_options(), initial_value=doc.name,
-                                     hint=f"Programs in {app.store.root}")
+                                     hint=f"Programs in {self.store.root}")
         self.upload = gui.add_upload_button("Upload .pnd", icon=viser.Icon.UPLOAD,
                                             mime_type=".pnd,text/plain",
                                             hint="Copy a program into the programs folder and "
@@ -72,8 +87,8 @@ class ProgramPanel:
         self.upload.on_upload(ui.callback(lambda e: self.uploaded(e.client)))
         self.run.on_click(ui.callback(lambda e: self.run_program(e.client)))
         self.step.on_click(ui.callback(lambda e: self.step_program(e.client)))
-        self.pause.on_click(ui.callback(lambda e: (c.pause(), app.refresh())))
-        self.stop.on_click(ui.callback(lambda e: (c.stop(), app.refresh())))
+        self.pause.on_click(ui.callback(lambda e: (c.pause(), on_change())))
+        self.stop.on_click(ui.callback(lambda e: (c.stop(), on_change())))
         self.save.on_click(ui.callback(lambda e: self.save_text(e.client)))
         self.revert.on_click(ui.callback(lambda e: self.revert_text()))
         self.create.on_click(ui.callback(lambda e: self.create_program(e.client)))
@@ -82,53 +97,50 @@ class ProgramPanel:
 
     # ------------------------------------------------------------ files
     def _file_options(self) -> tuple[str, ...]:
-        names = self.app.store.names()
-        if self.app.document.name not in names:
-            names.append(self.app.document.name)
+        names = self.store.names()
+        if self.document.name not in names:
+            names.append(self.document.name)
         return tuple(names)
 
     def open_selected(self) -> None:
-        app = self.app
+        doc = self.document
         name = self.file.value
-        if name == app.document.name:
+        if name == doc.name:
             return
         try:
-            app.require_editable("Program file")
+            self.session.require_editable("Program file")
             if name not in self._file_options():
-                raise Refused("Program file", f"{name!r} is not a program of {app.store.root}")
-            app.document.open(name)
+                raise Refused("Program file", f"{name!r} is not a program of {self.store.root}")
+            doc.open(name)
         except Refused:
-            app.ui.show(self.file, app.document.name)
+            self.ui.show(self.file, doc.name)
             raise
 
     def uploaded(self, client=None) -> str:
-        app = self.app
         # this upload's own file: the button's value is shared, and a second upload may have
         # completed since (taken before any refusal, so that it is not left for another)
-        f = take_upload(app.server, self.upload, None if client is None else client.client_id)
+        f = take_upload(self.server, self.upload, None if client is None else client.client_id)
         f = f if f is not None else self.upload.value
-        app.require_editable("Upload")
-        name = app.document.upload(f.name, f.content)
+        self.session.require_editable("Upload")
+        name = self.document.upload(f.name, f.content)
         note = "" if name == f.name else f" (as {name}: {f.name} exists)"
-        app.ui.notify("Program uploaded", f"{f.name} saved in the programs folder{note}",
-                      level="success", client=client)
+        self.ui.notify("Program uploaded", f"{f.name} saved in the programs folder{note}",
+                       level="success", client=client)
         return name
 
     def create_program(self, client=None) -> None:
-        app = self.app
-        app.require_editable("New program")
+        self.session.require_editable("New program")
         name = self.new_name.value.strip()
         if name and not name.endswith(".pnd"):
             name += ".pnd"
-        app.document.create(name)
-        app.ui.show(self.new_name, "")
-        app.ui.notify("Program created", f"{app.document.name}: jog and Teach to add points",
-                      level="success", client=client)
+        self.document.create(name)
+        self.ui.show(self.new_name, "")
+        self.ui.notify("Program created", f"{self.document.name}: jog and Teach to add points",
+                       level="success", client=client)
 
     # ------------------------------------------------------------ text
     def save_text(self, client=None) -> None:
-        app = self.app
-        app.require_editable("Save text")
+        self.session.require_editable("Save text")
         text = self.text.value
         if not isinstance(text, str):
             raise Refused("Save text", "expected text")
@@ -136,63 +148,62 @@ class ProgramPanel:
         text = text.replace("\r\n", "\n")
         if text and not text.endswith("\n"):
             text += "\n"
-        old = app.document.program.text
+        old = self.document.program.text
         if old.count("\r\n") > old.count("\n") / 2:
             text = text.replace("\n", "\r\n")
-        program = app.document.set_text(text)
+        program = self.document.set_text(text)
         n_err = sum(f.severity == "error" for f in program.errors)
-        app.ui.notify("Program saved", f"{app.document.name}"
+        self.ui.notify("Program saved", f"{self.document.name}"
                       + (f": {n_err} syntax error(s), see the listing" if n_err else ""),
                       level="warning" if n_err else "success", client=client)
 
     def revert_text(self) -> None:
-        self._editor_base = self.app.document.program.text
-        self.app.ui.show(self.text, self._editor_base)
+        self._editor_base = self.document.program.text
+        self.ui.show(self.text, self._editor_base)
 
     # ------------------------------------------------------------ running
     def start_at(self) -> int | None:
         """The validated start line, None for the beginning."""
-        n = max(1, len(self.app.document.program.lines))
+        n = max(1, len(self.document.program.lines))
         raw = finite(self.start_line.value, "Start at line")
         line = int(clamp(round(raw), 1, n))
         if line != raw:
-            self.app.ui.show(self.start_line, line)
+            self.ui.show(self.start_line, line)
         return None if line <= 1 else line
 
     def run_program(self, client=None) -> None:
-        plan = self.app.controller.run(self.start_at())
+        plan = self.controller.run(self.start_at())
         if plan is not None:
-            self.app.run_started(plan)
-        self.app.refresh()
+            self._on_run_started(plan)
+        self._on_change()
 
     def step_program(self, client=None) -> None:
-        plan = self.app.controller.step(self.start_at())
+        plan = self.controller.step(self.start_at())
         if plan is not None:
-            self.app.run_started(plan)
-        self.app.refresh()
+            self._on_run_started(plan)
+        self._on_change()
 
     def _speed(self) -> None:
         v = clamp(round(finite(self.speed.value, "Program speed [%]")), 1, 100)
-        self.app.controller.set_program_override(v / 100.0)
+        self.controller.set_program_override(v / 100.0)
         if v != self.speed.value:
-            self.app.ui.show(self.speed, v)
+            self.ui.show(self.speed, v)
 
     # ------------------------------------------------------------ state
     def show_program(self, program: Program) -> None:
         """A new or changed program: file list, editor, start-line range."""
-        app = self.app
-        with app.ui.quiet():
+        with self.ui.quiet():
             self.file.options = self._file_options()
-            self.file.value = app.document.name
+            self.file.value = self.document.name
         if self.text.value == self._editor_base or self.text.value == program.text:
-            app.ui.show(self.text, program.text)
+            self.ui.show(self.text, program.text)
             self._editor_base = program.text
         # until the preview is planned: the parse errors (stale findings would mislead)
         self.findings, self.cycle_time = tuple(program.errors), None
         n = max(1, len(program.lines))
         self.start_line.max = n
         if self.start_line.value > n:
-            app.ui.show(self.start_line, 1)
+            self.ui.show(self.start_line, 1)
         self._line = None
 
     def show_plan(self, plan: ProgramPlan | None, *, running: bool = False) -> None:
@@ -204,9 +215,8 @@ class ProgramPanel:
         self.render()
 
     def render(self, snap: Snapshot | None = None) -> None:
-        app = self.app
-        program = app.document.program
-        state = snap.program_state if snap is not None else app.controller.program_state
+        program = self.document.program
+        state = snap.program_state if snap is not None else self.controller.program_state
         line = snap.line if snap is not None else self._line
         active = state in ("running", "stepping", "paused", "error", "stopped")
         current = line if active else None
@@ -217,20 +227,21 @@ class ProgramPanel:
         self.listing.content = render_listing(program, self.findings, current, state=state)
         errors, warnings = render_findings_summary(self.findings)
         ct = "–" if self.cycle_time is None else f"{self.cycle_time:.2f} s"
-        saved = "" if app.document.saved else " · <i>not saved yet</i>"
+        saved = "" if self.document.saved else " · <i>not saved yet</i>"
         verdict = ("<b style='color:#c92a2a'>✖ {} error(s)</b>".format(errors) if errors else
                    "<b style='color:#2b8a3e'>✔ check passed</b>")
         warn = f", <b style='color:#b35c00'>⚠ {warnings} warning(s)</b>" if warnings else ""
-        mode = app.controller.mode
-        other = program.robot.spec if program.robot and program.robot.spec != app.robot.name \
+        mode = self.controller.mode
+        robot_name = self.session.robot.name
+        other = program.robot.spec if program.robot and program.robot.spec != robot_name \
             else None
         if other:
             saved += (f" · <b style='color:#b35c00'>⚠ written for {html.escape(other)}, this "
-                      f"pendant runs {html.escape(app.robot.name)}</b>")
+                      f"pendant runs {html.escape(robot_name)}</b>")
         self.summary.content = (
             "<div id='pendant-program-summary' style='margin:0 0.5em;font-size:12px;"
             "font-family:system-ui,sans-serif'>"
-            f"<b>{html.escape(app.document.name)}</b> · {len(program.lines)} lines{saved}<br>"
+            f"<b>{html.escape(self.document.name)}</b> · {len(program.lines)} lines{saved}<br>"
             f"{verdict}{warn} · cycle time <b id='pendant-cycle-time'>{ct}</b> ({mode})<br>"
             f"<span id='pendant-program-state'>state: <b>{html.escape(state)}</b>"
             + (f" · line {line}" if current else "") + "</span></div>")

@@ -5,17 +5,17 @@ from __future__ import annotations
 
 import html
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Callable
 
 import numpy as np
 import viser
 
+from ...cell import MODE_DESCRIPTIONS, MODES, Controller, Snapshot
+from ...cell.validate import choice, clamp, finite
+from ...kinematics import Robot
 from ...transforms import abc_from_rotation
-from ..controller import MODE_DESCRIPTIONS, MODES, Snapshot
-from ..validate import choice, clamp, finite
-
-if TYPE_CHECKING:
-    from ..app import PendantApp
+from ...units import T1_SPEED_LIMIT
+from ..callbacks import Ui
 
 __all__ = ["StatusPanel", "mode_badge_html", "banner_html"]
 
@@ -112,25 +112,37 @@ def readout_html(snapshot: Snapshot) -> str:
 
 
 class StatusPanel:
-    """Mode indicator, singularity banner, mode / jog speed / STOP, readout."""
+    """Mode indicator, singularity banner, mode / jog speed / STOP, readout.
 
-    def __init__(self, app: PendantApp):
-        self.app = app
-        gui = app.server.gui
-        ui = app.ui
-        c = app.controller
+    Args:
+        gui: Where the controls go (``server.gui``).
+        ui: Callback guard and notifications.
+        controller: The robot state shown and the mode, jog speed and STOP it takes.
+        robot: The robot (joint names for the singularity hints).
+        program_name: The open program's file name, now.
+        on_change: Called after a control changed the state (the app re-enables controls).
+    """
+
+    def __init__(self, gui: viser.GuiApi, ui: Ui, controller: Controller, robot: Robot, *,
+                 program_name: Callable[[], str], on_change: Callable[..., None]):
+        self.controller = controller
+        self.robot = robot
+        self.ui = ui
+        self.program_name = program_name
+        c = controller
         snap = c.last_snapshot
         # the mode and the singularity warning float over the 3D view: always in sight,
         # whatever the control panel is scrolled to
         self.hud = gui.add_panel()
         with self.hud.add_tab("Status", viser.Icon.ROBOT):
             self.mode_html = gui.add_html(mode_badge_html(c.mode, "idle", "idle", None,
-                                                          app.document.name))
+                                                          program_name()))
             self.banner = gui.add_html("", visible=False)
         self.hud.float(x=-12, y=12, width=400)
         self.mode = gui.add_dropdown("Mode", MODES, initial_value=c.mode,
-                                     hint="T1: manual reduced speed (TCP ≤ 250 mm/s); T2: manual "
-                                     "at programmed speed; AUT: programs only")
+                                     hint=f"T1: manual reduced speed (TCP ≤ "
+                                     f"{T1_SPEED_LIMIT * 1e3:.0f} mm/s); T2: manual at "
+                                     "programmed speed; AUT: programs only")
         self.jog_speed = gui.add_slider("Jog speed [%]", 1, 100, 1, round(c.jog_override * 100),
                                         hint="Override of every manual motion (jog, Go to)")
         self.stop = gui.add_button("STOP", color="red", icon=viser.Icon.HAND_STOP,
@@ -145,7 +157,7 @@ class StatusPanel:
                 c.set_mode(choice(self.mode.value, MODES, "Mode"))
             finally:
                 ui.show(self.mode, c.mode)
-            app.refresh(force=True)
+            on_change(force=True)
 
         @self.jog_speed.on_update
         @ui.callback
@@ -159,26 +171,25 @@ class StatusPanel:
         @ui.callback
         def _(event):
             c.stop()
-            app.refresh()
+            on_change()
 
     def update(self, snap: Snapshot, *, force: bool = False) -> None:
         """Show the snapshot (the caller throttles)."""
-        app = self.app
         badge = mode_badge_html(snap.mode, snap.activity, snap.program_state, snap.line,
-                                app.document.name)
+                                self.program_name())
         self._set(self.mode_html, "content", badge, force)
         if snap.severity == "ok":
             if self.banner.visible:
                 self.banner.visible = False
         else:
-            c = app.controller
+            c = self.controller
             self._set(self.banner, "content",
-                      banner_html(snap, app.robot, c.warning_sigma, c.danger_sigma), force)
+                      banner_html(snap, self.robot, c.warning_sigma, c.danger_sigma), force)
             if not self.banner.visible:
                 self.banner.visible = True
         self._set(self.readout, "content", readout_html(snap), force)
         if self.mode.value != snap.mode:
-            app.ui.show(self.mode, snap.mode)
+            self.ui.show(self.mode, snap.mode)
 
     def _set(self, handle, prop: str, value, force: bool) -> None:
         key = (id(handle), prop)

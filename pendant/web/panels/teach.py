@@ -5,21 +5,16 @@ from __future__ import annotations
 
 import html
 import threading
-from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
 
-from ...errors import UnreachableError
-from ...errors import ResolveError
-from ...execution import resolve_position
+from ...cell import Session, next_name
+from ...cell.validate import choice, point_name
+from ...errors import Refused
 from ...language import Program, format_point_line
-from ..document import next_name
-from ..units import format_values, to_deg_mm
-from ..validate import Refused, choice, point_name
-
-if TYPE_CHECKING:
-    from ..app import PendantApp
+from ...units import format_values
+from ..callbacks import Ui
 
 __all__ = ["TeachPanel"]
 
@@ -27,12 +22,21 @@ _NO_POINTS = "(no points yet)"
 
 
 class TeachPanel:
-    """The Teach tab."""
+    """The Teach tab.
 
-    def __init__(self, app: PendantApp):
-        self.app = app
-        gui, ui = app.server.gui, app.ui
-        self.name = gui.add_text("Point name", app.document.suggest_point_name(),
+    Args:
+        gui: Where the controls go (``server.gui``; a confirmation opens in the browser that
+            asked, or here).
+        ui: Callback guard and notifications.
+        session: The program document, the robot's joint values, Go to.
+    """
+
+    def __init__(self, gui: viser.GuiApi, ui: Ui, session: Session):
+        self.gui = gui
+        self.ui = ui
+        self.session = session
+        self.document = session.document
+        self.name = gui.add_text("Point name", self.document.suggest_point_name(),
                                  hint="Letters, digits and _; an existing name is touched up "
                                  "(after confirmation)")
         self.teach = gui.add_button("Teach point", color="blue", icon=viser.Icon.MAP_PIN,
@@ -64,32 +68,32 @@ class TeachPanel:
         value = self.point.value
         if value not in options or value == _NO_POINTS:
             if value not in options:
-                self.app.ui.show(self.point, options[0])
+                self.ui.show(self.point, options[0])
             raise Refused("Point", "select a point first")
         return choice(value, options, "Point")
 
     def teach_point(self, client=None) -> str | None:
         """Teach the current joint values under the typed name; for an existing name, ask for
         confirmation (returns None then)."""
-        app = self.app
-        app.require_editable("Teach point")
+        session, doc = self.session, self.document
+        session.require_editable("Teach point")
         name = point_name(self.name.value)
-        values = [round(float(v), 3) for v in to_deg_mm(app.robot, app.controller.q)]
-        program = app.document.program
+        values = session.joint_values_deg_mm()
+        program = doc.program
         if name in program.points:
             self._ask_touch_up(client, name, values, program)
             return None
-        app.document.teach(name, values)
-        line = app.document.program.points[name].line
-        app.ui.notify("Point taught", f"{name} added to {app.document.name} (line {line})",
-                      level="success", client=client)
-        app.ui.show(self.name, next_name(name, app.document.program.points))
+        doc.teach(name, values)
+        line = doc.program.points[name].line
+        self.ui.notify("Point taught", f"{name} added to {doc.name} (line {line})",
+                       level="success", client=client)
+        self.ui.show(self.name, next_name(name, doc.program.points))
         return name
 
     def _ask_touch_up(self, client, name: str, values: list[float], program: Program) -> None:
         with self._lock:
             self.pending[None if client is None else client.client_id] = (name, values)
-        gui = client.gui if client is not None else self.app.server.gui
+        gui = client.gui if client is not None else self.gui
         old = program.lines[program.points[name].line - 1].strip()
         with gui.add_modal(f"Touch up {name}?") as modal:
             code = "font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px"
@@ -103,7 +107,7 @@ class TeachPanel:
         self.last_modal = (modal, ok, cancel)
 
         @ok.on_click
-        @self.app.ui.callback
+        @self.ui.callback
         def _(event):
             modal.close()
             self.confirm_touch_up(client)
@@ -120,61 +124,44 @@ class TeachPanel:
             pending = self.pending.pop(None if client is None else client.client_id, None)
         if pending is None:
             raise Refused("Touch up", "nothing to confirm")
-        self.app.require_editable("Touch up")
+        self.session.require_editable("Touch up")
         name, values = pending
-        self.app.document.teach(name, values, touch_up=True)
-        self.app.ui.notify("Point touched up", f"{name} now J({format_values(values, 3)})",
-                           level="success", client=client)
+        self.document.teach(name, values, touch_up=True)
+        self.ui.notify("Point touched up", f"{name} now J({format_values(values, 3)})",
+                       level="success", client=client)
         return name
 
     def point_joints(self, name: str) -> np.ndarray:
         """Joint values [rad or m] of point `name` (X points solved by IK from the current
         configuration)."""
-        app = self.app
-        program = app.document.program
-        if name not in program.points:
-            raise Refused("Point", f"{name} is not a point of {app.document.name}")
-        q_now = app.controller.q
-        try:
-            kind, value = resolve_position(app.robot, program, program.points[name].position,
-                                           q_now)
-        except ResolveError as exc:
-            raise Refused("Go to", f"{name}: {exc.finding.message}") from None
-        if kind == "J":
-            return value
-        try:
-            return app.robot.ik(value, q_now)
-        except UnreachableError:
-            raise Refused("Go to", f"{name} is out of reach") from None
+        return self.session.point_joints(name)
 
     def go_to(self) -> None:
-        name = self._selected()
-        self.app.controller.goto(self.point_joints(name), name)
+        self.session.go_to(self._selected())
 
     def rename_point(self, client=None) -> None:
-        app = self.app
-        app.require_editable("Rename")
+        doc = self.document
+        self.session.require_editable("Rename")
         old = self._selected()
         new = point_name(self.rename_to.value, "Rename to")
-        app.document.rename(old, new)
-        app.ui.show(self.rename_to, "")
-        app.ui.show(self.point, new)
-        app.ui.notify("Point renamed", f"{old} is now {new} everywhere in {app.document.name}",
-                      level="success", client=client)
+        doc.rename(old, new)
+        self.ui.show(self.rename_to, "")
+        self.ui.show(self.point, new)
+        self.ui.notify("Point renamed", f"{old} is now {new} everywhere in {doc.name}",
+                       level="success", client=client)
 
     def delete_point(self, client=None) -> None:
-        app = self.app
-        app.require_editable("Delete")
+        self.session.require_editable("Delete")
         name = self._selected()
-        app.document.delete(name)
-        app.ui.notify("Point deleted", f"{name} removed from {app.document.name}",
-                      level="success", client=client)
+        self.document.delete(name)
+        self.ui.notify("Point deleted", f"{name} removed from {self.document.name}",
+                       level="success", client=client)
 
     # ------------------------------------------------------------ state
     def show_program(self, program: Program) -> None:
         names = tuple(program.points) or (_NO_POINTS,)
         current = self.point.value
-        with self.app.ui.quiet():
+        with self.ui.quiet():
             self.point.options = names
             self.point.value = current if current in names else names[0]
         rows = []
@@ -194,7 +181,7 @@ class TeachPanel:
             "<td style='padding-right:10px'>line</td><td>value (J: deg | mm; X: mm, deg)</td></tr>"
             f"{body}</table></div>")
         if self.name.value.strip() == "":
-            self.app.ui.show(self.name, self.app.document.suggest_point_name())
+            self.ui.show(self.name, self.document.suggest_point_name())
 
     def set_enabled(self, editable: bool, can_move: bool) -> None:
         for h in (self.teach, self.rename, self.delete):

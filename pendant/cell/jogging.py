@@ -16,6 +16,7 @@ import numpy as np
 
 from ..kinematics import Robot
 from ..transforms import exp_so3, log_so3
+from ..units import T1_SPEED_LIMIT
 
 __all__ = [
     "JOG_AXES",
@@ -40,13 +41,13 @@ class JogSpeeds:
 
     joint_fraction: float = 0.5
     """Joint jog speed as a fraction of each axis' velocity limit."""
-    linear: float = 0.25
+    linear: float = T1_SPEED_LIMIT
     """Cartesian jog speed of the TCP [m/s] (the T1 limit)."""
     linear_t2: float = 0.5
     """Cartesian jog speed of the TCP in T2 [m/s]."""
     angular: float = math.radians(30.0)
     """Cartesian jog rotation speed about the TCP [rad/s]."""
-    t1_tcp_limit: float = 0.25
+    t1_tcp_limit: float = T1_SPEED_LIMIT
     """Largest TCP speed in T1, whatever the motion [m/s] (ISO 10218-1)."""
 
 

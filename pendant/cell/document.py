@@ -15,9 +15,10 @@ import threading
 from collections.abc import Callable, Iterable
 from typing import Literal
 
+from ..errors import Refused
 from ..language import Motion, Program, editing, parse_program
-from .files import MAX_PROGRAM_BYTES, ProgramStore, check_text
-from .validate import Refused, point_name
+from .store import MAX_PROGRAM_BYTES, ProgramStore, check_text
+from .validate import point_name
 
 __all__ = ["ProgramDocument"]
 

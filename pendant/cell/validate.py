@@ -15,7 +15,6 @@ from ..errors import ProgramEditError, Refused
 from ..language.names import check_name
 
 __all__ = [
-    "Refused",
     "finite",
     "clamp",
     "choice",

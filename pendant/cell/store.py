@@ -12,8 +12,9 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ..errors import Refused
 from ..storage import save_text_atomic
-from .validate import Refused, program_file_name
+from .validate import program_file_name
 
 __all__ = ["ProgramStore", "MAX_PROGRAM_BYTES"]
 

@@ -32,11 +32,12 @@ from typing import Literal
 
 import numpy as np
 
-from ..errors import PendantError, UnreachableError
-from ..execution import Event, Interpreter, ProgramPlan
+from ..errors import Refused, UnreachableError
+from ..execution import Event, Interpreter, ProgramPlan, plan_program, tool_of
+from ..kinematics import Robot, Singularity
 from ..language import Program
 from ..motion import MotionOptions, Trajectory, plan_ptp
-from ..kinematics import Robot, Singularity
+from ..units import T1_SPEED_LIMIT
 from .jogging import (
     JogSpeeds,
     advance_pose,
@@ -46,14 +47,13 @@ from .jogging import (
     pose_error,
     step_toward,
 )
-from .validate import Refused
 
 __all__ = ["Controller", "Snapshot", "Notice", "MODES", "MODE_DESCRIPTIONS", "Severity"]
 
 MODES = ("T1", "T2", "AUT")
 """Operating modes: manual reduced speed, manual high speed, automatic."""
 MODE_DESCRIPTIONS = {
-    "T1": "manual reduced speed: TCP at most 250 mm/s",
+    "T1": f"manual reduced speed: TCP at most {T1_SPEED_LIMIT * 1e3:.0f} mm/s",
     "T2": "manual high speed: programmed speed",
     "AUT": "automatic: programs only, no jogging",
 }
@@ -130,8 +130,11 @@ class _Goto:
 class Controller:
     """The shared robot state and its control loop.
 
+    The robot moves with the open program's tool (its TOOL statement, else the robot's own
+    TCP): jogging, the TCP readout and Go to all use it, as the program's motions do.
+
     Args:
-        robot: The robot model.
+        robot: The robot model (as loaded; the program's tool is applied to it).
         program: The program the interpreter starts with.
         period: Control-loop period while something moves [s] (the scene update rate).
         speeds: Jog speeds at 100 % override.
@@ -143,7 +146,8 @@ class Controller:
     def __init__(self, robot: Robot, program: Program, *, period: float = 0.02,
                  speeds: JogSpeeds | None = None, warning_sigma: float = 0.05,
                  danger_sigma: float | None = None):
-        self.robot = robot
+        self._loaded = robot
+        self._robot = tool_of(program, robot)[0]
         self.period = period
         self.speeds = speeds or JogSpeeds()
         self.danger_sigma = MotionOptions().singularity_threshold if danger_sigma is None \
@@ -172,7 +176,7 @@ class Controller:
         self._tick_lock = threading.Lock()
         self._seq = 0
         self._severity: Severity = "ok"
-        self._p_prev = robot.fk(self._q)[:3, 3]
+        self._p_prev = self._robot.fk(self._q)[:3, 3]
         self._last_tick = time.monotonic()
         self._idle_until = self._last_tick
         self._was_active = False
@@ -265,7 +269,7 @@ class Controller:
                 self._goto = None
                 self._notify("info", "Go to", f"reached {g.name}")
                 return "goto", traj.q[-1].copy()
-            return "goto", _sample(traj, g.t)
+            return "goto", traj.at(g.t)
         if self._cart is not None:
             q = self._cartesian(dt, now)
             if self._cart is not None or np.any(q != self._q):
@@ -375,6 +379,16 @@ class Controller:
                 cb(n)
 
     # ------------------------------------------------------------ state
+    @property
+    def robot(self) -> Robot:
+        """The robot with the open program's tool (what jogging and the readout use)."""
+        return self._robot
+
+    @property
+    def loaded_robot(self) -> Robot:
+        """The robot as loaded (its own TCP)."""
+        return self._loaded
+
     @property
     def q(self) -> np.ndarray:
         """Current joint values [rad or m] (a copy)."""
@@ -489,12 +503,18 @@ class Controller:
             self._interp.override = float(fraction)
 
     def set_program(self, program: Program) -> None:
-        """Replace the program (refused while one runs or is paused)."""
+        """Replace the program (refused while one runs or is paused); the robot takes the
+        program's tool (a Cartesian jog in progress stops: its pose was the old TCP's)."""
         with self._lock:
             if self.program_active():
                 raise Refused("Program", f"the program is {self._interp.state}: stop it first")
             self._interp.set_program(program)
             self._last_plan = None
+            robot = tool_of(program, self._loaded)[0]
+            if robot is not self._robot:
+                self._robot = robot
+                self._cart = None
+                self._p_prev = robot.fk(self._q)[:3, 3]
         self.wake()
 
     def plan_preview(self) -> ProgramPlan:
@@ -502,9 +522,7 @@ class Controller:
         path preview and the check's findings), without running it."""
         with self._lock:
             program, q, options = self._interp.program, self._q.copy(), self.motion_options()
-        from ..execution import plan_program
-
-        return plan_program(program, self.robot, q_start=q, options=options)
+        return plan_program(program, self._loaded, q_start=q, options=options)
 
     # ------------------------------------------------------------ jogging
     def set_joint(self, index: int, value: float) -> float:
@@ -550,13 +568,13 @@ class Controller:
             Refused: jogging not allowed, or the pose is out of reach.
         """
         with self._lock:
-            self._check_jog("TCP gizmo")
+            self._check_jog("Move TCP")
             seed = self._q if self._joint_target is None else self._joint_target
             seed = seed.copy()
         try:
             q = self.robot.ik(T_base_tcp, seed)
         except UnreachableError:
-            raise Refused("TCP gizmo", "the pose is out of reach (or outside the joint "
+            raise Refused("Move TCP", "the pose is out of reach (or outside the joint "
                           "limits)") from None
         self.set_joint_target(q)
         return q
@@ -712,18 +730,3 @@ def _severity(sigma: float, previous: Severity, warning: float, danger: float) -
     if sigma < warning or (previous != "ok" and sigma < warning * 1.1):
         return "warning"
     return "ok"
-
-
-def _sample(traj: Trajectory, t: float) -> np.ndarray:
-    k = int(np.searchsorted(traj.t, t, side="right")) - 1
-    k = min(max(k, 0), len(traj.t) - 2)
-    t0, t1 = traj.t[k], traj.t[k + 1]
-    w = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
-    return (1 - w) * traj.q[k] + w * traj.q[k + 1]
-
-
-def describe_error(exc: BaseException) -> str:
-    """A one-line description of an exception for a notification."""
-    if isinstance(exc, PendantError):
-        return str(exc)
-    return f"{type(exc).__name__}: {exc}"
