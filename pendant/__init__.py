@@ -46,7 +46,37 @@ _EXPORTS = {
     "Tool": "kinematics",
 }
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "CODES",
+    "CircleDegenerateError",
+    "Event",
+    "Finding",
+    "Interpreter",
+    "InvalidInputError",
+    "MotionOptions",
+    "PendantError",
+    "Program",
+    "ProgramEditError",
+    "ProgramPlan",
+    "ProgramReport",
+    "Robot",
+    "RobotLoadError",
+    "Singularity",
+    "Tool",
+    "Trajectory",
+    "UnknownFrameError",
+    "UnreachableError",
+    "available_robots",
+    "check_program",
+    "check_programs",
+    "load_program",
+    "parse_program",
+    "plan_circ",
+    "plan_lin",
+    "plan_program",
+    "plan_ptp",
+    "save_text_atomic",
+]
 
 
 def __getattr__(name: str) -> Any:
@@ -73,9 +103,9 @@ if TYPE_CHECKING:  # for type checkers and editors: the same names, imported eag
         UnknownFrameError,
         UnreachableError,
     )
-    from .findings import CODES, Finding
     from .execution import Event, Interpreter, ProgramPlan, plan_program
+    from .findings import CODES, Finding
+    from .kinematics import Robot, Singularity, Tool, available_robots
     from .language import Program, load_program, parse_program
     from .motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
-    from .kinematics import Robot, Singularity, Tool, available_robots
     from .storage import save_text_atomic

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
+
+from .units import joint_scale, joint_unit
 
 __all__ = ["plot_trajectory"]
 
@@ -29,8 +30,8 @@ def plot_trajectory(
     import matplotlib.pyplot as plt
 
     path = Path(path)
-    scale = np.where(robot.revolute, 180 / math.pi, 1000.0)
-    units = ["deg" if r else "mm" for r in robot.revolute]
+    scale = joint_scale(robot.revolute)
+    units = [joint_unit(bool(r)) for r in robot.revolute]
     fig, axes = plt.subplots(
         3, 1, figsize=(9, 8.5), sharex=True, gridspec_kw={"height_ratios": [3, 2, 1.2]}
     )

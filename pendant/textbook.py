@@ -13,8 +13,8 @@ import sys
 
 import numpy as np
 
-from .motion import MotionOptions, Trajectory, plan_lin
 from .kinematics import Robot
+from .motion import MotionOptions, Trajectory, plan_lin
 
 __all__ = ["abcd_points", "abcd_trajectory", "rr_joint_rates_eq_3_15"]
 

@@ -12,7 +12,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
-from .transforms import transform_from_xyz_abc
+from .transforms import abc_from_rotation, transform_from_xyz_abc
 
 __all__ = [
     "MM",
@@ -27,6 +27,7 @@ __all__ = [
     "format_joint_value",
     "format_values",
     "pose_from_mm_deg",
+    "pose_to_mm_deg",
 ]
 
 MM = 1e-3
@@ -88,6 +89,14 @@ def format_values(values: Iterable[float], digits: int = 2) -> str:
         s = f"{v:.{digits}f}".rstrip("0").rstrip(".")
         out.append("0" if s in ("-0", "") else s)
     return ", ".join(out)
+
+
+def pose_to_mm_deg(T: np.ndarray) -> tuple[float, float, float, float, float, float]:
+    """(x, y, z [mm], A, B, C [deg]) of a 4x4 transform [m] (the inverse of
+    :func:`pose_from_mm_deg`; B in [-90, 90] deg)."""
+    x, y, z = (float(v) * 1000.0 for v in T[:3, 3])
+    a, b, c = (math.degrees(v) for v in abc_from_rotation(T[:3, :3]))
+    return x, y, z, a, b, c
 
 
 def pose_from_mm_deg(values: Sequence[float]) -> np.ndarray:

@@ -191,3 +191,13 @@ def test_no_module_takes_another_modules_private_names():
 def test_the_layers_exist(layer):
     tops = {m.split(".")[1] if "." in m else "__init__" for m in MODULES}
     assert LAYERS[layer] & tops, LAYERS[layer]
+
+
+def test_every_executable_statement_has_a_parser_and_a_planner():
+    from pendant.execution.planner import STATEMENT_PLANNERS
+    from pendant.language.names import KEYWORDS
+    from pendant.language.parser import STATEMENT_PARSERS
+
+    assert set(STATEMENT_PARSERS) == set(KEYWORDS)
+    executable = set(KEYWORDS) - {"ROBOT", "TOOL", "BASE", "POINT"}
+    assert set(STATEMENT_PLANNERS) == executable

@@ -69,3 +69,13 @@ def test_check_plans_without_viser(tmp_path):
     assert result["code"] == 0
     assert "pinocchio" in result["heavy"]
     assert "viser" not in result["heavy"] and "trimesh" not in result["heavy"]
+
+
+def test_every_public_name_resolves():
+    import pendant
+
+    assert sorted(pendant.__all__) == pendant.__all__
+    for name in pendant.__all__:
+        assert getattr(pendant, name) is not None, name
+    with pytest.raises(AttributeError, match="no attribute 'nothing'"):
+        pendant.nothing  # noqa: B018

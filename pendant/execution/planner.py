@@ -29,7 +29,7 @@ from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
 from .resolve import resolve_target
 
-__all__ = ["Segment", "ProgramPlan", "plan_program", "tool_of"]
+__all__ = ["Segment", "ProgramPlan", "plan_program", "tool_of", "STATEMENT_PLANNERS"]
 
 Statement = Motion | Wait
 
@@ -158,7 +158,7 @@ def plan_program(
         if start_line is not None and st.line < start_line:
             continue
         try:
-            seg, q = _PLANNERS[_kind(st)](robot, program, st, q, opt)
+            seg, q = STATEMENT_PLANNERS[_kind(st)](robot, program, st, q, opt)
         except ResolveError as exc:
             seg = _failed(robot, q, st, exc.finding)
         findings += seg.findings
@@ -245,7 +245,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt):
     return traj, q_next
 
 
-_PLANNERS: dict[str, Callable] = {
+STATEMENT_PLANNERS: dict[str, Callable] = {
     "WAIT": _plan_wait,
     "PTP": _plan_ptp,
     "LIN": _plan_path,

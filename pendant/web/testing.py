@@ -246,8 +246,8 @@ def running_app(folder: str | os.PathLike, robot, program_name: str, *,
     """
     import viser
 
-    from . import PendantApp
     from ..cell import ProgramStore
+    from . import PendantApp
 
     if text is not None:
         (Path(folder) / program_name).write_text(text, encoding="utf-8")

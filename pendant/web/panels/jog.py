@@ -3,8 +3,6 @@ frame (held: continuous, a deadman; or by increments), and the TCP gizmo."""
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import viser
 
@@ -12,7 +10,7 @@ from ...cell import JOG_AXES, Controller, Snapshot
 from ...cell.validate import choice, clamp, finite
 from ...errors import Refused
 from ...kinematics import Robot
-from ...units import joint_scale, joint_unit
+from ...units import joint_scale, joint_unit, mm, radians
 from ..callbacks import Ui
 
 __all__ = ["JogPanel", "INCREMENTS", "CARTESIAN_MODES", "FRAMES"]
@@ -162,8 +160,8 @@ class JogPanel:
                 c.jog_release(axis, sign, self._frame())  # the click comes on release
             else:
                 inc = self.increment_value()
-                c.jog_increment(axis, sign, self._frame(), distance=inc / 1000.0,
-                                angle=math.radians(inc))
+                c.jog_increment(axis, sign, self._frame(), distance=mm(inc),
+                                angle=radians(inc))
 
         return cb
 

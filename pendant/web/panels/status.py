@@ -4,7 +4,6 @@ the singularity banner, the mode and jog-speed controls, STOP, and the TCP reado
 from __future__ import annotations
 
 import html
-import math
 from collections.abc import Callable
 
 import numpy as np
@@ -13,8 +12,7 @@ import viser
 from ...cell import MODE_DESCRIPTIONS, MODES, Controller, Snapshot
 from ...cell.validate import choice, clamp, finite
 from ...kinematics import Robot
-from ...transforms import abc_from_rotation
-from ...units import T1_SPEED_LIMIT
+from ...units import T1_SPEED_LIMIT, pose_to_mm_deg
 from ..callbacks import Ui
 
 __all__ = ["StatusPanel", "mode_badge_html", "banner_html"]
@@ -90,8 +88,7 @@ def _hint(kind: str, robot) -> str:
 def readout_html(snapshot: Snapshot) -> str:
     """TCP pose (base frame), sigma_min and TCP speed."""
     T = snapshot.T_base_tcp
-    x, y, z = (T[:3, 3] * 1000.0).tolist()
-    a, b, c = (math.degrees(v) for v in abc_from_rotation(T[:3, :3]))
+    x, y, z, a, b, c = pose_to_mm_deg(T)
 
     def cell(name, value, unit):
         value = round(value, 1) + 0.0  # no "-0.0"
