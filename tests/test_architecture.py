@@ -86,10 +86,10 @@ def _edges() -> dict[str, set[str]]:
             subs = [f"{target}.{n}" for n in names if f"{target}.{n}" in MODULES]
             if subs:
                 graph[mod].update(subs)
-            if target in MODULES and len(subs) < len(names) or (target in MODULES and not names):
+            if target in MODULES and (len(subs) < len(names) or not names):
                 graph[mod].add(target)
-    for mod in graph:
-        graph[mod].discard(mod)
+    for mod, targets in graph.items():
+        targets.discard(mod)
     return graph
 
 
@@ -175,7 +175,8 @@ def test_no_module_takes_another_modules_private_names():
             if target.startswith("pendant"):
                 for n in names:
                     if n.startswith("_") and not n.startswith("__"):
-                        offenders.append(f"{path.relative_to(ROOT)}:{line}: from {target} import {n}")
+                        where = f"{path.relative_to(ROOT)}:{line}"
+                        offenders.append(f"{where}: from {target} import {n}")
         elsewhere = set().union(*(v for k, v in defined.items() if k != mod)) - defined[mod]
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if (

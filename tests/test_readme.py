@@ -21,7 +21,8 @@ def test_the_api_tour_runs_as_written():
 
 def test_the_architecture_section_names_every_module_and_package():
     section = README[README.index("## Architecture") : README.index("## Development")]
-    rooms = {p.name for p in (ROOT / "pendant").iterdir() if not p.name.startswith("__")}
-    rooms = {r for r in rooms if r.endswith(".py") or (ROOT / "pendant" / r / "__init__.py").exists()}
+    package = ROOT / "pendant"
+    rooms = {p.name for p in package.iterdir() if not p.name.startswith("__")}
+    rooms = {r for r in rooms if r.endswith(".py") or (package / r / "__init__.py").exists()}
     missing = sorted(r for r in rooms if (r if r.endswith(".py") else f"{r}/") not in section)
     assert not missing, f"README's Architecture section does not name {missing}"

@@ -38,6 +38,7 @@ def _probe(argv, cwd=ROOT):
         [sys.executable, "-c", PROBE, json.dumps(argv)],
         capture_output=True,
         text=True,
+        check=False,
         cwd=cwd,
         timeout=120,
     )
