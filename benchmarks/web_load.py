@@ -1,5 +1,5 @@
 """The web pendant under load, measured from outside: ``pendant serve`` in its own process,
-browsers played by raw websocket clients (:class:`pendant.web.testing.Load`, the load of
+browsers played by raw websocket clients (:class:`tests.support.load.Load`, the load of
 ``tests/test_web_load.py`` run for longer).
 
     python benchmarks/web_load.py [--seconds 30] [--rate 20] [--meshes visual|collision]
@@ -31,11 +31,15 @@ import time
 import urllib.request
 from pathlib import Path
 
-from web_speed import start_server, stop_server
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # the test kit, tests.support, on a fresh clone too
 
-from pendant import Robot
-from pendant.program import parse_program
-from pendant.web.testing import LOAD_ROLES, Load, rss_bytes, thread_count
+from web_speed import start_server, stop_server  # noqa: E402
+
+from pendant import Robot  # noqa: E402
+from pendant.program import parse_program  # noqa: E402
+from tests.support.load import LOAD_ROLES, Load  # noqa: E402
+from tests.support.procfs import rss_bytes, thread_count  # noqa: E402
 
 PROGRAM = """\
 # load benchmark program (UR5)

@@ -4,7 +4,7 @@
 
 1. ``pendant serve`` ready: from starting the process to its "ready" line, and to the first
    HTTP answer (UR5 with its visual meshes, as an operator runs it). Bar: <= 3 s.
-2. Jog: a websocket client (pendant.web.testing.RawClient, viser's own protocol) drags the
+2. Jog: a websocket client (tests.support.wire.RawClient, viser's own protocol) drags the
    first joint's slider at 20 values a second, as the browser does; measured: the robot
    updates sent back per second, the latency from a slider message to the next robot pose
    sent, and the backlog (time from the last slider message until the robot stops at its
@@ -29,6 +29,9 @@ import urllib.request
 from pathlib import Path
 
 import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # the test kit, tests.support, on a fresh clone too
 
 PROGRAM = """\
 # benchmark program (UR5)
@@ -100,7 +103,7 @@ def robot_updates(client, start: int, t0: float, t1: float) -> list[float]:
 
 
 def bench_jog(port: int) -> None:
-    from pendant.web.testing import RawClient
+    from tests.support.wire import RawClient
 
     c = RawClient(port, origin=f"http://127.0.0.1:{port}")
     try:
@@ -136,7 +139,7 @@ def bench_jog(port: int) -> None:
 
 
 def bench_replay(port: int) -> None:
-    from pendant.web.testing import RawClient
+    from tests.support.wire import RawClient
 
     c = RawClient(port, origin=f"http://127.0.0.1:{port}")
     try:

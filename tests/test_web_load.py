@@ -1,5 +1,5 @@
 """The web pendant under load and under forged input, over its real websocket
-(:class:`pendant.web.testing.RawClient` speaks viser's protocol; the server runs in-process
+(:class:`tests.support.wire.RawClient` speaks viser's protocol; the server runs in-process
 so that its state can be sampled).
 
 * Ten clients at once for a bounded time (jogging joints with good and bad values, holding
@@ -28,16 +28,10 @@ from viser import _messages
 from pendant import Robot
 from pendant.program import parse_program
 from pendant.web.files import MAX_PROGRAM_BYTES
-from pendant.web.testing import (
-    INVALID_POINT_NAMES,
-    Load,
-    connect_clients,
-    rss_bytes,
-    running_app,
-    thread_count,
-    wait_until,
-)
 from pendant.web.validate import POINT_NAME_PATTERN
+from tests.support.app import connect_clients, running_app, wait_until
+from tests.support.load import INVALID_POINT_NAMES, Load
+from tests.support.procfs import rss_bytes, thread_count
 
 PROGRAM = """\
 ROBOT ur5

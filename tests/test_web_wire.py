@@ -1,5 +1,5 @@
 """The web pendant over its real websocket, driven by a raw client that speaks viser's
-protocol (:class:`pendant.web.testing.RawClient`): what a hostile page or a forged message can
+protocol (:class:`tests.support.wire.RawClient`): what a hostile page or a forged message can
 do, and what several browsers see. The control loop runs on its own thread here."""
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ from viser import _messages
 from pendant import Robot
 from pendant.web import PendantApp
 from pendant.web.files import ProgramStore
-from pendant.web.testing import RawClient
+from tests.support.wire import RawClient
 
 PROGRAM = """\
 ROBOT ur5

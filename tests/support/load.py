@@ -1,301 +1,36 @@
-"""A minimal websocket client that speaks viser's wire protocol, for tests and benchmarks.
-
-It plays a browser without one: it registers like the viser client (a camera message), reads
-every message the server sends, and can send any message, including values the real client
-would never send (out of range, NaN, clicks on disabled buttons, share-URL requests). That is
-how the tests show that the server validates what it receives.
+"""A load generator: ten raw clients working a pendant at once (see :data:`LOAD_ROLES`), each
+with its role, measuring the jog latency and keeping what each saw small so that a long run
+keeps its memory bounded. Used by ``tests/test_web_load.py`` and ``benchmarks/web_load.py``.
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import functools
 import math
-import os
 import threading
 import time
-import uuid as uuid_module
-from collections.abc import Callable, Iterator
-from pathlib import Path
+from collections.abc import Iterator
 
 import msgspec
 import numpy as np
-import viser
-import zstandard
 from viser import _messages
 from websockets.exceptions import ConnectionClosed
-from websockets.sync.client import connect
+
+from pendant.web.security import MAX_TEXT_BYTES, MAX_VALUE_BYTES, value_problem
+
+from .wire import RawClient
 
 __all__ = [
-    "RawClient",
-    "decode_frame",
-    "wait_until",
-    "running_app",
-    "connect_clients",
-    "notifications",
-    "rss_bytes",
-    "thread_count",
-    "revolute_delta",
-    "UPLOAD_PART_BYTES",
+    "LOAD_ROLES",
+    "GARBAGE_FRAMES",
+    "INVALID_POINT_NAMES",
     "Load",
     "LoadReport",
     "ClientView",
     "Reversal",
-    "LOAD_ROLES",
-    "GARBAGE_FRAMES",
-    "INVALID_POINT_NAMES",
+    "revolute_delta",
 ]
-
-UPLOAD_PART_BYTES = 512 * 1024
-"""Size of the parts the viser browser client cuts an upload into [bytes]."""
-
-
-def decode_frame(data: bytes) -> list[dict]:
-    """The messages of one server-to-client websocket frame (binary buffers left as
-    placeholders)."""
-    size = int.from_bytes(data[:8], "little")
-    csize = int.from_bytes(data[8:16], "little")
-    inner = zstandard.ZstdDecompressor().decompress(data[16:16 + csize], max_output_size=size)
-    return list(msgspec.msgpack.decode(inner)["messages"])
-
-
-class RawClient:
-    """A websocket client of a viser server on 127.0.0.1.
-
-    Args:
-        port: The server's port.
-        origin: ``Origin`` header to send (a browser always sends one), or None.
-        host: ``Host`` header (default ``127.0.0.1:port``).
-        register: Send the camera message that makes the server count the client as
-            connected (GUI callbacks only run for connected clients).
-        keep: Which received messages to keep in :attr:`messages` (default: all). A long
-            run keeps only what it needs, so that the client's memory stays bounded.
-        on_message: Called on the reader thread with every received message (kept or not).
-    """
-
-    def __init__(self, port: int, *, origin: str | None = None, host: str | None = None,
-                 register: bool = True, timeout: float = 10.0,
-                 keep: Callable[[dict], bool] | None = None,
-                 on_message: Callable[[dict], None] | None = None):
-        headers = {"Host": host} if host is not None else None
-        self.ws = connect(f"ws://127.0.0.1:{port}", origin=origin,
-                          subprotocols=[f"viser-v{viser.__version__}"],
-                          additional_headers=headers, open_timeout=timeout,
-                          max_size=64 * 1024 * 1024, compression=None)
-        self.messages: list[dict] = []
-        """Every message received, in order, each with a ``_t`` receive time (perf_counter)."""
-        self.closed = threading.Event()
-        self.frames_received = 0
-        """Websocket frames received from the server."""
-        self.largest_frame = 0
-        """Size of the largest frame received [bytes]."""
-        self._keep = keep
-        self._on_message = on_message
-        self._cond = threading.Condition()
-        self._reader = threading.Thread(target=self._read, daemon=True)
-        self._reader.start()
-        if register:
-            try:
-                self.send(_messages.ViewerCameraMessage(
-                    wxyz=(1.0, 0.0, 0.0, 0.0), position=(2.0, -2.0, 1.5), fov=1.0, near=0.01,
-                    far=100.0, image_height=720, image_width=1280, look_at=(0.0, 0.0, 0.3),
-                    up_direction=(0.0, 0.0, 1.0)))
-            except ConnectionClosed:  # refused by the server: see `closed`
-                self._reader.join(timeout=2.0)
-
-    def _read(self) -> None:
-        try:
-            for data in self.ws:
-                if not isinstance(data, bytes):
-                    continue
-                now = time.perf_counter()
-                msgs = decode_frame(data)
-                self.frames_received += 1
-                self.largest_frame = max(self.largest_frame, len(data))
-                with self._cond:
-                    for m in msgs:
-                        m["_t"] = now
-                        if self._on_message is not None:
-                            self._on_message(m)
-                        if self._keep is None or self._keep(m):
-                            self.messages.append(m)
-                    self._cond.notify_all()
-        except Exception:
-            pass
-        finally:
-            self.closed.set()
-            with self._cond:
-                self._cond.notify_all()
-
-    # ------------------------------------------------------------ sending
-    def send(self, message: _messages.Message) -> float:
-        """Send a message; returns the time it was sent (perf_counter)."""
-        payload = msgspec.msgpack.encode(message.as_serializable_dict())
-        t = time.perf_counter()
-        self.ws.send(payload)
-        return t
-
-    def set_value(self, uuid: str, value) -> float:
-        """What the browser sends when an input changes (or a button is clicked: True)."""
-        return self.send(_messages.GuiUpdateMessage(uuid, {"value": value}))
-
-    def hold(self, uuid: str, frequency: float) -> float:
-        """One hold tick of a button."""
-        return self.send(_messages.GuiButtonHoldMessage(uuid, frequency))
-
-    def send_bytes(self, payload: bytes | str) -> float:
-        """Send a raw websocket frame (binary for bytes, text for str): anything at all."""
-        t = time.perf_counter()
-        self.ws.send(payload)
-        return t
-
-    def upload(self, uuid: str, filename: str, content: bytes, *,
-               part_bytes: int = UPLOAD_PART_BYTES, size_bytes: int | None = None,
-               part_count: int | None = None) -> str:
-        """Upload a file to an upload button as the browser does (a start message, then the
-        content in parts). `size_bytes` and `part_count` override what is announced (a lying
-        client). Returns the transfer's id."""
-        parts = [content[i:i + part_bytes] for i in range(0, len(content), part_bytes)]
-        transfer = uuid_module.uuid4().hex
-        self.send(_messages.FileTransferStartUpload(
-            source_component_uuid=uuid, transfer_uuid=transfer, filename=filename,
-            mime_type="text/plain", part_count=len(parts) if part_count is None else part_count,
-            size_bytes=len(content) if size_bytes is None else size_bytes))
-        for i, part in enumerate(parts):
-            self.send(_messages.FileTransferPart(source_component_uuid=uuid,
-                                                 transfer_uuid=transfer, part_index=i,
-                                                 content=part))
-        return transfer
-
-    # ------------------------------------------------------------ reading
-    def wait_for(self, predicate: Callable[[dict], bool], *, timeout: float = 10.0,
-                 start: int = 0) -> dict:
-        """The first message (from index `start`) for which `predicate` is true."""
-        deadline = time.monotonic() + timeout
-        i = start
-        with self._cond:
-            while True:
-                while i < len(self.messages):
-                    if predicate(self.messages[i]):
-                        return self.messages[i]
-                    i += 1
-                left = deadline - time.monotonic()
-                if left <= 0 or self.closed.is_set():
-                    raise TimeoutError("no such message")
-                self._cond.wait(left)
-
-    def gui(self, label: str, *, kind: str | None = None) -> dict:
-        """The GUI element created with `label` (the latest one), waiting for it."""
-
-        def match(m):
-            return (m.get("type", "").startswith("Gui") and m.get("type", "").endswith("Message")
-                    and isinstance(m.get("props"), dict) and m["props"].get("label") == label
-                    and (kind is None or m["type"] == kind))
-
-        self.wait_for(match)
-        with self._cond:
-            return [m for m in self.messages if match(m)][-1]
-
-    def notifications(self) -> list[dict]:
-        """Notifications received (their props: ``title``, ``body``, ``color``...)."""
-        with self._cond:
-            return [m["props"] for m in self.messages
-                    if m.get("type") == "NotificationShowMessage"]
-
-    def updates(self, uuid: str) -> list[dict]:
-        """GuiUpdateMessages received for an element."""
-        with self._cond:
-            return [m for m in self.messages
-                    if m.get("type") == "GuiUpdateMessage" and m.get("uuid") == uuid]
-
-    def close(self) -> None:
-        try:
-            self.ws.close()
-        except Exception:
-            pass
-        self._reader.join(timeout=2.0)
-
-
-# ---------------------------------------------------------------- test scaffolding
-def wait_until(predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
-    """Poll `predicate` every 10 ms until it is true.
-
-    Raises:
-        AssertionError: still false after `timeout` [s].
-    """
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    raise AssertionError("timed out")
-
-
-@contextlib.contextmanager
-def running_app(folder: str | os.PathLike, robot, program_name: str, *,
-                text: str | None = None) -> Iterator:
-    """A :class:`~pendant.web.PendantApp` (collision meshes, control loop running) on a viser
-    server bound to 127.0.0.1 on a free port; closed and stopped on exit.
-
-    Args:
-        folder: The programs folder.
-        robot: The :class:`pendant.Robot`.
-        program_name: The program to open.
-        text: Written to the program file first, when given.
-    """
-    import viser
-
-    from . import PendantApp
-    from .files import ProgramStore
-
-    if text is not None:
-        (Path(folder) / program_name).write_text(text, encoding="utf-8")
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = None
-    try:
-        app = PendantApp(server, robot, ProgramStore(folder), program_name,
-                         geometry="collision")
-        app.settle()
-        yield app
-    finally:
-        if app is not None:
-            app.close()
-        server.stop()
-
-
-def connect_clients(app, n: int = 1, **kwargs) -> list[RawClient]:
-    """`n` clients of `app`'s server from its own page (Origin = Host), each counted as
-    connected by the server before this returns. Keyword arguments go to
-    :class:`RawClient`."""
-    port = app.server.get_port()
-    before = len(app.server.get_clients())
-    clients = [RawClient(port, origin=f"http://127.0.0.1:{port}", **kwargs) for _ in range(n)]
-    wait_until(lambda: len(app.server.get_clients()) >= before + n)
-    return clients
-
-
-def notifications(client: RawClient) -> list[str]:
-    """The notifications a client received, as ``"title: body"``."""
-    return [f"{p['title']}: {p['body']}" for p in client.notifications()]
-
-
-def rss_bytes(pid: int | str = "self") -> int:
-    """Resident memory of a process (this one by default) [bytes] (Linux)."""
-    return _proc_status(pid, "VmRSS") * 1024
-
-
-def thread_count(pid: int | str = "self") -> int:
-    """Threads of a process (this one by default) (Linux)."""
-    return _proc_status(pid, "Threads")
-
-
-def _proc_status(pid, field: str) -> int:
-    with open(f"/proc/{pid}/status", encoding="ascii") as f:
-        for line in f:
-            if line.startswith(field + ":"):
-                return int(line.split()[1])
-    raise KeyError(field)
 
 
 def revolute_delta(wxyz_from, wxyz_to, axis=(0.0, 0.0, 1.0)) -> float:
@@ -313,9 +48,18 @@ def revolute_delta(wxyz_from, wxyz_to, axis=(0.0, 0.0, 1.0)) -> float:
     return math.remainder(2.0 * math.atan2(s, w), 2.0 * math.pi)
 
 
-# ---------------------------------------------------------------- load
-LOAD_ROLES = ("probe", "joints", "joints", "joints", "cartesian", "cartesian", "teacher",
-              "runner", "garbage", "observer")
+LOAD_ROLES = (
+    "probe",
+    "joints",
+    "joints",
+    "joints",
+    "cartesian",
+    "cartesian",
+    "teacher",
+    "runner",
+    "garbage",
+    "observer",
+)
 """The ten browsers of a :class:`Load`:
 
 * ``probe``: well-behaved; drags the first joint's slider back and forth at the GUI rate and
@@ -331,11 +75,26 @@ LOAD_ROLES = ("probe", "joints", "joints", "joints", "cartesian", "cartesian", "
   (then reconnects when the server drops it);
 * ``observer``: a browser that only watches.
 """
-GARBAGE_FRAMES = (b"\xc1\xc1 not msgpack", msgspec.msgpack.encode({"type": "NoSuchMessage"}),
-                  "a text frame", msgspec.msgpack.encode([1, 2, 3]))
+GARBAGE_FRAMES = (
+    b"\xc1\xc1 not msgpack",
+    msgspec.msgpack.encode({"type": "NoSuchMessage"}),
+    "a text frame",
+    msgspec.msgpack.encode([1, 2, 3]),
+)
 """Frames that are not viser messages (the server drops the connection that sends one)."""
-INVALID_POINT_NAMES = ("../x", "", "   ", "ñame", "名前", "p" * 40, "x" * 3000, "PTP", "1abc",
-                       "a-b", "../../etc/passwd")
+INVALID_POINT_NAMES = (
+    "../x",
+    "",
+    "   ",
+    "ñame",
+    "名前",
+    "p" * 40,
+    "x" * 3000,
+    "PTP",
+    "1abc",
+    "a-b",
+    "../../etc/passwd",
+)
 """Point names the teacher tries; each must be refused."""
 _HOLD_HZ = 20.0  # the jog buttons' hold-callback rate (pendant.web.panels.jog)
 _NODE_CREATED = ("FrameMessage", "MeshMessage", "GlbMessage")  # the robot's scene nodes
@@ -466,8 +225,6 @@ class ClientView:
     def _check(self, uuid: str, value) -> None:
         """Record a value no browser should be shown for this input (of another type, not
         finite, outside its limits or options, too large)."""
-        from .security import MAX_TEXT_BYTES, MAX_VALUE_BYTES, value_problem
-
         spec = self._inputs.get(uuid)
         if spec is None:
             return
@@ -501,8 +258,11 @@ def _keep(m: dict) -> bool:
     kind = m.get("type", "")
     if kind == "GuiUpdateMessage":
         return not ({"value", "content"} & set(m["updates"]))
-    return kind.startswith("Gui") or kind in ("NotificationShowMessage", "FileTransferPartAck",
-                                              "ReplayDoneMessage")
+    return kind.startswith("Gui") or kind in (
+        "NotificationShowMessage",
+        "FileTransferPartAck",
+        "ReplayDoneMessage",
+    )
 
 
 class Load:
@@ -519,9 +279,18 @@ class Load:
         root: Scene name prefix of the robot's frames.
     """
 
-    def __init__(self, port: int, joint_labels, *, probe_frame: str,
-                 probe_axis=(0.0, 0.0, 1.0), roles=LOAD_ROLES, seed: int = 0,
-                 rate: float = 20.0, root: str = "/robot/"):
+    def __init__(
+        self,
+        port: int,
+        joint_labels,
+        *,
+        probe_frame: str,
+        probe_axis=(0.0, 0.0, 1.0),
+        roles=LOAD_ROLES,
+        seed: int = 0,
+        rate: float = 20.0,
+        root: str = "/robot/",
+    ):
         self.port = port
         self.origin = f"http://127.0.0.1:{port}"
         self.joint_labels = list(joint_labels)
@@ -584,9 +353,12 @@ class Load:
         for v in self.views:
             v.window = (t0, deadline)
         self._stop.clear()
-        threads = [threading.Thread(target=self._role, args=(k, deadline), daemon=True,
-                                    name=f"load-{k}-{role}")
-                   for k, role in enumerate(self.roles)]
+        threads = [
+            threading.Thread(
+                target=self._role, args=(k, deadline), daemon=True, name=f"load-{k}-{role}"
+            )
+            for k, role in enumerate(self.roles)
+        ]
         for t in threads:
             t.start()
         for t in threads:
@@ -597,11 +369,17 @@ class Load:
         reversals = self._latencies(deadline)
         observer = [v for r, v in zip(self.roles, self.views, strict=True) if r == "observer"]
         return LoadReport(
-            duration=duration, roles=self.roles, sent=list(self.sent),
+            duration=duration,
+            roles=self.roles,
+            sent=list(self.sent),
             frames=[0 if c is None else c.frames_received for c in self.clients],
-            reversals=reversals, runs=list(self._runs), reconnects=self._reconnects,
-            taught=list(self._taught), errors=list(self.errors),
-            max_gap=max((v.max_gap for v in observer), default=math.nan))
+            reversals=reversals,
+            runs=list(self._runs),
+            reconnects=self._reconnects,
+            taught=list(self._taught),
+            errors=list(self.errors),
+            max_gap=max((v.max_gap for v in observer), default=math.nan),
+        )
 
     def _role(self, k: int, deadline: float) -> None:
         role = self.roles[k]
@@ -644,8 +422,9 @@ class Load:
                 angle = math.degrees(ref + revolute_delta(ref_wxyz, wxyz, self.probe_axis))
                 direction = -direction if abs(angle) < 45.0 else (-1 if angle > 0 else 1)
                 target = round(angle + 3.0 * direction, 1)
-                self._reversals.append((self._send(k, RawClient.set_value, slider, target),
-                                        direction))
+                self._reversals.append(
+                    (self._send(k, RawClient.set_value, slider, target), direction)
+                )
             else:
                 target = round(target + 0.5 * direction, 1)
                 self._send(k, RawClient.set_value, slider, target)
@@ -697,15 +476,24 @@ class Load:
             self._send(k, RawClient.set_value, teach, True)
             if value in ("home", "a"):  # an existing point: this browser is asked to confirm
                 try:
-                    c.wait_for(lambda m: m.get("type") == "GuiButtonMessage"
-                               and m["props"].get("label") == "Cancel", start=start,
-                               timeout=1.0)
+                    c.wait_for(
+                        lambda m: (
+                            m.get("type") == "GuiButtonMessage"
+                            and m["props"].get("label") == "Cancel"
+                        ),
+                        start=start,
+                        timeout=1.0,
+                    )
                 except TimeoutError:
                     pass  # refused (a program runs)
                 else:
                     label = f"Touch up {value}" if rng.random() < 0.5 else "Cancel"
-                    button = c.wait_for(lambda m, lb=label: m.get("type") == "GuiButtonMessage"
-                                        and m["props"].get("label") == lb, start=start)
+                    button = c.wait_for(
+                        lambda m, lb=label: (
+                            m.get("type") == "GuiButtonMessage" and m["props"].get("label") == lb
+                        ),
+                        start=start,
+                    )
                     self._send(k, RawClient.set_value, button["uuid"], True)
             self._sleep(float(rng.uniform(0.2, 0.4)), deadline)
         for p in c.notifications():
@@ -732,8 +520,11 @@ class Load:
         while time.perf_counter() < deadline and not self._stop.is_set():
             try:
                 if time.perf_counter() >= next_frame:
-                    self._send(k, RawClient.send_bytes,
-                               GARBAGE_FRAMES[int(rng.integers(len(GARBAGE_FRAMES)))])
+                    self._send(
+                        k,
+                        RawClient.send_bytes,
+                        GARBAGE_FRAMES[int(rng.integers(len(GARBAGE_FRAMES)))],
+                    )
                     next_frame = time.perf_counter() + float(rng.uniform(1.0, 2.0))
                     if not c.closed.wait(5.0):
                         raise RuntimeError("the server kept a connection that sent garbage")
@@ -752,10 +543,18 @@ class Load:
         r = int(rng.integers(9))
         send = functools.partial(self._send, k)
         if r == 0:  # the wrong type for an input of every kind
-            label, value = [("Jog speed [%]", "fast"), ("Mode", 7), ("Increment", None),
-                            ("Program speed [%]", [1]), ("Start at line", "x"),
-                            ("TCP gizmo", "yes"), ("Point name", 42), ("Frame", 1.5),
-                            ("Run", "yes"), ("Upload .pnd", "file")][int(rng.integers(10))]
+            label, value = [
+                ("Jog speed [%]", "fast"),
+                ("Mode", 7),
+                ("Increment", None),
+                ("Program speed [%]", [1]),
+                ("Start at line", "x"),
+                ("TCP gizmo", "yes"),
+                ("Point name", 42),
+                ("Frame", 1.5),
+                ("Run", "yes"),
+                ("Upload .pnd", "file"),
+            ][int(rng.integers(10))]
             send(RawClient.set_value, c.gui(label)["uuid"], value)
         elif r == 1:  # too large
             label = ["Rename to", "File name", "Point name"][int(rng.integers(3))]
@@ -764,8 +563,9 @@ class Load:
             send(RawClient.set_value, f"no-such-{int(rng.integers(1000))}", 1.0)
             send(RawClient.hold, "no-such", _HOLD_HZ)
             send(RawClient.hold, c.gui("Z +")["uuid"], 13.0)
-            send(RawClient.send, _messages.GuiUpdateMessage(c.gui("Run")["uuid"],
-                                                            {"removed": True}))
+            send(
+                RawClient.send, _messages.GuiUpdateMessage(c.gui("Run")["uuid"], {"removed": True})
+            )
         elif r == 3:  # clicks on disabled buttons
             for label in ("Save text", "Create", "Delete", "Rename"):
                 uuid = c.gui(label)["uuid"]
@@ -773,8 +573,9 @@ class Load:
                     send(RawClient.set_value, uuid, True)
         elif r == 4:  # uploads that lie or name files outside
             up = c.gui("Upload .pnd")["uuid"]
-            name = ["../evil.pnd", "/tmp/evil.pnd", "demo.pnd.bak", "sub/evil.pnd",
-                    ".evil.pnd"][int(rng.integers(5))]
+            name = ["../evil.pnd", "/tmp/evil.pnd", "demo.pnd.bak", "sub/evil.pnd", ".evil.pnd"][
+                int(rng.integers(5))
+            ]
             send(RawClient.upload, up, name, b"ROBOT ur5\n# evil\n")
             send(RawClient.upload, up, "empty.pnd", b"")
             send(RawClient.upload, up, "liar.pnd", b"#" * 4096, size_bytes=10)
@@ -795,8 +596,7 @@ class Load:
 
     # ------------------------------------------------------------ results
     def _latencies(self, deadline: float) -> list[Reversal]:
-        moves = list(self.views[self.roles.index("probe")].moves) \
-            if "probe" in self.roles else []
+        moves = list(self.views[self.roles.index("probe")].moves) if "probe" in self.roles else []
         revs = sorted(self._reversals)
         out = []
         for i, (t, d) in enumerate(revs):
