@@ -16,7 +16,6 @@ from hypothesis import strategies as st
 from pendant.findings import CODES
 from pendant.interpreter import plan_program
 from pendant.program import parse_program
-from pendant.robot import Robot
 
 ROOT = Path(__file__).resolve().parent.parent
 SEEDS = sorted((ROOT / "programs").glob("*.pnd")) + sorted((ROOT / "tests").rglob("*.pnd"))
@@ -62,8 +61,8 @@ def test_keyword_soup_never_raises(words):
 
 
 @pytest.fixture(scope="module")
-def robots():
-    return {"ur5": Robot.load("ur5"), "rr_planar": Robot.load("rr_planar")}
+def robots(ur5, rr_planar):
+    return {"ur5": ur5, "rr_planar": rr_planar}
 
 
 @settings(max_examples=max(20, EXAMPLES // 3), deadline=None,

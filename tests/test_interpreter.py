@@ -38,11 +38,6 @@ PTP home
 LINES = [5, 6, 7, 8, 9]
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
 def program(text):
     prog = parse_program(text, "test.pnd")
     assert prog.ok, prog.errors

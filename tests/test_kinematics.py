@@ -16,16 +16,6 @@ from pendant import Robot, available_robots
 angles = st.floats(-math.pi, math.pi, allow_nan=False)
 
 
-@pytest.fixture(scope="module")
-def rr():
-    return Robot.load("rr_planar")
-
-
-@pytest.fixture(scope="module")
-def rtt():
-    return Robot.load("rtt_cylindrical")
-
-
 def rr_jacobian_eq_3_10(t1, t2, l1=1.0, l2=1.0):
     """The chapter's eq. 3.10."""
     return np.array(
@@ -39,8 +29,8 @@ def rr_jacobian_eq_3_10(t1, t2, l1=1.0, l2=1.0):
 # ---------------------------------------------------------------- planar RR (3.7, 3.10)
 @settings(max_examples=300, deadline=None)
 @given(angles, angles)
-def test_rr_fk_is_eq_3_7(rr, t1, t2):
-    T = rr.fk([t1, t2])
+def test_rr_fk_is_eq_3_7(rr_planar, t1, t2):
+    T = rr_planar.fk([t1, t2])
     assert T[0, 3] == pytest.approx(math.cos(t1) + math.cos(t1 + t2), abs=1e-12)
     assert T[1, 3] == pytest.approx(math.sin(t1) + math.sin(t1 + t2), abs=1e-12)
     assert T[2, 3] == pytest.approx(0.0, abs=1e-12)
@@ -48,21 +38,21 @@ def test_rr_fk_is_eq_3_7(rr, t1, t2):
 
 @settings(max_examples=300, deadline=None)
 @given(angles, angles)
-def test_rr_jacobian_is_eq_3_10(rr, t1, t2):
-    J = rr.jacobian([t1, t2])
+def test_rr_jacobian_is_eq_3_10(rr_planar, t1, t2):
+    J = rr_planar.jacobian([t1, t2])
     np.testing.assert_allclose(J[:2], rr_jacobian_eq_3_10(t1, t2), atol=1e-12)
     # planar: no z velocity, no roll/pitch, yaw rate = t1dot + t2dot
     np.testing.assert_allclose(J[2:5], 0.0, atol=1e-12)
     np.testing.assert_allclose(J[5], [1.0, 1.0], atol=1e-12)
-    assert rr.task_rows == (0, 1)
+    assert rr_planar.task_rows == (0, 1)
 
 
 @settings(max_examples=100, deadline=None)
 @given(angles)
-def test_rr_singular_when_stretched_or_folded_for_any_theta1(rr, t1):
+def test_rr_singular_when_stretched_or_folded_for_any_theta1(rr_planar, t1):
     for t2 in (0.0, math.pi, -math.pi):
-        s = rr.singularity([t1, t2])
-        assert abs(np.linalg.det(rr.task_jacobian([t1, t2]))) < 1e-12
+        s = rr_planar.singularity([t1, t2])
+        assert abs(np.linalg.det(rr_planar.task_jacobian([t1, t2]))) < 1e-12
         assert s.sigma_min < 1e-12
         assert s.manipulability < 1e-12
         assert s.condition > 1e10
@@ -74,10 +64,10 @@ def test_rr_singular_when_stretched_or_folded_for_any_theta1(rr, t1):
 
 @settings(max_examples=100, deadline=None)
 @given(angles, st.floats(0.05, math.pi - 0.05))
-def test_rr_manipulability_is_abs_sin_theta2(rr, t1, t2):
+def test_rr_manipulability_is_abs_sin_theta2(rr_planar, t1, t2):
     # det J = l1 l2 sin(theta2), derived from eq. 3.10
     for sign in (1, -1):
-        s = rr.singularity([t1, sign * t2])
+        s = rr_planar.singularity([t1, sign * t2])
         assert s.manipulability == pytest.approx(abs(math.sin(t2)), rel=1e-9)
         assert s.sigma_min > 0
 
@@ -105,11 +95,11 @@ def jinv_eq_3_14_corrected(t1, t2):
 
 @settings(max_examples=200, deadline=None)
 @given(angles, st.floats(0.1, math.pi - 0.1), st.floats(-1, 1), st.floats(-1, 1))
-def test_inverse_velocity_inverts_J_and_exposes_the_erratum_in_eq_3_14(rr, t1, t2, vx, vy):
+def test_inverse_velocity_inverts_J_and_exposes_the_erratum_in_eq_3_14(rr_planar, t1, t2, vx, vy):
     q = [t1, t2]
-    J = rr.task_jacobian(q)
+    J = rr_planar.task_jacobian(q)
     v = np.array([vx, vy])
-    qdot = rr.inverse_velocity(q, v)
+    qdot = rr_planar.inverse_velocity(q, v)
     np.testing.assert_allclose(J @ qdot, v, atol=1e-9)  # J J^-1 = I
     np.testing.assert_allclose(qdot, jinv_eq_3_14_corrected(t1, t2) @ v, atol=1e-9)
     np.testing.assert_allclose(jinv_eq_3_14_corrected(t1, t2) @ J, np.eye(2), atol=1e-9)
@@ -118,11 +108,11 @@ def test_inverse_velocity_inverts_J_and_exposes_the_erratum_in_eq_3_14(rr, t1, t
     assert not np.allclose(jinv_eq_3_14_as_printed(t1, t2) @ J, np.eye(2), atol=1e-3)
 
 
-def test_inverse_velocity_stays_bounded_near_singularities(rr):
+def test_inverse_velocity_stays_bounded_near_singularities(rr_planar):
     v = np.array([0.1, 0.1])
     damping = 1e-2
     for t2 in (1e-3, 1e-6, 0.0, math.pi - 1e-6, math.pi):
-        qdot = rr.inverse_velocity([0.4, t2], v, damping=damping)
+        qdot = rr_planar.inverse_velocity([0.4, t2], v, damping=damping)
         assert np.all(np.isfinite(qdot))
         assert np.linalg.norm(qdot) <= np.linalg.norm(v) / (2 * damping) + 1e-9
 
@@ -133,9 +123,9 @@ A2, D1 = 0.2, 0.4
 
 @settings(max_examples=300, deadline=None)
 @given(st.floats(-2.9, 2.9), st.floats(0.0, 0.6), st.floats(0.2, 0.8))
-def test_rtt_fk_and_jacobian_are_the_chapters(rtt, t1, s2, s3):
+def test_rtt_fk_and_jacobian_are_the_chapters(rtt_cylindrical, t1, s2, s3):
     q = [t1, s2, s3]
-    T = rtt.fk(q)
+    T = rtt_cylindrical.fk(q)
     np.testing.assert_allclose(
         T[:3, 3],
         [A2 * math.cos(t1) + s3 * math.sin(t1), A2 * math.sin(t1) - s3 * math.cos(t1), D1 + s2],
@@ -148,10 +138,10 @@ def test_rtt_fk_and_jacobian_are_the_chapters(rtt, t1, s2, s3):
             [0.0, 1.0, 0.0],
         ]
     )
-    np.testing.assert_allclose(rtt.jacobian(q)[:3], J_chapter, atol=1e-12)
-    assert rtt.task_rows == (0, 1, 2)
+    np.testing.assert_allclose(rtt_cylindrical.jacobian(q)[:3], J_chapter, atol=1e-12)
+    assert rtt_cylindrical.task_rows == (0, 1, 2)
     # det J = -s3 * ... : |det| = s3 (singular only with the arm retracted onto the column)
-    assert rtt.singularity(q).manipulability == pytest.approx(s3, rel=1e-9)
+    assert rtt_cylindrical.singularity(q).manipulability == pytest.approx(s3, rel=1e-9)
 
 
 # ---------------------------------------------------------------- every robot shipped

@@ -26,16 +26,6 @@ from pendant.motion import (
 from pendant.motion.checks import jump_findings
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
-@pytest.fixture(scope="module")
-def irb():
-    return Robot.load("irb120")
-
-
 def codes(traj):
     return sorted({f.code for f in traj.findings})
 
@@ -70,10 +60,10 @@ def test_stretched_trapezoid_is_slower_with_the_same_shape():
 
 
 # ---------------------------------------------------------------- PTP (figure 3.9)
-def test_ptp_axes_start_and_end_together_on_one_normalised_profile(irb):
+def test_ptp_axes_start_and_end_together_on_one_normalised_profile(irb120):
     q0 = np.radians([0, 0, 0, 0, 30, 0])
     q1 = np.radians([40, -20, 30, 150, -60, 200])  # axes with different limits
-    traj = plan_ptp(irb, q0, q1, velocity=0.8, acceleration=0.6)
+    traj = plan_ptp(irb120, q0, q1, velocity=0.8, acceleration=0.6)
     dq = q1 - q0
     s = (traj.q - q0) / dq  # one column per axis: all the same curve
     for i in range(1, 6):
@@ -83,8 +73,8 @@ def test_ptp_axes_start_and_end_together_on_one_normalised_profile(irb):
     np.testing.assert_allclose(traj.qd[0], 0, atol=1e-12)
     np.testing.assert_allclose(traj.qd[-1], 0, atol=1e-12)
     # within every axis' programmed limits, and the leading axis reaches its own
-    v_lim = 0.8 * irb.velocity_limits
-    a_lim = 0.6 * irb.acceleration_limits
+    v_lim = 0.8 * irb120.velocity_limits
+    a_lim = 0.6 * irb120.acceleration_limits
     assert np.all(np.abs(traj.qd) <= v_lim * (1 + 1e-9))
     assert np.all(np.abs(traj.qdd) <= a_lim * (1 + 1e-9))
     use_v = np.abs(traj.qd).max(axis=0) / v_lim
@@ -95,14 +85,14 @@ def test_ptp_axes_start_and_end_together_on_one_normalised_profile(irb):
     np.testing.assert_allclose(np.diff(traj.t), 0.004)
 
 
-def test_ptp_leading_axis_is_the_one_needing_the_longest_time(irb):
+def test_ptp_leading_axis_is_the_one_needing_the_longest_time(irb120):
     from pendant.motion import ptp_profile
 
     dq = np.radians([10, 10, 10, 10, 10, 100])  # axis 6 is fast but has far to go
-    _, lead = ptp_profile(irb, dq, 1.0, 1.0)
+    _, lead = ptp_profile(irb120, dq, 1.0, 1.0)
     assert lead == 5
     dq = np.radians([90, 10, 10, 10, 10, 10])
-    assert ptp_profile(irb, dq, 1.0, 1.0)[1] == 0
+    assert ptp_profile(irb120, dq, 1.0, 1.0)[1] == 0
 
 
 def test_ptp_short_move_is_triangular(ur5):
@@ -112,9 +102,9 @@ def test_ptp_short_move_is_triangular(ur5):
     assert peak < 0.5 * ur5.velocity_limits[0]  # never reaches cruise
 
 
-def test_ptp_to_a_target_outside_the_limits_is_a_joint_limit_error(irb):
+def test_ptp_to_a_target_outside_the_limits_is_a_joint_limit_error(irb120):
     q1 = np.radians([0, 0, 100, 0, 0, 0])  # axis 3 upper limit is 70 deg
-    traj = plan_ptp(irb, irb.home, q1)
+    traj = plan_ptp(irb120, irb120.home, q1)
     assert codes(traj) == ["joint-limit"]
     assert "joint_3" in traj.findings[0].message and "70.00" in traj.findings[0].message
 
@@ -249,13 +239,13 @@ def test_lin_too_fast_for_the_joints_reports_the_slow_down_factor(ur5):
     assert slow.ok, slow.findings
 
 
-def test_lin_through_a_wrist_singularity_is_flagged(irb):
+def test_lin_through_a_wrist_singularity_is_flagged(irb120):
     # in the arm's plane (axes 1, 4, 6 at zero) the flange direction is q2 + q3 + q5: keep it
     # constant while q5 goes from +20 to -20 deg, so the straight line between the two poses
     # straightens the wrist on the way
     q0 = np.radians([0, 10, 10, 0, 20, 0])
-    T1 = irb.fk(np.radians([0, 30, 30, 0, -20, 0]))
-    traj = plan_lin(irb, q0, T1, speed=0.1, acceleration=0.5)
+    T1 = irb120.fk(np.radians([0, 30, 30, 0, -20, 0]))
+    traj = plan_lin(irb120, q0, T1, speed=0.1, acceleration=0.5)
     sing = [f for f in traj.findings if f.code == "singularity"]
     assert sing and sing[0].data["kind"] == "wrist"
     assert sing[0].severity == "error"

@@ -166,11 +166,6 @@ def test_package_uris_resolve_relative_to_the_urdf(tmp_path):
 
 
 # ---------------------------------------------------------------- bad arguments
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
 @pytest.mark.parametrize(
     "q",
     [

@@ -6,7 +6,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from pendant import Robot
 from pendant.plots import plot_trajectory
 from pendant.textbook import abcd_points, abcd_trajectory, rr_joint_rates_eq_3_15
 
@@ -14,13 +13,8 @@ SNAPSHOTS = __import__("pathlib").Path(__file__).parent / "snapshots"
 
 
 @pytest.fixture(scope="module")
-def rr():
-    return Robot.load("rr_planar")
-
-
-@pytest.fixture(scope="module")
-def traj(rr):
-    return abcd_trajectory(rr)
+def traj(rr_planar):
+    return abcd_trajectory(rr_planar)
 
 
 def test_the_tcp_visits_a_b_c_d_on_straight_lines(traj):
@@ -30,7 +24,7 @@ def test_the_tcp_visits_a_b_c_d_on_straight_lines(traj):
     assert traj.max_deviation < 1e-4
 
 
-def test_joint_rates_equal_the_inverse_jacobian_of_eq_3_15(rr, traj):
+def test_joint_rates_equal_the_inverse_jacobian_of_eq_3_15(rr_planar, traj):
     """The rates of figure 3.7 against q_dot = J^-1 v, with J^-1 derived by hand (eq. 3.15
     with its sign corrected) and v from finite differences of the TCP path."""
     v = np.gradient(traj.tcp_position, traj.t, axis=0)[:, :2]
@@ -49,7 +43,7 @@ def test_joint_rates_equal_the_inverse_jacobian_of_eq_3_15(rr, traj):
     assert checked > 0.9 * len(traj)
 
 
-def test_rates_grow_without_bound_near_the_singular_poses(rr, traj):
+def test_rates_grow_without_bound_near_the_singular_poses(rr_planar, traj):
     speed = 0.1
     mid = len(traj) // 4  # in the middle of A -> B, far from both
     typical = np.abs(traj.qd[mid]).max()
@@ -77,8 +71,8 @@ def test_the_approaches_to_the_singular_poses_are_flagged(traj):
     assert any(f.code == "joint-velocity" and f.line == 2 for f in traj.findings)
 
 
-def test_figure_3_7_is_drawn(rr, traj, tmp_path):
-    out = plot_trajectory(rr, traj, tmp_path / "fig37.png")
+def test_figure_3_7_is_drawn(rr_planar, traj, tmp_path):
+    out = plot_trajectory(rr_planar, traj, tmp_path / "fig37.png")
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
     SNAPSHOTS.mkdir(exist_ok=True)

@@ -9,14 +9,11 @@ import threading
 
 import numpy as np
 import pytest
-import viser
 from viser import GuiEvent, UploadedFile
 
-from pendant import Robot
-from pendant.web import PendantApp
-from pendant.web.files import ProgramStore
 from pendant.web.panels.jog import CARTESIAN_MODES
 from pendant.web.scene import PATH_COLORS, sigma_colors
+from tests.support.app import running_app
 
 PROGRAM = """\
 # a short program
@@ -29,28 +26,19 @@ WAIT 0.1s
 """
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
-def make_app(tmp_path, robot, *, run_loop=False, name="demo.pnd"):
-    (tmp_path / "demo.pnd").write_text(PROGRAM, encoding="utf-8")
-    (tmp_path / "other.pnd").write_text("ROBOT ur5\nPOINT z = J(0, -90, 90, -90, -90, 0)\n",
+@pytest.fixture
+def programs(programs):
+    """demo.pnd and a second program."""
+    (programs / "other.pnd").write_text("ROBOT ur5\nPOINT z = J(0, -90, 90, -90, -90, 0)\n",
                                         encoding="utf-8")
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = PendantApp(server, robot, ProgramStore(tmp_path), name, geometry="collision",
-                     run_loop=run_loop)
-    app.settle()
-    return app
+    return programs
 
 
 @pytest.fixture
-def app(tmp_path, ur5):
-    a = make_app(tmp_path, ur5)
-    yield a
-    a.close()
-    a.server.stop()
+def app(programs, ur5):
+    """The app on demo.pnd, its control loop stepped by the test (``settle``)."""
+    with running_app(programs, ur5, "demo.pnd", run_loop=False) as a:
+        yield a
 
 
 def settle(app, dt=0.02):
@@ -333,20 +321,16 @@ def test_pick_upload_edit_programs(app):
     assert "fresh.pnd" in app.program.file.options
 
 
-def test_findings_at_their_lines_and_path_coloured_by_sigma(tmp_path, ur5):
+def test_findings_at_their_lines_and_path_coloured_by_sigma(programs, ur5):
     text = "ROBOT ur5\nPOINT s = J(0, -90, 90, -90, 0, 0)\nPTP s\nPTP J(0, -90, 200, -90, -90, 0)\n"
-    (tmp_path / "sing.pnd").write_text(text)
-    a = make_app(tmp_path, ur5, name="sing.pnd")
-    try:
+    (programs / "sing.pnd").write_text(text)
+    with running_app(programs, ur5, "sing.pnd", run_loop=False) as a:
         listing = a.program.listing.content
         assert "joint-limit" in listing and "singularity" in listing
         assert "✖" in a.program.summary.content
         assert a.scene._path is not None
         colors = {tuple(c) for c in a.scene._path.colors.reshape(-1, 3).tolist()}
         assert PATH_COLORS["danger"] in colors and PATH_COLORS["ok"] in colors
-    finally:
-        a.close()
-        a.server.stop()
     assert sigma_colors(np.array([0.1, 0.03, 0.01]), 0.05, 0.02).tolist() == [
         list(PATH_COLORS["ok"]), list(PATH_COLORS["warning"]), list(PATH_COLORS["danger"])]
 
@@ -386,18 +370,17 @@ def test_an_exception_in_a_callback_becomes_a_notification(app, monkeypatch):
     assert math.degrees(settle(app).q[0]) == pytest.approx(10.0)
 
 
-def test_concurrent_callbacks_share_one_state(tmp_path, ur5):
-    a = make_app(tmp_path, ur5, run_loop=True)
-    errors = []
+def test_concurrent_callbacks_share_one_state(programs, ur5):
+    with running_app(programs, ur5, "demo.pnd", run_loop=True) as a:
+        errors = []
 
-    def jog(i):
-        try:
-            for k in range(40):
-                a.jog.sliders[i].value = float((k % 10) - 5 + (-90 if i else 0))
-        except Exception as exc:  # noqa: BLE001
-            errors.append(exc)
+        def jog(i):
+            try:
+                for k in range(40):
+                    a.jog.sliders[i].value = float((k % 10) - 5 + (-90 if i else 0))
+            except Exception as exc:  # noqa: BLE001
+                errors.append(exc)
 
-    try:
         threads = [threading.Thread(target=jog, args=(i,)) for i in range(3)]
         for t in threads:
             t.start()
@@ -409,9 +392,6 @@ def test_concurrent_callbacks_share_one_state(tmp_path, ur5):
                 break
             threading.Event().wait(0.02)
         assert np.degrees(a.controller.q[:3]) == pytest.approx([4, -86, -86], abs=1e-6)
-    finally:
-        a.close()
-        a.server.stop()
 
 
 # ---------------------------------------------------------------- pendant serve

@@ -11,7 +11,6 @@ import time
 import numpy as np
 import pytest
 
-from pendant import Robot
 from pendant.program import parse_program
 from pendant.web import validate
 from pendant.web.controller import Controller
@@ -34,15 +33,9 @@ WAIT 0.1s
 HOME_DEG = [0, -90, 90, -90, -90, 0]
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
 @pytest.fixture
-def store(tmp_path):
-    (tmp_path / "demo.pnd").write_text(PROGRAM, encoding="utf-8")
-    return ProgramStore(tmp_path)
+def store(programs):
+    return ProgramStore(programs)
 
 
 @pytest.fixture
@@ -100,11 +93,11 @@ def test_finite_and_choice():
 
 # ---------------------------------------------------------------- programs folder
 def test_store_lists_only_programs_inside(tmp_path, store):
-    outside = tmp_path.parent / f"outside_{tmp_path.name}.pnd"
+    outside = tmp_path / "outside.pnd"  # beside the programs folder
     outside.write_text("ROBOT ur5\n")
-    (tmp_path / "link.pnd").symlink_to(outside)
-    (tmp_path / "notes.txt").write_text("x")
-    (tmp_path / "sub.pnd").mkdir()
+    (store.root / "link.pnd").symlink_to(outside)
+    (store.root / "notes.txt").write_text("x")
+    (store.root / "sub.pnd").mkdir()
     assert store.names() == ["demo.pnd"]
     with pytest.raises(Refused, match="link"):
         store.read("link.pnd")

@@ -25,7 +25,6 @@ import numpy as np
 import pytest
 from viser import _messages
 
-from pendant import Robot
 from pendant.program import parse_program
 from pendant.web.files import MAX_PROGRAM_BYTES
 from pendant.web.validate import POINT_NAME_PATTERN
@@ -43,19 +42,6 @@ PTP home v=30%
 REFUSAL_TITLES = ("Not done", "Error", "Internal error", "Motion stopped")
 LOAD_SECONDS = 9.0  # [s] the whole file must stay under a minute on a 2-core machine
 WARM_UP = 2.5  # [s] memory and threads are compared from here to the end
-
-
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
-@pytest.fixture
-def app(tmp_path, ur5):
-    store = tmp_path / "programs"
-    store.mkdir()
-    with running_app(store, ur5, "demo.pnd", text=PROGRAM) as a:
-        yield a
 
 
 @pytest.fixture
@@ -335,10 +321,9 @@ def allowed_refusals(role: str, ur5) -> set[str] | None:
             "garbage": None}[role]
 
 
-def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(tmp_path, ur5):
-    store = tmp_path / "programs"
-    store.mkdir()
-    with running_app(store, ur5, "demo.pnd", text=PROGRAM) as app:
+def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(
+        programs, tmp_path, ur5):
+    with running_app(programs, ur5, "demo.pnd") as app:
         meshes = app.scene.meshes
         k = next(i for i, j in enumerate(meshes._joints) if j.source == 0)
         frame, axis = meshes._frames[0][k].name, tuple(meshes._joints[k].axis)
@@ -353,7 +338,8 @@ def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(tmp_p
             wait_until(lambda: c.last_snapshot.activity == "idle" and not c.program_active())
             time.sleep(1.0)  # the last GUI updates, the preview replanned after the jog
             late, late_view = load.watch()  # a browser joining now
-            check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_path)
+            check_load(app, ur5, load, report, sampler, at_end, late_view, programs,
+                       tmp_path)
             late.close()
         finally:
             load.close()

@@ -9,13 +9,10 @@ import time
 
 import numpy as np
 import pytest
-import viser
 from viser import _messages
 
-from pendant import Robot
-from pendant.web import PendantApp
-from pendant.web.files import ProgramStore
-from tests.support.wire import RawClient
+from tests.support.app import connect_clients, wait_until
+from tests.support.wire import RawClient, notifications
 
 PROGRAM = """\
 ROBOT ur5
@@ -26,43 +23,12 @@ PTP home v=30%
 """
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
-@pytest.fixture
-def app(tmp_path, ur5):
-    (tmp_path / "demo.pnd").write_text(PROGRAM, encoding="utf-8")
-    server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    a = PendantApp(server, ur5, ProgramStore(tmp_path), "demo.pnd", geometry="collision")
-    a.settle()
-    yield a
-    a.close()
-    server.stop()
-
-
 @pytest.fixture
 def client(app):
-    port = app.server.get_port()
-    c = RawClient(port, origin=f"http://127.0.0.1:{port}")
-    wait_until(lambda: len(app.server.get_clients()) == 1)
+    """A browser on the app's own page, counted as connected by the server."""
+    (c,) = connect_clients(app)
     yield c
     c.close()
-
-
-def wait_until(predicate, timeout=10.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if predicate():
-            return True
-        time.sleep(0.01)
-    raise AssertionError("timed out")
-
-
-def notifications(c: RawClient) -> list[str]:
-    return [m["props"]["title"] + ": " + m["props"]["body"] for m in list(c.messages)
-            if m.get("type") == "NotificationShowMessage"]
 
 
 def test_out_of_range_nan_and_extra_attributes_are_not_trusted(app, client, ur5):
