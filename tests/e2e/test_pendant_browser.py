@@ -24,6 +24,7 @@ PTP a
 PTP home
 """
 TIMEOUT = 30_000  # [ms] for anything the server does in response
+GUI_THROTTLE = 50  # [ms] viser's client sends one GUI message per 50 ms, the latest of them
 
 
 @pytest.fixture(scope="module")
@@ -83,6 +84,15 @@ def open_tab(page, name: str) -> None:
     page.get_by_role("tab", name=name).click()
 
 
+def click_and_let_it_through(page, button) -> None:
+    """Click, then wait in the page until viser's GUI throttle has sent that click: a second
+    click within its window would replace the first (``useThrottledMessageSender(50)``), and a
+    step button's clicks are steps, not values. A timer of the page set now fires after the
+    throttle's, even when software WebGL starves the page."""
+    button.click()
+    page.evaluate("(ms) => new Promise((done) => setTimeout(done, ms))", GUI_THROTTLE + 10)
+
+
 # ---------------------------------------------------------------- the session
 def test_page_opens_with_the_mode_indicator(page, server, shots):
     assert server.ready_after < 10.0, "".join(server.output)
@@ -99,7 +109,7 @@ def test_jog_a_joint_with_plus_and_the_keyboard(page):
     open_tab(page, "Jog")
     plus = row(page, "J1 −/+").get_by_role("button", name="+")
     for _ in range(3):
-        plus.click()  # +1 deg each (the default increment)
+        click_and_let_it_through(page, plus)  # +1 deg each (the default increment)
     wait_slider(page, "shoulder_pan_joint [deg]", 3.0)
     thumb = row(page, "shoulder_pan_joint [deg]").get_by_role("slider")
     thumb.focus()
