@@ -52,7 +52,7 @@ def test_sigkill_during_teach_and_save_never_truncates(tmp_path):
         kills += 1
         # the file is complete: it parses, it still has the header, its points are whole
         text = path.read_text()
-        assert text.startswith(HEADER.split("\n")[0]) and text.endswith("\n")
+        assert text.startswith(HEADER.split("\n", maxsplit=1)[0]) and text.endswith("\n")
         prog = load_program(path)
         assert prog.ok, prog.errors
         assert "p0" in prog.points

@@ -83,7 +83,8 @@ def test_mutated_programs_parse_and_plan_without_tracebacks(robots, data):
             j = data.draw(st.integers(0, len(lines) - 1))
             lines[i], lines[j] = lines[j], lines[i]
         elif op == "insert":
-            lines.insert(i, " ".join(data.draw(st.lists(st.sampled_from(WORDS), max_size=8))) + "\n")
+            words = data.draw(st.lists(st.sampled_from(WORDS), max_size=8))
+            lines.insert(i, " ".join(words) + "\n")
         elif op == "cut" and lines[i]:
             k = data.draw(st.integers(0, len(lines[i])))
             lines[i] = lines[i][:k] + "\n"

@@ -95,7 +95,8 @@ def test_very_large_file_is_refused_without_reading_it(tmp_path):
         "<robot name='&x;'><link name='a'/></robot>",
         # billion laughs: exponential entity expansion
         "<?xml version='1.0'?><!DOCTYPE r [<!ENTITY a 'aaaaaaaaaa'>"
-        + "".join(f"<!ENTITY {c} '{('&' + p + ';') * 10}'>" for p, c in zip("abcdefg", "bcdefgh"))
+        + "".join(f"<!ENTITY {c} '{('&' + p + ';') * 10}'>"
+                  for p, c in zip("abcdefg", "bcdefgh", strict=True))
         + "]><robot name='&h;'><link name='a'/></robot>",
     ],
 )

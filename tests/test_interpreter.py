@@ -437,7 +437,8 @@ def test_a_program_without_tool_uses_the_robots_own_tcp_after_one_with_tool():
 
     robot = Robot.load("ur5")
     T_plain = robot.fk(robot.home)
-    with_tool = parse_program("TOOL tool0 X(0, 0, 150, 0, 0, 0)\nPOINT h = J(0,-90,90,-90,-90,0)\nPTP h\n")
+    with_tool = parse_program(
+        "TOOL tool0 X(0, 0, 150, 0, 0, 0)\nPOINT h = J(0,-90,90,-90,-90,0)\nPTP h\n")
     plan_program(with_tool, robot)
     assert not np.allclose(robot.fk(robot.home), T_plain)
     plan_program(parse_program("POINT h = J(0,-90,90,-90,-90,0)\nPTP h\n"), robot)
