@@ -15,7 +15,6 @@ from hypothesis import strategies as st
 
 from pendant.findings import CODES
 from pendant.execution import plan_program
-from pendant.kinematics import Robot
 from pendant.language import parse_program
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -62,8 +61,8 @@ def test_keyword_soup_never_raises(words):
 
 
 @pytest.fixture(scope="module")
-def robots():
-    return {"ur5": Robot.load("ur5"), "rr_planar": Robot.load("rr_planar")}
+def robots(ur5, rr_planar):
+    return {"ur5": ur5, "rr_planar": rr_planar}
 
 
 @settings(max_examples=max(20, EXAMPLES // 3), deadline=None,
@@ -84,7 +83,8 @@ def test_mutated_programs_parse_and_plan_without_tracebacks(robots, data):
             j = data.draw(st.integers(0, len(lines) - 1))
             lines[i], lines[j] = lines[j], lines[i]
         elif op == "insert":
-            lines.insert(i, " ".join(data.draw(st.lists(st.sampled_from(WORDS), max_size=8))) + "\n")
+            words = data.draw(st.lists(st.sampled_from(WORDS), max_size=8))
+            lines.insert(i, " ".join(words) + "\n")
         elif op == "cut" and lines[i]:
             k = data.draw(st.integers(0, len(lines[i])))
             lines[i] = lines[i][:k] + "\n"

@@ -224,7 +224,7 @@ def test_importing_the_language_loads_no_kinematics_motion_or_web():
     code = (
         "import sys, pendant.language\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('pinocchio', 'viser')\n"
-        "             or m.startswith(('pendant.robot', 'pendant.motion', 'pendant.web')))\n"
+        "             or m.startswith(('pendant.kinematics', 'pendant.motion', 'pendant.web')))\n"
         "assert not bad, bad\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)

@@ -18,11 +18,6 @@ DEMO = (ROOT / "programs" / "demo_ur5.pnd").read_text()  # TOOL tool0 X(0, 0, 10
 WELD = (ROOT / "programs" / "weld_ur5.pnd").read_text()  # TOOL tool0 X(0, 0, 180, ...)
 
 
-@pytest.fixture(scope="module")
-def ur5():
-    return Robot.load("ur5")
-
-
 def _fingerprint(plan) -> tuple:
     """Everything a plan says, exactly (arrays as bytes)."""
     traj = plan.trajectory
