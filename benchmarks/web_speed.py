@@ -171,8 +171,8 @@ def bench_tick(program: Path) -> None:
     import viser
 
     from pendant import Robot
-    from pendant.web import PendantApp
     from pendant.cell.store import ProgramStore
+    from pendant.web import PendantApp
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
     app = PendantApp(server, Robot.load("ur5"), ProgramStore(program.parent), program.name,

@@ -13,8 +13,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from pendant.findings import CODES
 from pendant.execution import plan_program
+from pendant.findings import CODES
 from pendant.language import parse_program
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -437,11 +437,15 @@ def test_a_plan_uses_its_programs_tool_and_leaves_the_robot_as_it_was():
 
     robot = Robot.load("ur5")
     T_plain = robot.fk(robot.home)
-    with_tool = parse_program("TOOL tool0 X(0, 0, 150, 0, 0, 0)\nPOINT h = J(0,-90,90,-90,-90,0)\nPTP h\n")
+    with_tool = parse_program(
+        "TOOL tool0 X(0, 0, 150, 0, 0, 0)\nPOINT h = J(0,-90,90,-90,-90,0)\nPTP h\n"
+    )
     plan = plan_program(with_tool, robot)
     # the plan's TCP is 150 mm out along tool0's z; the robot's own TCP is unchanged
     tcp_z = T_plain[:3, 2]
-    np.testing.assert_allclose(plan.trajectory.tcp[-1][:3, 3], T_plain[:3, 3] + 0.15 * tcp_z, atol=1e-9)
+    np.testing.assert_allclose(
+        plan.trajectory.tcp[-1][:3, 3], T_plain[:3, 3] + 0.15 * tcp_z, atol=1e-9
+    )
     np.testing.assert_array_equal(robot.fk(robot.home), T_plain)
     plain = plan_program(parse_program("POINT h = J(0,-90,90,-90,-90,0)\nPTP h\n"), robot)
     np.testing.assert_allclose(plain.trajectory.tcp[-1], T_plain, atol=1e-12)

@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import pendant.language as language
+from pendant.cell import validate
 from pendant.errors import ProgramEditError, Refused
 from pendant.language import (
     KEYWORDS,
@@ -31,7 +32,6 @@ from pendant.language.lexer import UNITS, tokenize, unit
 from pendant.language.parser import STATEMENT_PARSERS
 from pendant.language.text import code_part, dominant_ending, split_ending, split_lines
 from pendant.units import DEG, MM
-from pendant.cell import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = ROOT / "pendant" / "language"

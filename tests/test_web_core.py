@@ -16,10 +16,10 @@ from pendant.cell.controller import Controller
 from pendant.cell.document import ProgramDocument, next_name, uses_of
 from pendant.cell.jogging import advance_pose, jog_twist, limit_tcp_speed, pose_error
 from pendant.cell.store import MAX_PROGRAM_BYTES, ProgramStore
+from pendant.errors import Refused
 from pendant.language import parse_program
 from pendant.web.listing import render_listing
 from pendant.web.security import bind_warning, is_loopback, origin_allowed
-from pendant.errors import Refused
 
 PROGRAM = """\
 # a short program

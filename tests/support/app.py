@@ -11,8 +11,8 @@ from pathlib import Path
 
 import viser
 
-from pendant.web import PendantApp
 from pendant.cell import ProgramStore
+from pendant.web import PendantApp
 
 from .wire import RawClient
 
