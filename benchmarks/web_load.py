@@ -57,8 +57,7 @@ def server_memory(pid: int) -> str:
     return f"{rss_bytes(pid) / 2**20:.0f} MiB, {thread_count(pid)} threads"
 
 
-def run(roles, seconds: float, *, meshes: str, seed: int, rate: float,
-        labels: list[str]) -> None:
+def run(roles, seconds: float, *, meshes: str, seed: int, rate: float, labels: list[str]) -> None:
     with tempfile.TemporaryDirectory(prefix="pendant-load-") as d:
         program = Path(d) / "load.pnd"
         program.write_text(PROGRAM, encoding="utf-8")
@@ -91,33 +90,39 @@ def run(roles, seconds: float, *, meshes: str, seed: int, rate: float,
             load.close()
             stop_server(proc)
     name = f"{len(roles)} client{'s' if len(roles) > 1 else ''}"
-    print(f"{name:>10}: jog latency median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
-          f"max {worst * 1e3:.0f} ms over {n} reversals ({missed} unanswered); "
-          f"{report.messages_per_second():.0f} messages/s from the clients, "
-          f"{report.frames_per_second():.0f} frames/s to them ({seconds:.0f} s)")
-    print(f"{'':>10}  server: {before} before, {marks.get('warm', '?')} after {WARM_UP:.0f} s, "
-          f"{after} at the end; garbage client dropped {report.reconnects} times; "
-          f"{len(report.runs)} program runs, {len(report.taught)} points taught; "
-          f"server alive {alive}, program file parses {program_ok}, "
-          f"{sum('Traceback' in line for line in server_log)} tracebacks in its log "
-          f"({sum('connection handler failed' in line for line in server_log)} of them a "
-          "dropped connection); "
-          f"client errors {report.errors or 'none'}")
+    print(
+        f"{name:>10}: jog latency median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
+        f"max {worst * 1e3:.0f} ms over {n} reversals ({missed} unanswered); "
+        f"{report.messages_per_second():.0f} messages/s from the clients, "
+        f"{report.frames_per_second():.0f} frames/s to them ({seconds:.0f} s)"
+    )
+    print(
+        f"{'':>10}  server: {before} before, {marks.get('warm', '?')} after {WARM_UP:.0f} s, "
+        f"{after} at the end; garbage client dropped {report.reconnects} times; "
+        f"{len(report.runs)} program runs, {len(report.taught)} points taught; "
+        f"server alive {alive}, program file parses {program_ok}, "
+        f"{sum('Traceback' in line for line in server_log)} tracebacks in its log "
+        f"({sum('connection handler failed' in line for line in server_log)} of them a "
+        "dropped connection); "
+        f"client errors {report.errors or 'none'}"
+    )
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--seconds", type=float, default=30.0, help="length of each run [s]")
-    ap.add_argument("--rate", type=float, default=20.0,
-                    help="messages per second of each dragging client (a browser: 20)")
+    ap.add_argument(
+        "--rate",
+        type=float,
+        default=20.0,
+        help="messages per second of each dragging client (a browser: 20)",
+    )
     ap.add_argument("--meshes", choices=("visual", "collision"), default="visual")
     ap.add_argument("--seed", type=int, default=6)
     args = ap.parse_args(argv)
     labels = [f"{n} [deg]" for n in Robot.load("ur5").joint_names]
     for roles in (("probe",), LOAD_ROLES):
-        run(roles, args.seconds, meshes=args.meshes, seed=args.seed, rate=args.rate,
-            labels=labels)
+        run(roles, args.seconds, meshes=args.meshes, seed=args.seed, rate=args.rate, labels=labels)
     return 0
 
 

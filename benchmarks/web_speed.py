@@ -58,9 +58,13 @@ def start_server(program: Path, meshes: str = "visual"):
 
     env = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
     t0 = time.perf_counter()
-    proc = subprocess.Popen([sys.executable, "-m", "pendant", "serve", str(program), "--port",
-                             "0"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            env=env)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pendant", "serve", str(program), "--port", "0"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+    )
     port = None
     for line in proc.stdout:
         m = re.search(r"ready at http://[^:]+:(\d+)/", line)
@@ -91,15 +95,22 @@ def bench_ready(program: Path, repeat: int) -> None:
         ready.append(t_ready)
         http.append(t_http)
         stop_server(proc)
-    print(f"serve ready:   median {statistics.median(ready):.2f} s, max {max(ready):.2f} s "
-          f"(first HTTP answer: median {statistics.median(http):.2f} s) over {repeat} starts "
-          f"[bar <= 3 s]")
+    print(
+        f"serve ready:   median {statistics.median(ready):.2f} s, max {max(ready):.2f} s "
+        f"(first HTTP answer: median {statistics.median(http):.2f} s) over {repeat} starts "
+        f"[bar <= 3 s]"
+    )
 
 
 def robot_updates(client, start: int, t0: float, t1: float) -> list[float]:
-    return [m["_t"] for m in client.messages[start:]
-            if m.get("type") == "SetOrientationMessage" and m.get("name", "").startswith(
-                ROBOT_PREFIX) and m["name"] == J1_FRAME and t0 <= m["_t"] <= t1]
+    return [
+        m["_t"]
+        for m in client.messages[start:]
+        if m.get("type") == "SetOrientationMessage"
+        and m.get("name", "").startswith(ROBOT_PREFIX)
+        and m["name"] == J1_FRAME
+        and t0 <= m["_t"] <= t1
+    ]
 
 
 def bench_jog(port: int) -> None:
@@ -129,11 +140,13 @@ def bench_jog(port: int) -> None:
             if nxt is not None:
                 lat.append(nxt - t)
         settle = (ups[-1] - t_last) if ups else float("nan")
-        print(f"jog slider:    {len(sends) / (t_last - sends[0]):.1f} slider messages/s -> "
-              f"{rate:.1f} robot updates/s; latency slider->robot pose median "
-              f"{statistics.median(lat) * 1e3:.0f} ms, p95 {np.percentile(lat, 95) * 1e3:.0f} ms; "
-              f"last robot update {settle * 1e3:.0f} ms after the last slider message "
-              f"[bar: GUI rate, no backlog]")
+        print(
+            f"jog slider:    {len(sends) / (t_last - sends[0]):.1f} slider messages/s -> "
+            f"{rate:.1f} robot updates/s; latency slider->robot pose median "
+            f"{statistics.median(lat) * 1e3:.0f} ms, p95 {np.percentile(lat, 95) * 1e3:.0f} ms; "
+            f"last robot update {settle * 1e3:.0f} ms after the last slider message "
+            f"[bar: GUI rate, no backlog]"
+        )
     finally:
         c.close()
 
@@ -148,21 +161,34 @@ def bench_replay(port: int) -> None:
         time.sleep(0.5)
         start = len(c.messages)
         t0 = c.set_value(c.gui("Run")["uuid"], True)
-        done = c.wait_for(lambda m: m.get("type") == "NotificationShowMessage"
-                          and m["props"]["title"] in ("Program done", "Program error"),
-                          timeout=120, start=start)
+        done = c.wait_for(
+            lambda m: (
+                m.get("type") == "NotificationShowMessage"
+                and m["props"]["title"] in ("Program done", "Program error")
+            ),
+            timeout=120,
+            start=start,
+        )
         t1 = done["_t"]
         m = re.search(r"cycle time ([\d.]+) s", done["props"]["body"])
         cycle = float(m.group(1)) if m else float("nan")
         ups = robot_updates(c, start, t0, t1)
-        frames = sorted({m["_t"] for m in c.messages[start:]
-                         if m.get("type") == "SetOrientationMessage"
-                         and m.get("name", "").startswith(ROBOT_PREFIX) and t0 <= m["_t"] <= t1})
-        print(f"replay:        {done['props']['title']}: cycle time {cycle:.2f} s in "
-              f"{t1 - t0:.2f} s wall clock (x{(t1 - t0) / cycle:.3f}); "
-              f"{len(ups) / (t1 - t0):.1f} robot pose updates/s received "
-              f"({len(frames) / (t1 - t0):.1f} websocket frames/s with robot poses) "
-              f"[bar >= 30/s, real time]")
+        frames = sorted(
+            {
+                m["_t"]
+                for m in c.messages[start:]
+                if m.get("type") == "SetOrientationMessage"
+                and m.get("name", "").startswith(ROBOT_PREFIX)
+                and t0 <= m["_t"] <= t1
+            }
+        )
+        print(
+            f"replay:        {done['props']['title']}: cycle time {cycle:.2f} s in "
+            f"{t1 - t0:.2f} s wall clock (x{(t1 - t0) / cycle:.3f}); "
+            f"{len(ups) / (t1 - t0):.1f} robot pose updates/s received "
+            f"({len(frames) / (t1 - t0):.1f} websocket frames/s with robot poses) "
+            f"[bar >= 30/s, real time]"
+        )
     finally:
         c.close()
 
@@ -175,8 +201,9 @@ def bench_tick(program: Path) -> None:
     from pendant.web import PendantApp
 
     server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-    app = PendantApp(server, Robot.load("ur5"), ProgramStore(program.parent), program.name,
-                     run_loop=False)
+    app = PendantApp(
+        server, Robot.load("ur5"), ProgramStore(program.parent), program.name, run_loop=False
+    )
     try:
         app.status.mode.value = "AUT"
         app.settle()
@@ -199,18 +226,19 @@ def bench_tick(program: Path) -> None:
         for k in range(200):
             app.scene.meshes.set_q(q + 0.001 * k)
         t_ours = (time.perf_counter() - t) / 200
-        print(f"control tick:  median {statistics.median(times) * 1e3:.2f} ms, p95 "
-              f"{np.percentile(times, 95) * 1e3:.2f} ms per tick with its scene update "
-              f"({len(times)} ticks; robot pose alone {t_ours * 1e3:.2f} ms vs "
-              f"ViserUrdf.update_cfg {t_urdf * 1e3:.2f} ms)")
+        print(
+            f"control tick:  median {statistics.median(times) * 1e3:.2f} ms, p95 "
+            f"{np.percentile(times, 95) * 1e3:.2f} ms per tick with its scene update "
+            f"({len(times)} ticks; robot pose alone {t_ours * 1e3:.2f} ms vs "
+            f"ViserUrdf.update_cfg {t_urdf * 1e3:.2f} ms)"
+        )
     finally:
         app.close()
         server.stop()
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--repeat", type=int, default=3, help="server starts to time")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="pendant-bench-") as d:

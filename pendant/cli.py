@@ -26,39 +26,72 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
     serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
 
-    exit_codes = ("exit status: 0 no error (warnings allowed), 1 an error finding, 2 unusable "
-                  "input (missing or non-UTF-8 file, syntax error, unknown robot)")
-    run = sub.add_parser("run", help="execute a program headless and write its trajectory",
-                         description="Execute a program headless (on a simulated clock, from "
-                         "the robot's home) and write its trajectory. Findings go to stderr as "
-                         "FILE:LINE:COL: severity: code: message; execution stops before a "
-                         "statement with an error. To replay it in the browser: pendant serve "
-                         "PROGRAM.", epilog=exit_codes)
+    exit_codes = (
+        "exit status: 0 no error (warnings allowed), 1 an error finding, 2 unusable "
+        "input (missing or non-UTF-8 file, syntax error, unknown robot)"
+    )
+    run = sub.add_parser(
+        "run",
+        help="execute a program headless and write its trajectory",
+        description="Execute a program headless (on a simulated clock, from "
+        "the robot's home) and write its trajectory. Findings go to stderr as "
+        "FILE:LINE:COL: severity: code: message; execution stops before a "
+        "statement with an error. To replay it in the browser: pendant serve "
+        "PROGRAM.",
+        epilog=exit_codes,
+    )
     run.add_argument("program", help="program file (.pnd)")
-    run.add_argument("--headless", action="store_true",
-                     help="run without a browser (the only mode of this command)")
-    run.add_argument("--robot", metavar="SPEC",
-                     help="robot name or URDF path (overrides the program's ROBOT)")
-    run.add_argument("--csv", metavar="OUT", help="write the trajectory as CSV to OUT: t [s], "
-                     "line, one column per joint (URDF name) [rad or m], tcp_x, tcp_y, tcp_z [m]")
-    run.add_argument("--rate", type=float, metavar="HZ", help="sample rate of the CSV [Hz] "
-                     "(default: the 250 Hz control rate)")
+    run.add_argument(
+        "--headless",
+        action="store_true",
+        help="run without a browser (the only mode of this command)",
+    )
+    run.add_argument(
+        "--robot", metavar="SPEC", help="robot name or URDF path (overrides the program's ROBOT)"
+    )
+    run.add_argument(
+        "--csv",
+        metavar="OUT",
+        help="write the trajectory as CSV to OUT: t [s], "
+        "line, one column per joint (URDF name) [rad or m], tcp_x, tcp_y, tcp_z [m]",
+    )
+    run.add_argument(
+        "--rate",
+        type=float,
+        metavar="HZ",
+        help="sample rate of the CSV [Hz] (default: the 250 Hz control rate)",
+    )
     run.add_argument("--plot", metavar="OUT.png", help="write a joint-velocity plot (PNG)")
-    run.add_argument("--t1", action="store_true", help="manual reduced-speed mode T1: the TCP "
-                     "is limited to 250 mm/s (faster motions are slowed, with a tcp-speed warning)")
+    run.add_argument(
+        "--t1",
+        action="store_true",
+        help="manual reduced-speed mode T1: the TCP "
+        "is limited to 250 mm/s (faster motions are slowed, with a tcp-speed warning)",
+    )
 
-    check = sub.add_parser("check", help="parse and plan programs, report findings",
-                           description="Parse and plan each program completely, headless, and "
-                           "report every finding. Several programs are checked in parallel, "
-                           "one process per core.", epilog=exit_codes)
+    check = sub.add_parser(
+        "check",
+        help="parse and plan programs, report findings",
+        description="Parse and plan each program completely, headless, and "
+        "report every finding. Several programs are checked in parallel, "
+        "one process per core.",
+        epilog=exit_codes,
+    )
     check.add_argument("programs", nargs="+", metavar="PROGRAM", help="program files (.pnd)")
-    check.add_argument("--robot", metavar="SPEC",
-                       help="robot name or URDF path (overrides the program's ROBOT)")
-    check.add_argument("--format", choices=["text", "json", "junit"], default="text",
-                       help="text (FILE:LINE:COL: severity: code: message), json, or junit XML "
-                       "(default: text)")
-    check.add_argument("--t1", action="store_true", help="check as in manual reduced-speed "
-                       "mode T1 (TCP at most 250 mm/s)")
+    check.add_argument(
+        "--robot", metavar="SPEC", help="robot name or URDF path (overrides the program's ROBOT)"
+    )
+    check.add_argument(
+        "--format",
+        choices=["text", "json", "junit"],
+        default="text",
+        help="text (FILE:LINE:COL: severity: code: message), json, or junit XML (default: text)",
+    )
+    check.add_argument(
+        "--t1",
+        action="store_true",
+        help="check as in manual reduced-speed mode T1 (TCP at most 250 mm/s)",
+    )
 
     robots = sub.add_parser("robots", help="list the robots pendant can load")
     robots.add_argument("--verbose", "-v", action="store_true", help="also load each one")
@@ -97,8 +130,14 @@ def _cmd_check(args) -> int:
 def _cmd_run(args) -> int:
     from .check import run_program
 
-    return run_program(args.program, args.robot, csv_path=args.csv, rate=args.rate,
-                       plot_path=args.plot, reduced_speed=args.t1)
+    return run_program(
+        args.program,
+        args.robot,
+        csv_path=args.csv,
+        rate=args.rate,
+        plot_path=args.plot,
+        reduced_speed=args.t1,
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -21,10 +21,52 @@ ROOT = Path(__file__).resolve().parent.parent
 SEEDS = sorted((ROOT / "programs").glob("*.pnd")) + sorted((ROOT / "tests").rglob("*.pnd"))
 EXAMPLES = int(os.environ.get("PENDANT_FUZZ_EXAMPLES", "150"))
 
-WORDS = ["ROBOT", "TOOL", "BASE", "POINT", "PTP", "LIN", "CIRC", "WAIT", "IN", "J", "X", "p1",
-         "home", "ur5", "tool0", "v", "a", "angle", "=", "(", ")", ",", "#", "%", "mm/s",
-         "mm/s2", "s", "ms", "deg", "50%", "250mm/s", "0.5s", "1e309", "-0", "nan", "\t", " ",
-         "\n", "\r\n", "ü", "\x00", "360deg", "J(0,0,0,0,0,0)", "X(400,0,300,180,0,0)"]
+WORDS = [
+    "ROBOT",
+    "TOOL",
+    "BASE",
+    "POINT",
+    "PTP",
+    "LIN",
+    "CIRC",
+    "WAIT",
+    "IN",
+    "J",
+    "X",
+    "p1",
+    "home",
+    "ur5",
+    "tool0",
+    "v",
+    "a",
+    "angle",
+    "=",
+    "(",
+    ")",
+    ",",
+    "#",
+    "%",
+    "mm/s",
+    "mm/s2",
+    "s",
+    "ms",
+    "deg",
+    "50%",
+    "250mm/s",
+    "0.5s",
+    "1e309",
+    "-0",
+    "nan",
+    "\t",
+    " ",
+    "\n",
+    "\r\n",
+    "ü",
+    "\x00",
+    "360deg",
+    "J(0,0,0,0,0,0)",
+    "X(400,0,300,180,0,0)",
+]
 
 
 def seed_texts():
@@ -65,8 +107,11 @@ def robots(ur5, rr_planar):
     return {"ur5": ur5, "rr_planar": rr_planar}
 
 
-@settings(max_examples=max(20, EXAMPLES // 3), deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=max(20, EXAMPLES // 3),
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
 @given(data=st.data())
 def test_mutated_programs_parse_and_plan_without_tracebacks(robots, data):
     texts = seed_texts()

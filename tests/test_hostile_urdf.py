@@ -59,9 +59,7 @@ def test_shipped_robots_have_all_their_meshes():
     ],
 )
 def test_inverted_or_missing_limits(tmp_path, limit, expected):
-    body = GOOD_JOINT.format(visual="").replace(
-        "<limit lower='-1' upper='1' velocity='1'/>", limit
-    )
+    body = GOOD_JOINT.format(visual="").replace("<limit lower='-1' upper='1' velocity='1'/>", limit)
     p = write(tmp_path, f"<robot name='r'>{body}</robot>")
     with pytest.raises(RobotLoadError, match=expected) as info:
         load_quickly(p)
@@ -95,8 +93,10 @@ def test_very_large_file_is_refused_without_reading_it(tmp_path):
         "<robot name='&x;'><link name='a'/></robot>",
         # billion laughs: exponential entity expansion
         "<?xml version='1.0'?><!DOCTYPE r [<!ENTITY a 'aaaaaaaaaa'>"
-        + "".join(f"<!ENTITY {c} '{('&' + p + ';') * 10}'>"
-                  for p, c in zip("abcdefg", "bcdefgh", strict=True))
+        + "".join(
+            f"<!ENTITY {c} '{('&' + p + ';') * 10}'>"
+            for p, c in zip("abcdefg", "bcdefgh", strict=True)
+        )
         + "]><robot name='&h;'><link name='a'/></robot>",
     ],
 )

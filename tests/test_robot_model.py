@@ -41,8 +41,13 @@ def test_a_robot_cannot_be_changed(ur5):
         ur5.name = "other"
     with pytest.raises(AttributeError):
         ur5._tool = Tool("wrist_3_link")
-    for a in (ur5.lower_limits, ur5.upper_limits, ur5.velocity_limits, ur5.home,
-              ur5.tool.T_frame_tcp):
+    for a in (
+        ur5.lower_limits,
+        ur5.upper_limits,
+        ur5.velocity_limits,
+        ur5.home,
+        ur5.tool.T_frame_tcp,
+    ):
         with pytest.raises(ValueError):
             a[0] = 1.0
     assert not hasattr(ur5, "set_tcp") and not hasattr(ur5, "reset_tcp")

@@ -29,8 +29,9 @@ WAIT 0.1s
 @pytest.fixture
 def programs(programs):
     """demo.pnd and a second program."""
-    (programs / "other.pnd").write_text("ROBOT ur5\nPOINT z = J(0, -90, 90, -90, -90, 0)\n",
-                                        encoding="utf-8")
+    (programs / "other.pnd").write_text(
+        "ROBOT ur5\nPOINT z = J(0, -90, 90, -90, -90, 0)\n", encoding="utf-8"
+    )
     return programs
 
 
@@ -332,7 +333,10 @@ def test_findings_at_their_lines_and_path_coloured_by_sigma(programs, ur5):
         colors = {tuple(c) for c in a.scene._path.colors.reshape(-1, 3).tolist()}
         assert PATH_COLORS["danger"] in colors and PATH_COLORS["ok"] in colors
     assert sigma_colors(np.array([0.1, 0.03, 0.01]), 0.05, 0.02).tolist() == [
-        list(PATH_COLORS["ok"]), list(PATH_COLORS["warning"]), list(PATH_COLORS["danger"])]
+        list(PATH_COLORS["ok"]),
+        list(PATH_COLORS["warning"]),
+        list(PATH_COLORS["danger"]),
+    ]
 
 
 # ---------------------------------------------------------------- singularity overlay
@@ -412,8 +416,9 @@ def test_serve_binds_loopback_by_default_and_warns_otherwise(tmp_path, monkeypat
         raise _Started
 
     monkeypatch.setattr(web_app.viser, "ViserServer", fake_server)
-    args = argparse.Namespace(program=str(tmp_path / "demo.pnd"), robot=None,
-                              host="127.0.0.1", port=0)
+    args = argparse.Namespace(
+        program=str(tmp_path / "demo.pnd"), robot=None, host="127.0.0.1", port=0
+    )
     with pytest.raises(_Started):
         web_app.serve_main(args)
     assert hosts == ["127.0.0.1"] and "WARNING" not in capsys.readouterr().err

@@ -52,9 +52,9 @@ def test_headless_modules_do_not_import_viser():
         "import pendant.cell.document, pendant.cell.jogging, pendant.cell.controller\n"
         "import pendant.check, pendant.cli, pendant.execution, pendant.language, pendant.motion\n"
         "bad = sorted(m for m in sys.modules if m.split('.')[0] == 'viser')\n"
-        "assert not bad, bad\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=False)
+        "assert not bad, bad\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr
 
 
@@ -64,16 +64,33 @@ def test_valid_point_names(name):
     assert validate.point_name(f"  {name} ") == name
 
 
-@pytest.mark.parametrize("name", ["", "1p", "p-1", "p 1", "A" * 33, "PTP", "lin", "J", "x",
-                                  "p1;rm", "../p", "é", None, 3])
+@pytest.mark.parametrize(
+    "name",
+    ["", "1p", "p-1", "p 1", "A" * 33, "PTP", "lin", "J", "x", "p1;rm", "../p", "é", None, 3],
+)
 def test_invalid_point_names_are_refused(name):
     with pytest.raises(Refused, match="Point name"):
         validate.point_name(name)
 
 
-@pytest.mark.parametrize("name", ["../demo.pnd", "/etc/passwd", "a/b.pnd", ".hidden.pnd",
-                                  "demo.txt", "demo", "de mo.pnd", "..pnd", "a\\b.pnd",
-                                  "demo.pnd\x00", "x" * 70 + ".pnd", "~/a.pnd", None])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "../demo.pnd",
+        "/etc/passwd",
+        "a/b.pnd",
+        ".hidden.pnd",
+        "demo.txt",
+        "demo",
+        "de mo.pnd",
+        "..pnd",
+        "a\\b.pnd",
+        "demo.pnd\x00",
+        "x" * 70 + ".pnd",
+        "~/a.pnd",
+        None,
+    ],
+)
 def test_invalid_program_names_are_refused(store, name):
     with pytest.raises(Refused):
         store.path(name)
@@ -179,8 +196,7 @@ def test_upload_validates_name_size_and_encoding(store):
         doc.upload("bin.pnd", b"\xff\xfe\x00")
     with pytest.raises(Refused, match="at most"):
         doc.upload("big.pnd", b"#" * (MAX_PROGRAM_BYTES + 1))
-    assert sorted(p.name for p in store.root.iterdir()) == ["cell-2.pnd", "cell.pnd",
-                                                            "demo.pnd"]
+    assert sorted(p.name for p in store.root.iterdir()) == ["cell-2.pnd", "cell.pnd", "demo.pnd"]
 
 
 def test_names_helpers():
@@ -209,8 +225,7 @@ def test_origin_check():
     assert not origin_allowed("http://evil.example", "127.0.0.1:8080", loopback_only=True)
     assert not origin_allowed("null", "127.0.0.1:8080", loopback_only=True)
     # DNS rebinding: the attacker's name resolves to 127.0.0.1, same origin for the browser
-    assert not origin_allowed("http://evil.example:8080", "evil.example:8080",
-                              loopback_only=True)
+    assert not origin_allowed("http://evil.example:8080", "evil.example:8080", loopback_only=True)
     assert origin_allowed("http://cell-3:8080", "cell-3:8080", loopback_only=False)
     assert not origin_allowed("http://evil.example", "cell-3:8080", loopback_only=False)
 
@@ -225,10 +240,11 @@ def test_bind_warning_for_other_interfaces():
 def test_jog_twist_axes_and_frames():
     R = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # tool rotated 90 deg
     assert np.allclose(jog_twist("X", 1, "base", R, linear=0.1, angular=0.5), [0.1, 0, 0, 0, 0, 0])
-    assert np.allclose(jog_twist("X", -1, "tool", R, linear=0.1, angular=0.5),
-                       [0, -0.1, 0, 0, 0, 0])
+    assert np.allclose(
+        jog_twist("X", -1, "tool", R, linear=0.1, angular=0.5), [0, -0.1, 0, 0, 0, 0]
+    )
     assert np.allclose(jog_twist("A", 1, "base", R, linear=0.1, angular=0.5), [0, 0, 0, 0, 0, 0.5])
-    assert np.allclose(jog_twist("C", 1, "tool", R, linear=0.1, angular=0.5), [0, 0, 0, 0, .5, 0])
+    assert np.allclose(jog_twist("C", 1, "tool", R, linear=0.1, angular=0.5), [0, 0, 0, 0, 0.5, 0])
     T = advance_pose(np.eye(4), np.array([0.1, 0, 0, 0, 0, 0.5]), 2.0)
     dp, dr = pose_error(np.eye(4), T)
     assert np.allclose(dp, [0.2, 0, 0]) and np.allclose(dr, [0, 0, 1.0])
@@ -391,9 +407,11 @@ def test_step_pause_resume_stop(controller):
 
 def test_aut_mode_refuses_jogging(controller):
     controller.set_mode("AUT")
-    for action in (lambda: controller.set_joint(0, 0.1),
-                   lambda: controller.jog_hold("X", 1, "base"),
-                   lambda: controller.goto(controller.q)):
+    for action in (
+        lambda: controller.set_joint(0, 0.1),
+        lambda: controller.jog_hold("X", 1, "base"),
+        lambda: controller.goto(controller.q),
+    ):
         with pytest.raises(Refused, match="AUT"):
             action()
     with pytest.raises(Refused, match="not one of"):

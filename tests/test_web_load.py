@@ -54,8 +54,9 @@ def pair(app):
 
 
 def refusals(client) -> list[str]:
-    return [f"{p['title']}: {p['body']}" for p in client.notifications()
-            if p["title"] in REFUSAL_TITLES]
+    return [
+        f"{p['title']}: {p['body']}" for p in client.notifications() if p["title"] in REFUSAL_TITLES
+    ]
 
 
 def values_seen(client, uuid: str) -> list:
@@ -75,11 +76,13 @@ def test_values_of_the_wrong_type_are_refused_before_another_browser_sees_them(a
     name = a.gui("Point name")["uuid"]
     run = a.gui("Run")["uuid"]
     q0, override = app.controller.q, app.controller.jog_override
-    bad = {elbow: ["12", "abc", [1, 2], None, True, {"v": 1}, float("nan"), float("inf")],
-           speed: ["50", float("-inf"), [50]],
-           mode: [3, ["T2"], None],
-           name: [12, ["p1"], None],
-           run: ["yes", 1]}
+    bad = {
+        elbow: ["12", "abc", [1, 2], None, True, {"v": 1}, float("nan"), float("inf")],
+        speed: ["50", float("-inf"), [50]],
+        mode: [3, ["T2"], None],
+        name: [12, ["p1"], None],
+        run: ["yes", 1],
+    }
     for uuid, values in bad.items():
         for v in values:
             a.set_value(uuid, v)
@@ -117,10 +120,15 @@ def test_huge_values_are_dropped_before_they_are_stored_or_sent_to_others(app, p
 
 def test_invalid_frames_drop_only_that_connection(app, pair):
     a, b = pair
-    garbage = [b"\xc1\xc1 not msgpack", msgspec.msgpack.encode({"type": "NoSuchMessage"}),
-               msgspec.msgpack.encode({"no": "type"}), msgspec.msgpack.encode([1, 2, 3]),
-               msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": 5}),
-               "a text frame", b""]
+    garbage = [
+        b"\xc1\xc1 not msgpack",
+        msgspec.msgpack.encode({"type": "NoSuchMessage"}),
+        msgspec.msgpack.encode({"no": "type"}),
+        msgspec.msgpack.encode([1, 2, 3]),
+        msgspec.msgpack.encode({"type": "GuiUpdateMessage", "uuid": 5}),
+        "a text frame",
+        b"",
+    ]
     for payload in garbage:
         (c,) = connect_clients(app, 1)
         c.send_bytes(payload)
@@ -132,8 +140,11 @@ def test_invalid_frames_drop_only_that_connection(app, pair):
     c.hold("no-such-uuid", 20.0)
     c.hold(a.gui("Z +")["uuid"], float("nan"))
     c.send(_messages.GuiUpdateMessage(a.gui("Run")["uuid"], {"removed": True}))
-    c.send(_messages.FileTransferPart(source_component_uuid=None, transfer_uuid="none",
-                                      part_index=0, content=b"x"))
+    c.send(
+        _messages.FileTransferPart(
+            source_component_uuid=None, transfer_uuid="none", part_index=0, content=b"x"
+        )
+    )
     time.sleep(0.5)
     assert not c.closed.is_set() and app.controller.program_state == "idle"
     assert not app.program.run._impl.removed
@@ -150,12 +161,23 @@ def test_invalid_frames_drop_only_that_connection(app, pair):
 
 
 # ---------------------------------------------------------------- files
-BAD_NAMES = ["../evil.pnd", "../../evil.pnd", "/tmp/evil.pnd", "sub/evil.pnd", "demo.pnd.bak",
-             "evil.bak", ".hidden.pnd", "..", "evil.pnd\x00.txt", "C:\\evil.pnd", "é.pnd", ""]
+BAD_NAMES = [
+    "../evil.pnd",
+    "../../evil.pnd",
+    "/tmp/evil.pnd",
+    "sub/evil.pnd",
+    "demo.pnd.bak",
+    "evil.bak",
+    ".hidden.pnd",
+    "..",
+    "evil.pnd\x00.txt",
+    "C:\\evil.pnd",
+    "é.pnd",
+    "",
+]
 
 
-def test_file_names_with_folders_or_of_backups_are_refused_for_open_save_and_upload(app,
-                                                                                   pair):
+def test_file_names_with_folders_or_of_backups_are_refused_for_open_save_and_upload(app, pair):
     a, b = pair
     root = app.store.root
     a.set_value(a.gui("Teach point")["uuid"], True)  # makes demo.pnd.bak
@@ -184,9 +206,10 @@ def test_clicks_on_disabled_or_hidden_controls_are_refused(app, pair):
     a, b = pair
     c = app.controller
     before = file_text(app)
-    press = {label: a.gui(label)["uuid"]
-             for label in ("Run", "Step", "Pause", "Save text", "Create", "Delete", "Rename",
-                           "Go to")}
+    press = {
+        label: a.gui(label)["uuid"]
+        for label in ("Run", "Step", "Pause", "Save text", "Create", "Delete", "Rename", "Go to")
+    }
     a.set_value(press["Pause"], True)  # nothing runs: Pause is disabled
     wait_until(lambda: any("no program is running" in r for r in refusals(a)))
     a.set_value(a.gui("Program speed [%]")["uuid"], 5.0)  # a long run
@@ -258,8 +281,10 @@ N_UPLOADS = 30
 def test_uploads_in_quick_succession_are_each_saved_once(app, pair):
     a, b = pair
     upload = a.gui("Upload .pnd")["uuid"]
-    transfers = [a.upload(upload, f"cell{k}.pnd", f"ROBOT ur5\n# cell {k}\n".encode())
-                 for k in range(N_UPLOADS)]
+    transfers = [
+        a.upload(upload, f"cell{k}.pnd", f"ROBOT ur5\n# cell {k}\n".encode())
+        for k in range(N_UPLOADS)
+    ]
     root = app.store.root
     wait_until(lambda: len(list(root.glob("cell*.pnd"))) >= N_UPLOADS)
     time.sleep(0.5)
@@ -288,8 +313,11 @@ class Sampler:
 
     def measure(self) -> dict:
         server = self.app.server
-        return {"rss": rss_bytes(), "threads": thread_count(),
-                "buffered": len(server._websock_server._broadcast_buffer.message_from_id)}
+        return {
+            "rss": rss_bytes(),
+            "threads": thread_count(),
+            "buffered": len(server._websock_server._broadcast_buffer.message_from_id),
+        }
 
     def _run(self) -> None:
         t0 = time.monotonic()
@@ -312,23 +340,29 @@ class Sampler:
 def allowed_refusals(role: str, ur5) -> set[str] | None:
     """The fields whose refusals a browser of this role may be told about: those of its own
     input (None: any, for the garbage client)."""
-    return {"probe": {"shoulder_pan_joint"},
-            "joints": set(ur5.joint_names[1:]) | {f"{n} [deg]" for n in ur5.joint_names[1:]},
-            "cartesian": {"Jog Z"},
-            "teacher": {"Point name", "Teach point", "Touch up"},
-            "runner": {"Run", "Step", "Pause"},
-            "observer": set(),
-            "garbage": None}[role]
+    return {
+        "probe": {"shoulder_pan_joint"},
+        "joints": set(ur5.joint_names[1:]) | {f"{n} [deg]" for n in ur5.joint_names[1:]},
+        "cartesian": {"Jog Z"},
+        "teacher": {"Point name", "Teach point", "Touch up"},
+        "runner": {"Run", "Step", "Pause"},
+        "observer": set(),
+        "garbage": None,
+    }[role]
 
 
-def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(
-        programs, tmp_path, ur5):
+def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(programs, tmp_path, ur5):
     with running_app(programs, ur5, "demo.pnd") as app:
         meshes = app.scene.meshes
         k = next(i for i, j in enumerate(meshes._joints) if j.source == 0)
         frame, axis = meshes._frames[0][k].name, tuple(meshes._joints[k].axis)
-        load = Load(app.server.get_port(), [s.label for s in app.jog.sliders],
-                    probe_frame=frame, probe_axis=axis, seed=6)
+        load = Load(
+            app.server.get_port(),
+            [s.label for s in app.jog.sliders],
+            probe_frame=frame,
+            probe_axis=axis,
+            seed=6,
+        )
         try:
             load.connect()
             with Sampler(app, WARM_UP) as sampler:
@@ -338,8 +372,7 @@ def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(
             wait_until(lambda: c.last_snapshot.activity == "idle" and not c.program_active())
             time.sleep(1.0)  # the last GUI updates, the preview replanned after the jog
             late, late_view = load.watch()  # a browser joining now
-            check_load(app, ur5, load, report, sampler, at_end, late_view, programs,
-                       tmp_path)
+            check_load(app, ur5, load, report, sampler, at_end, late_view, programs, tmp_path)
             late.close()
         finally:
             load.close()
@@ -353,14 +386,16 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
     assert report.errors == []
     # responsive: the probe's slider reversals reach the robot quickly, whatever the others do
     median, p95, worst, n = report.latency_stats()
-    print(f"\njog latency under load: median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
-          f"max {worst * 1e3:.0f} ms ({n} reversals); {report.messages_per_second():.0f} "
-          f"messages/s from the clients, {report.frames_per_second():.0f} frames/s to them; "
-          f"observer's longest silence {report.max_gap * 1e3:.0f} ms; garbage client dropped "
-          f"{report.reconnects} times; RSS {sampler.at_warm_up['rss'] / 2**20:.0f} -> "
-          f"{at_end['rss'] / 2**20:.0f} MiB; threads {sampler.at_warm_up['threads']} -> "
-          f"{at_end['threads']}; messages buffered for late joiners "
-          f"{sampler.at_warm_up['buffered']} -> {at_end['buffered']}")
+    print(
+        f"\njog latency under load: median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
+        f"max {worst * 1e3:.0f} ms ({n} reversals); {report.messages_per_second():.0f} "
+        f"messages/s from the clients, {report.frames_per_second():.0f} frames/s to them; "
+        f"observer's longest silence {report.max_gap * 1e3:.0f} ms; garbage client dropped "
+        f"{report.reconnects} times; RSS {sampler.at_warm_up['rss'] / 2**20:.0f} -> "
+        f"{at_end['rss'] / 2**20:.0f} MiB; threads {sampler.at_warm_up['threads']} -> "
+        f"{at_end['threads']}; messages buffered for late joiners "
+        f"{sampler.at_warm_up['buffered']} -> {at_end['buffered']}"
+    )
     assert n >= 5 and p95 < 0.5
     assert report.max_gap < 1.5
     assert report.messages_per_second() > 100 and len(report.runs) >= 2
@@ -379,10 +414,21 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
                 assert np.allclose(seen_wxyz, wxyz, atol=1e-9), name
             if seen_position is not None:
                 assert np.allclose(seen_position, position, atol=1e-9), name
-    shared = [*app.jog.sliders, app.status.mode, app.status.jog_speed, app.program.speed,
-              app.program.file, app.jog.frame, app.jog.cart_mode, app.jog.increment]
-    watchers = [v for r, v in zip(roles, load.views, strict=True)
-                if r in ("observer", "cartesian", "runner")] + [late_view]
+    shared = [
+        *app.jog.sliders,
+        app.status.mode,
+        app.status.jog_speed,
+        app.program.speed,
+        app.program.file,
+        app.jog.frame,
+        app.jog.cart_mode,
+        app.jog.increment,
+    ]
+    watchers = [
+        v
+        for r, v in zip(roles, load.views, strict=True)
+        if r in ("observer", "cartesian", "runner")
+    ] + [late_view]
     for v in watchers:
         for h in shared:
             assert v.values[h._impl.uuid] == pytest.approx(h.value, abs=1e-9), h.label
@@ -397,12 +443,12 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
             assert p["title"] not in ("Internal error", "Error", "Motion stopped"), p
             if p["title"] == "Not done" and allowed is not None:
                 assert p["body"].split(": ", 1)[0] in allowed, (role, p["body"])
-    assert not any(isinstance(n.title, str) and n.title.startswith("Internal")
-                   for n in app.ui.log)
+    assert not any(isinstance(n.title, str) and n.title.startswith("Internal") for n in app.ui.log)
     # only the garbage client was dropped (each time it sent a frame that is not a message)
     assert report.reconnects >= 2
-    assert all(not c.closed.is_set() for r, c in zip(roles, load.clients, strict=True)
-               if r != "garbage")
+    assert all(
+        not c.closed.is_set() for r, c in zip(roles, load.clients, strict=True) if r != "garbage"
+    )
     # the program file: parseable, only valid point names, the taught ones there
     program = parse_program(file_text(app))
     assert not program.errors

@@ -41,8 +41,9 @@ def test_out_of_range_nan_and_extra_attributes_are_not_trusted(app, client, ur5)
     client.set_value(elbow, float("nan"))
     wait_until(lambda: any("finite" in n for n in notifications(client)))
     # a GUI update carrying another attribute than the value: only the value is used
-    client.send(_messages.GuiUpdateMessage(elbow, {"value": 80.0, "update_cb": "x",
-                                                   "removed": True}))
+    client.send(
+        _messages.GuiUpdateMessage(elbow, {"value": 80.0, "update_cb": "x", "removed": True})
+    )
     wait_until(lambda: app.controller.joint_target is not None)
     handle = app.jog.sliders[2]
     assert handle._impl.update_cb and not handle._impl.removed
@@ -89,9 +90,16 @@ def test_pages_from_other_origins_are_refused(app):
 
 def test_uploads_announcing_too_many_bytes_are_dropped(app, client):
     up = client.gui("Upload .pnd")["uuid"]
-    client.send(_messages.FileTransferStartUpload(
-        source_component_uuid=up, transfer_uuid="t1", filename="big.pnd", mime_type="text/plain",
-        part_count=1, size_bytes=10**9))
+    client.send(
+        _messages.FileTransferStartUpload(
+            source_component_uuid=up,
+            transfer_uuid="t1",
+            filename="big.pnd",
+            mime_type="text/plain",
+            part_count=1,
+            size_bytes=10**9,
+        )
+    )
     time.sleep(0.3)
     assert "t1" not in app.server.gui._current_file_upload_states
 
@@ -100,28 +108,53 @@ def test_every_browser_sees_the_singularity_overlay(app, client):
     port = app.server.get_port()
     other = RawClient(port, origin=f"http://127.0.0.1:{port}")
     try:
-        banner = [m for m in client.messages if m.get("type") == "GuiHtmlMessage"
-                  and "pendant-mode" not in m["props"]["content"]][0]["uuid"]
+        banner = [
+            m
+            for m in client.messages
+            if m.get("type") == "GuiHtmlMessage" and "pendant-mode" not in m["props"]["content"]
+        ][0]["uuid"]
         client.set_value(client.gui("Jog speed [%]")["uuid"], 100.0)
         client.set_value(client.gui("wrist_2_joint [deg]")["uuid"], 0.0)
         for c in (client, other):
-            c.wait_for(lambda m: m.get("type") == "GuiUpdateMessage" and m.get("uuid") == banner
-                       and "WRIST SINGULARITY" in str(m.get("updates", {}).get("content")),
-                       timeout=20)
-            c.wait_for(lambda m: m.get("type") == "SetSceneNodeVisibilityMessage"
-                       and m.get("name") == "/robot_tint" and m.get("visible"), timeout=20)
+            c.wait_for(
+                lambda m: (
+                    m.get("type") == "GuiUpdateMessage"
+                    and m.get("uuid") == banner
+                    and "WRIST SINGULARITY" in str(m.get("updates", {}).get("content"))
+                ),
+                timeout=20,
+            )
+            c.wait_for(
+                lambda m: (
+                    m.get("type") == "SetSceneNodeVisibilityMessage"
+                    and m.get("name") == "/robot_tint"
+                    and m.get("visible")
+                ),
+                timeout=20,
+            )
         wait_until(lambda: app.controller.joint_target is None, timeout=20)
         late = RawClient(port, origin=f"http://127.0.0.1:{port}")  # joins during the overlay
         try:
-            late.wait_for(lambda m: m.get("type") == "SetSceneNodeVisibilityMessage"
-                          and m.get("name") == "/robot_tint" and m.get("visible"))
+            late.wait_for(
+                lambda m: (
+                    m.get("type") == "SetSceneNodeVisibilityMessage"
+                    and m.get("name") == "/robot_tint"
+                    and m.get("visible")
+                )
+            )
         finally:
             late.close()
         n = len(other.messages)
         client.set_value(client.gui("wrist_2_joint [deg]")["uuid"], -60.0)
-        other.wait_for(lambda m: m.get("type") == "SetSceneNodeVisibilityMessage"
-                       and m.get("name") == "/robot_tint" and not m.get("visible"),
-                       timeout=20, start=n)
+        other.wait_for(
+            lambda m: (
+                m.get("type") == "SetSceneNodeVisibilityMessage"
+                and m.get("name") == "/robot_tint"
+                and not m.get("visible")
+            ),
+            timeout=20,
+            start=n,
+        )
     finally:
         other.close()
 

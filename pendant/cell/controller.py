@@ -143,15 +143,23 @@ class Controller:
             overlay agrees with the check's findings).
     """
 
-    def __init__(self, robot: Robot, program: Program, *, period: float = 0.02,
-                 speeds: JogSpeeds | None = None, warning_sigma: float = 0.05,
-                 danger_sigma: float | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        program: Program,
+        *,
+        period: float = 0.02,
+        speeds: JogSpeeds | None = None,
+        warning_sigma: float = 0.05,
+        danger_sigma: float | None = None,
+    ):
         self._loaded = robot
         self._robot = tool_of(program, robot)[0]
         self.period = period
         self.speeds = speeds or JogSpeeds()
-        self.danger_sigma = MotionOptions().singularity_threshold if danger_sigma is None \
-            else danger_sigma
+        self.danger_sigma = (
+            MotionOptions().singularity_threshold if danger_sigma is None else danger_sigma
+        )
         self.warning_sigma = max(warning_sigma, self.danger_sigma)
         self._lock = threading.RLock()
         self._q = robot.home.copy()
@@ -186,8 +194,7 @@ class Controller:
     def start(self) -> None:
         """Start the control-loop thread."""
         if self._thread is None:
-            self._thread = threading.Thread(target=self._run, name="pendant-control",
-                                            daemon=True)
+            self._thread = threading.Thread(target=self._run, name="pendant-control", daemon=True)
             self._thread.start()
 
     def close(self) -> None:
@@ -199,8 +206,12 @@ class Controller:
             self._thread = None
 
     def _active(self) -> bool:
-        return (self._interp.state in ("running", "stepping") or self._goto is not None
-                or self._cart is not None or self._joint_target is not None)
+        return (
+            self._interp.state in ("running", "stepping")
+            or self._goto is not None
+            or self._cart is not None
+            or self._joint_target is not None
+        )
 
     def _run(self) -> None:
         next_due = time.monotonic()
@@ -302,17 +313,20 @@ class Controller:
                 twist[:3] = dp / lp * min(c.linear, lp / dt)
             if lr > 1e-12:
                 twist[3:] = dr / lr * min(c.angular, lr / dt)
-            c.T_desired = advance_pose(c.T_desired, twist, dt) if (lp > 1e-12 or lr > 1e-12) \
-                else c.T_goal
+            c.T_desired = (
+                advance_pose(c.T_desired, twist, dt) if (lp > 1e-12 or lr > 1e-12) else c.T_goal
+            )
             ep, er = pose_error(robot.fk(q), c.T_goal)
             if np.linalg.norm(ep) < 2e-5 and np.linalg.norm(er) < math.radians(0.005):
                 self._cart = None
                 return q
             if now > c.give_up_at:
                 self._cart = None
-                self._notify("warning", "Cartesian jog",
-                             "the increment stopped short: a joint limit or a singularity is "
-                             "in the way")
+                self._notify(
+                    "warning",
+                    "Cartesian jog",
+                    "the increment stopped short: a joint limit or a singularity is in the way",
+                )
                 return q
         q_next = cartesian_step(robot, q, c.T_desired, twist, dt)
         if self._mode == "T1":
@@ -327,8 +341,9 @@ class Controller:
             if lp > _WINDUP_POSITION:
                 T[:3, 3] = T_act[:3, 3] + ep * (_WINDUP_POSITION / lp)
             if lr > _WINDUP_ROTATION:
-                T[:3, :3] = advance_pose(T_act, np.r_[0, 0, 0, er * (_WINDUP_ROTATION / lr)],
-                                         1.0)[:3, :3]
+                T[:3, :3] = advance_pose(T_act, np.r_[0, 0, 0, er * (_WINDUP_ROTATION / lr)], 1.0)[
+                    :3, :3
+                ]
             c.T_desired = T
         return q_next
 
@@ -336,8 +351,9 @@ class Controller:
         robot = self.robot
         T = robot.fk(q)
         sing = robot.singularity(q)
-        self._severity = _severity(sing.sigma_min, self._severity, self.warning_sigma,
-                                   self.danger_sigma)
+        self._severity = _severity(
+            sing.sigma_min, self._severity, self.warning_sigma, self.danger_sigma
+        )
         p = T[:3, 3]
         speed = float(np.linalg.norm(p - self._p_prev) / dt) if dt > 0 else 0.0
         self._p_prev = p
@@ -345,8 +361,20 @@ class Controller:
         interp = self._interp
         q = q.copy()
         q.setflags(write=False)
-        return Snapshot(self._seq, q, T, sing, self._severity, self._mode, activity,
-                        interp.state, interp.current_line, interp.time, speed, moved)
+        return Snapshot(
+            self._seq,
+            q,
+            T,
+            sing,
+            self._severity,
+            self._mode,
+            activity,
+            interp.state,
+            interp.current_line,
+            interp.time,
+            speed,
+            moved,
+        )
 
     # ------------------------------------------------------------ listeners
     def on_snapshot(self, callback: Callable[[Snapshot], None]) -> None:
@@ -483,8 +511,9 @@ class Controller:
             if mode == self._mode:
                 return
             if self.program_active() or self._goto is not None:
-                raise Refused("Mode", "stop the program (or the Go to motion) before changing "
-                              "the mode")
+                raise Refused(
+                    "Mode", "stop the program (or the Go to motion) before changing the mode"
+                )
             self._cancel_manual()
             self._mode = mode
             self._interp.options = self.motion_options(mode)
@@ -530,8 +559,9 @@ class Controller:
         value used."""
         if not (0 <= index < self.robot.dof):
             raise Refused("Joint", f"no joint {index}")
-        value = float(np.clip(value, self.robot.lower_limits[index],
-                              self.robot.upper_limits[index]))
+        value = float(
+            np.clip(value, self.robot.lower_limits[index], self.robot.upper_limits[index])
+        )
         with self._lock:
             self._check_jog(self.robot.joint_names[index])
             self._starting()
@@ -574,8 +604,9 @@ class Controller:
         try:
             q = self.robot.ik(T_base_tcp, seed)
         except UnreachableError:
-            raise Refused("Move TCP", "the pose is out of reach (or outside the joint "
-                          "limits)") from None
+            raise Refused(
+                "Move TCP", "the pose is out of reach (or outside the joint limits)"
+            ) from None
         self.set_joint_target(q)
         return q
 
@@ -594,8 +625,14 @@ class Controller:
                 self._joint_target = None
                 T = self.robot.fk(self._q)
                 c = self._cart = _CartesianJog(frame, T_desired=T, key=key)
-            c.twist = jog_twist(axis, sign, frame, self.robot.fk(self._q)[:3, :3],
-                                linear=self._linear_speed(), angular=self._angular_speed())
+            c.twist = jog_twist(
+                axis,
+                sign,
+                frame,
+                self.robot.fk(self._q)[:3, :3],
+                linear=self._linear_speed(),
+                angular=self._angular_speed(),
+            )
             c.deadline = now + _HOLD_TIMEOUT
         self.wake()
 
@@ -608,8 +645,9 @@ class Controller:
                 self._cart = None
         self.wake()
 
-    def jog_increment(self, axis: str, sign: int, frame: str, *, distance: float,
-                      angle: float) -> None:
+    def jog_increment(
+        self, axis: str, sign: int, frame: str, *, distance: float, angle: float
+    ) -> None:
         """Move the TCP by one increment along `axis`: `distance` [m] for X/Y/Z, `angle`
         [rad] for A/B/C, in the base or tool frame."""
         with self._lock:
@@ -623,9 +661,14 @@ class Controller:
             lin, ang = self._linear_speed(), self._angular_speed()
             T_des = c.T_desired if (c is not None and c.twist is None) else start.copy()
             duration = max(distance / lin if axis in "XYZ" else angle / ang, 0.0)
-            self._cart = _CartesianJog(frame, T_desired=T_des, T_goal=goal, linear=lin,
-                                       angular=ang,
-                                       give_up_at=time.monotonic() + 2.0 * duration + 1.5)
+            self._cart = _CartesianJog(
+                frame,
+                T_desired=T_des,
+                T_goal=goal,
+                linear=lin,
+                angular=ang,
+                give_up_at=time.monotonic() + 2.0 * duration + 1.5,
+            )
         self.wake()
 
     def _linear_speed(self) -> float:
@@ -641,8 +684,14 @@ class Controller:
             self._check_jog("Go to")
             self._cancel_manual()
             v = self._jog_override
-            traj = plan_ptp(self.robot, self._q, q_target, velocity=v,
-                            acceleration=min(1.0, 2 * v), options=self.motion_options())
+            traj = plan_ptp(
+                self.robot,
+                self._q,
+                q_target,
+                velocity=v,
+                acceleration=min(1.0, 2 * v),
+                options=self.motion_options(),
+            )
             if not traj.ok:
                 raise Refused("Go to", "; ".join(f.message for f in traj.errors))
             self._starting()

@@ -126,8 +126,9 @@ class ProgramDocument:
         if not isinstance(content, bytes | bytearray):
             raise Refused("Upload", "expected file content")
         if len(content) > MAX_PROGRAM_BYTES:
-            raise Refused("Upload", f"the file has {len(content)} bytes; at most "
-                          f"{MAX_PROGRAM_BYTES}")
+            raise Refused(
+                "Upload", f"the file has {len(content)} bytes; at most {MAX_PROGRAM_BYTES}"
+            )
         try:
             text = bytes(content).decode("utf-8")
         except UnicodeDecodeError:
@@ -150,8 +151,9 @@ class ProgramDocument:
         self._publish(program)
         return program
 
-    def teach(self, name, joint_values_deg_mm: Iterable[float], *,
-              touch_up: bool = False) -> Literal["added", "touched-up"]:
+    def teach(
+        self, name, joint_values_deg_mm: Iterable[float], *, touch_up: bool = False
+    ) -> Literal["added", "touched-up"]:
         """Store joint values [deg or mm] as point `name`: a new POINT line when the name is
         new; the existing line rewritten when `touch_up` is True.
 
@@ -164,8 +166,11 @@ class ProgramDocument:
             program = self._fresh()
             exists = name in program.points
             if exists and not touch_up:
-                raise Refused("Teach point", f"{name} exists (line {program.points[name].line}); "
-                              "confirm the touch-up to replace it")
+                raise Refused(
+                    "Teach point",
+                    f"{name} exists (line {program.points[name].line}); "
+                    "confirm the touch-up to replace it",
+                )
             program = self._commit(editing.with_point(program, name, values))
         self._publish(program)
         return "touched-up" if exists else "added"
@@ -196,8 +201,11 @@ class ProgramDocument:
                 raise Refused("Point", f"{name} is not a point of {self._name}")
             users = uses_of(program, name)
             if users:
-                raise Refused("Delete", f"{name} is used on line{'s' if len(users) > 1 else ''} "
-                              f"{', '.join(map(str, users))}: change those motions first")
+                raise Refused(
+                    "Delete",
+                    f"{name} is used on line{'s' if len(users) > 1 else ''} "
+                    f"{', '.join(map(str, users))}: change those motions first",
+                )
             program = self._commit(editing.without_point(program, name))
         self._publish(program)
         return program
@@ -213,8 +221,15 @@ class ProgramDocument:
 
 def uses_of(program: Program, name: str) -> list[int]:
     """Lines of the motions that target point `name`."""
-    return sorted({s.line for s in program.statements if isinstance(s, Motion)
-                   for t in s.targets if t.name == name})
+    return sorted(
+        {
+            s.line
+            for s in program.statements
+            if isinstance(s, Motion)
+            for t in s.targets
+            if t.name == name
+        }
+    )
 
 
 def next_name(name: str, taken: Iterable[str]) -> str:

@@ -51,8 +51,9 @@ class JogSpeeds:
     """Largest TCP speed in T1, whatever the motion [m/s] (ISO 10218-1)."""
 
 
-def jog_twist(axis: str, sign: int, frame: str, R_base_tcp: np.ndarray, *, linear: float,
-              angular: float) -> np.ndarray:
+def jog_twist(
+    axis: str, sign: int, frame: str, R_base_tcp: np.ndarray, *, linear: float, angular: float
+) -> np.ndarray:
     """The twist (vx, vy, vz [m/s], wx, wy, wz [rad/s]) in the base frame for jogging `axis`
     in direction `sign` (+1 or -1) of `frame` ('base' or 'tool')."""
     if axis not in JOG_AXES:
@@ -85,8 +86,9 @@ def pose_error(T_from: np.ndarray, T_to: np.ndarray) -> tuple[np.ndarray, np.nda
     return T_to[:3, 3] - T_from[:3, 3], log_so3(T_to[:3, :3] @ T_from[:3, :3].T)
 
 
-def step_toward(robot: Robot, q: np.ndarray, q_target: np.ndarray, dt: float,
-                speed_fraction: float) -> np.ndarray:
+def step_toward(
+    robot: Robot, q: np.ndarray, q_target: np.ndarray, dt: float, speed_fraction: float
+) -> np.ndarray:
     """One control step from `q` toward `q_target`, every axis at most `speed_fraction` of
     its velocity limit, all axes scaled together (they arrive at the same time)."""
     dq = q_target - q
@@ -97,8 +99,9 @@ def step_toward(robot: Robot, q: np.ndarray, q_target: np.ndarray, dt: float,
     return robot.clip(q + dq)
 
 
-def limit_tcp_speed(robot: Robot, q: np.ndarray, q_next: np.ndarray, dt: float,
-                    limit: float) -> np.ndarray:
+def limit_tcp_speed(
+    robot: Robot, q: np.ndarray, q_next: np.ndarray, dt: float, limit: float
+) -> np.ndarray:
     """`q_next`, moved back toward `q` as needed so that the TCP moves at most `limit` [m/s]
     over the step (used in T1 for every manual motion)."""
     p0 = robot.fk(q)[:3, 3]
@@ -110,8 +113,9 @@ def limit_tcp_speed(robot: Robot, q: np.ndarray, q_next: np.ndarray, dt: float,
     return q_next
 
 
-def cartesian_step(robot: Robot, q: np.ndarray, T_desired: np.ndarray, twist: np.ndarray,
-                   dt: float) -> np.ndarray:
+def cartesian_step(
+    robot: Robot, q: np.ndarray, T_desired: np.ndarray, twist: np.ndarray, dt: float
+) -> np.ndarray:
     """One resolved-rate step toward the desired pose with its feed-forward twist; joint
     velocity and position limits respected (:meth:`pendant.Robot.rmrc_step`)."""
     q_next, _ = robot.rmrc_step(q, T_desired, twist, dt=dt)

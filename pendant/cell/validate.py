@@ -89,6 +89,9 @@ def program_file_name(value, field: str = "Program") -> str:
         raise Refused(field, "expected a file name")
     name = value.strip()
     if not PROGRAM_NAME_PATTERN.fullmatch(name):
-        raise Refused(field, f"{value!r} is not a valid program file name: use letters, digits, "
-                      "_ and - ending in .pnd (e.g. cell_1.pnd), without folders")
+        raise Refused(
+            field,
+            f"{value!r} is not a valid program file name: use letters, digits, "
+            "_ and - ending in .pnd (e.g. cell_1.pnd), without folders",
+        )
     return name

@@ -71,32 +71,49 @@ class PendantApp:
         period: Control-loop period while something moves [s]: the scene update rate.
     """
 
-    def __init__(self, server: viser.ViserServer, robot: Robot, store: ProgramStore,
-                 program_name: str, *, geometry: str = "visual", host: str = "127.0.0.1",
-                 run_loop: bool = True, period: float = 0.02):
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        robot: Robot,
+        store: ProgramStore,
+        program_name: str,
+        *,
+        geometry: str = "visual",
+        host: str = "127.0.0.1",
+        run_loop: bool = True,
+        period: float = 0.02,
+    ):
         self.server = server
         self.robot = robot
         self.store = store
         self.ui = Ui(server)
         self.protections = harden(server, host=host, refuse=self._refused)
-        server.gui.configure_theme(show_share_button=False, control_width="large",
-                                   brand_color=(25, 113, 194))
+        server.gui.configure_theme(
+            show_share_button=False, control_width="large", brand_color=(25, 113, 194)
+        )
         server.gui.set_panel_label(f"pendant · {robot.name}")
         self.session = session = Session(robot, store, program_name, period=period)
         self.document = session.document
         self.controller = session.controller
         self.scene = SceneView(server, robot, geometry=geometry)
         gui, ui = server.gui, self.ui
-        self.status = StatusPanel(gui, ui, self.controller, robot,
-                                  program_name=lambda: self.document.name, on_change=self.refresh)
+        self.status = StatusPanel(
+            gui,
+            ui,
+            self.controller,
+            robot,
+            program_name=lambda: self.document.name,
+            on_change=self.refresh,
+        )
         tabs = server.gui.add_tab_group()
         with tabs.add_tab("Jog", viser.Icon.ARROWS_MOVE):
             self.jog = JogPanel(gui, ui, self.controller, robot, self.scene.gizmo)
         with tabs.add_tab("Teach", viser.Icon.MAP_PIN):
             self.teach = TeachPanel(gui, ui, session)
         with tabs.add_tab("Program", viser.Icon.FILE_PENCIL):
-            self.program = ProgramPanel(server, ui, session, on_change=self.refresh,
-                                        on_run_started=self.run_started)
+            self.program = ProgramPanel(
+                server, ui, session, on_change=self.refresh, on_run_started=self.run_started
+            )
         with tabs.add_tab("Plots", viser.Icon.CHART_LINE):
             self.plots = PlotsPanel(gui, robot)
         self.tabs = tabs
@@ -180,13 +197,21 @@ class PendantApp:
                 self.renders += 1
                 if snap.activity in ("program", "goto"):
                     self.scene.trace_add(snap.T_base_tcp[:3, 3])
-            key = (snap.mode, snap.activity, snap.program_state, snap.line,
-                   self.controller.goto_active, self.controller.jog_refusal())
+            key = (
+                snap.mode,
+                snap.activity,
+                snap.program_state,
+                snap.line,
+                self.controller.goto_active,
+                self.controller.jog_refusal(),
+            )
             changed = snap.severity != self._shown_severity
             if snap.moved and snap.severity != "ok":
                 self._overlay_stale = True
-            if changed or (self._overlay_stale and (now - self._last_overlay > 0.1
-                                                    or not snap.moved or key != self._state_key)):
+            if changed or (
+                self._overlay_stale
+                and (now - self._last_overlay > 0.1 or not snap.moved or key != self._state_key)
+            ):
                 self._shown_severity = snap.severity
                 self._last_overlay = now
                 self._overlay_stale = False
@@ -200,8 +225,9 @@ class PendantApp:
                 self.program.show_progress(snap)
                 if snap.activity not in ("program", "goto"):
                     self.scene.trace_flush()
-            if now - self._last_gui >= _GUI_PERIOD and (snap.moved or first
-                                                        or snap.activity == "program"):
+            if now - self._last_gui >= _GUI_PERIOD and (
+                snap.moved or first or snap.activity == "program"
+            ):
                 self._last_gui = now
                 self.status.update(snap)
                 self.jog.show_joints(snap)
@@ -221,16 +247,22 @@ class PendantApp:
         if not change.applied:
             # another browser started the program meanwhile: the file is saved; the
             # interpreter takes the new text when the run ends
-            self.ui.notify("Saved while running", f"{self.document.name} changed on disk; the "
-                           "change applies when the program stops", level="warning")
+            self.ui.notify(
+                "Saved while running",
+                f"{self.document.name} changed on disk; the change applies when the program stops",
+                level="warning",
+            )
         self._show_program(change.program)
 
     def _show_program(self, program: Program) -> None:
         if program.robot is not None and not _same_robot(program.robot.spec, self.robot):
-            self.ui.notify("Another robot's program",
-                           f"{self.document.name} is written for {program.robot.spec}; this "
-                           f"pendant runs {self.robot.name} (start it with pendant serve "
-                           f"{self.document.name})", level="warning")
+            self.ui.notify(
+                "Another robot's program",
+                f"{self.document.name} is written for {program.robot.spec}; this "
+                f"pendant runs {self.robot.name} (start it with pendant serve "
+                f"{self.document.name})",
+                level="warning",
+            )
         self.teach.show_program(program)
         self.program.show_program(program)
         self.program.render()
@@ -263,8 +295,9 @@ class PendantApp:
         self.preview = plan
         traj = plan.trajectory
         if traj is not None:
-            self.scene.set_path(traj.tcp_position, traj.sigma_min, warning=c.warning_sigma,
-                                danger=c.danger_sigma)
+            self.scene.set_path(
+                traj.tcp_position, traj.sigma_min, warning=c.warning_sigma, danger=c.danger_sigma
+            )
         else:
             self.scene.set_path(None, None, warning=c.warning_sigma, danger=c.danger_sigma)
         self.scene.set_points(self.session.point_poses(plan.program))
@@ -277,9 +310,11 @@ class PendantApp:
         self.program.show_plan(plan, running=True)
         if not plan.ok:
             first = next(f for f in plan.findings if f.severity == "error")
-            self.ui.notify("The program has errors",
-                           f"it will stop at line {first.line}: {first.code}: {first.message}",
-                           level="warning")
+            self.ui.notify(
+                "The program has errors",
+                f"it will stop at line {first.line}: {first.code}: {first.message}",
+                level="warning",
+            )
 
     def _on_event(self, event: Event) -> None:
         """An interpreter event (on the loop thread)."""
@@ -291,12 +326,17 @@ class PendantApp:
             self.ui.notify("Program paused", f"{name} before line {event.line}")
         elif event.kind in ("stopped", "done", "error"):
             self.scene.trace_flush()
-            outcome = {"stopped": f"stopped at line {event.line}",
-                       "done": f"done, cycle time {event.time:.2f} s",
-                       "error": event.message}[event.kind]
+            outcome = {
+                "stopped": f"stopped at line {event.line}",
+                "done": f"done, cycle time {event.time:.2f} s",
+                "error": event.message,
+            }[event.kind]
             level = {"stopped": "warning", "done": "success", "error": "error"}[event.kind]
-            title = {"stopped": "Program stopped", "done": "Program done",
-                     "error": "Program error"}[event.kind]
+            title = {
+                "stopped": "Program stopped",
+                "done": "Program done",
+                "error": "Program error",
+            }[event.kind]
             self.ui.notify(title, f"{name}: {outcome}", level=level)
             self.plot_last_run(outcome)
             self.program.render()
@@ -416,9 +456,11 @@ def serve_main(args) -> int:
     actual = server.get_port()
     shown_host = "localhost" if host in ("0.0.0.0", "::") else host
     note = f" (port {port} was busy)" if port not in (0, actual) else ""
-    print(f"pendant: {robot.name} teach pendant ready at http://{shown_host}:{actual}/{note} "
-          f"in {time.perf_counter() - t0:.2f} s; program {store.root / name}. Ctrl+C stops.",
-          flush=True)
+    print(
+        f"pendant: {robot.name} teach pendant ready at http://{shown_host}:{actual}/{note} "
+        f"in {time.perf_counter() - t0:.2f} s; program {store.root / name}. Ctrl+C stops.",
+        flush=True,
+    )
 
     stop = threading.Event()
 

@@ -89,9 +89,12 @@ class Ui:
                 self.notify("Error", str(exc), level="error", client=client)
             except Exception as exc:
                 traceback.print_exc()
-                self.notify(f"Internal error ({func.__name__})",
-                            f"{type(exc).__name__}: {exc}. The pendant keeps running.",
-                            level="error", client=client)
+                self.notify(
+                    f"Internal error ({func.__name__})",
+                    f"{type(exc).__name__}: {exc}. The pendant keeps running.",
+                    level="error",
+                    client=client,
+                )
 
         return guarded
 
@@ -117,8 +120,12 @@ class Ui:
         targets = [client] if client is not None else list(self.server.get_clients().values())
         for c in targets:
             try:
-                c.add_notification(title, body, color=_COLORS.get(level, "blue"),
-                                   auto_close_seconds=_AUTO_CLOSE.get(level, 5.0))
+                c.add_notification(
+                    title,
+                    body,
+                    color=_COLORS.get(level, "blue"),
+                    auto_close_seconds=_AUTO_CLOSE.get(level, 5.0),
+                )
             except Exception:  # a browser that just went away
                 pass
 

@@ -16,13 +16,20 @@ from ..language import Program
 
 __all__ = ["render_listing", "render_findings_summary"]
 
-_ROW = ("font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;line-height:1.45;"
-        "white-space:pre;padding:0 4px;")
+_ROW = (
+    "font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;line-height:1.45;"
+    "white-space:pre;padding:0 4px;"
+)
 
 
-def render_listing(program: Program, findings: Iterable[Finding] = (),
-                   current_line: int | None = None, *, state: str = "idle",
-                   window: int = 12) -> str:
+def render_listing(
+    program: Program,
+    findings: Iterable[Finding] = (),
+    current_line: int | None = None,
+    *,
+    state: str = "idle",
+    window: int = 12,
+) -> str:
     """HTML of the program text with line numbers, `current_line` highlighted and findings
     under their lines (errors red, warnings amber). While a line is current, a program longer
     than `window` lines shows the `window` lines around it (so it is always in sight);
@@ -36,8 +43,14 @@ def render_listing(program: Program, findings: Iterable[Finding] = (),
     if current_line is not None and n > window:
         first = max(1, current_line - 3)  # the current line near the top, always in sight
         last = min(n, first + window - 1)
-    marker = {"running": "▶", "stepping": "▶", "paused": "⏸", "error": "✖",
-              "stopped": "■", "done": "✔"}.get(state, "▶")
+    marker = {
+        "running": "▶",
+        "stepping": "▶",
+        "paused": "⏸",
+        "error": "✖",
+        "stopped": "■",
+        "done": "✔",
+    }.get(state, "▶")
     rows = []
     if first > 1:
         rows.append(f'<div style="{_ROW}color:#888">   ⋮ lines 1–{first - 1}</div>')
@@ -51,18 +64,23 @@ def render_listing(program: Program, findings: Iterable[Finding] = (),
         elif worst == "warning" and not here:
             style += "background:#fff4d6;"
         mark = marker if here else " "
-        rows.append(f'<div data-line="{k}" style="{style}">'
-                    f'<span style="color:#999">{k:>3}</span> {mark} {text}</div>')
+        rows.append(
+            f'<div data-line="{k}" style="{style}">'
+            f'<span style="color:#999">{k:>3}</span> {mark} {text}</div>'
+        )
         for f in by_line.get(k, ()):
             color = "#c92a2a" if f.severity == "error" else "#b35c00"
             icon = "✖" if f.severity == "error" else "⚠"
             rows.append(
                 f'<div style="{_ROW}white-space:pre-wrap;color:{color};padding-left:4.2em">'
-                f"{icon} {html.escape(f.code)}: {html.escape(f.message)}</div>")
+                f"{icon} {html.escape(f.code)}: {html.escape(f.message)}</div>"
+            )
     if last < n:
         rows.append(f'<div style="{_ROW}color:#888">   ⋮ lines {last + 1}–{n}</div>')
-    return ('<div style="border:1px solid #ddd;border-radius:4px;max-height:420px;'
-            'overflow:auto;background:#fcfcfc;margin:0 0.5em">' + "".join(rows) + "</div>")
+    return (
+        '<div style="border:1px solid #ddd;border-radius:4px;max-height:420px;'
+        'overflow:auto;background:#fcfcfc;margin:0 0.5em">' + "".join(rows) + "</div>"
+    )
 
 
 def _worst(findings) -> str | None:
@@ -73,5 +91,7 @@ def _worst(findings) -> str | None:
 def render_findings_summary(findings: Iterable[Finding]) -> tuple[int, int]:
     """(errors, warnings) counts."""
     findings = list(findings)
-    return (sum(f.severity == "error" for f in findings),
-            sum(f.severity == "warning" for f in findings))
+    return (
+        sum(f.severity == "error" for f in findings),
+        sum(f.severity == "warning" for f in findings),
+    )

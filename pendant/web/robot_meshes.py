@@ -60,8 +60,15 @@ class RobotMeshes:
         tint: Also build the tinted copy used by :meth:`set_tint`.
     """
 
-    def __init__(self, server: viser.ViserServer, robot: Robot, *, root: str = "/robot",
-                 geometry: str = "visual", tint: bool = True):
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        robot: Robot,
+        *,
+        root: str = "/robot",
+        geometry: str = "visual",
+        tint: bool = True,
+    ):
         import yourdfpy
 
         if geometry not in ("visual", "collision"):
@@ -82,22 +89,30 @@ class RobotMeshes:
         collision = geometry == "collision"
         handler = partial(_resolve, urdf_path=path)
         urdf = yourdfpy.URDF.load(
-            path, build_scene_graph=not collision, load_meshes=not collision,
-            build_collision_scene_graph=collision, load_collision_meshes=collision,
+            path,
+            build_scene_graph=not collision,
+            load_meshes=not collision,
+            build_collision_scene_graph=collision,
+            load_collision_meshes=collision,
             filename_handler=handler,
         )
         scene = urdf.collision_scene if collision else urdf.scene
         if collision and (scene is None or not scene.geometry):
-            urdf = yourdfpy.URDF.load(path, build_scene_graph=True, load_meshes=True,
-                                      filename_handler=handler)
+            urdf = yourdfpy.URDF.load(
+                path, build_scene_graph=True, load_meshes=True, filename_handler=handler
+            )
             scene, collision = urdf.scene, False
         self._joints = _joints(urdf, robot)
         self._frames.append(self._build(urdf, scene, root, collision=collision, color=None))
         if tint:
-            self._tint_frame = server.scene.add_frame(root + "_tint", show_axes=False,
-                                                      visible=False)
-            self._frames.append(self._build(urdf, scene, root + "_tint", collision=collision,
-                                            color=TINT_COLORS["warning"]))
+            self._tint_frame = server.scene.add_frame(
+                root + "_tint", show_axes=False, visible=False
+            )
+            self._frames.append(
+                self._build(
+                    urdf, scene, root + "_tint", collision=collision, color=TINT_COLORS["warning"]
+                )
+            )
         self.set_q(robot.home)
 
     # ------------------------------------------------------------ building
@@ -107,8 +122,11 @@ class RobotMeshes:
         frames = []
         for j in self._joints:
             name = _viser_name_from_frame(scene, j.child, root)
-            frames.append(self._server.scene.add_frame(
-                name, show_axes=False, wxyz=j.origin_wxyz, position=j.origin_position))
+            frames.append(
+                self._server.scene.add_frame(
+                    name, show_axes=False, wxyz=j.origin_wxyz, position=j.origin_position
+                )
+            )
         for node, mesh in scene.geometry.items():
             if not isinstance(mesh, trimesh.Trimesh):
                 continue
@@ -120,9 +138,15 @@ class RobotMeshes:
             if color is None:
                 self._server.scene.add_mesh_trimesh(name, placed)
             else:
-                self._tint_meshes.append(self._server.scene.add_mesh_simple(
-                    name, np.asarray(placed.vertices, dtype=np.float32),
-                    np.asarray(placed.faces, dtype=np.uint32), color=color, flat_shading=False))
+                self._tint_meshes.append(
+                    self._server.scene.add_mesh_simple(
+                        name,
+                        np.asarray(placed.vertices, dtype=np.float32),
+                        np.asarray(placed.faces, dtype=np.uint32),
+                        color=color,
+                        flat_shading=False,
+                    )
+                )
         return frames
 
     # ------------------------------------------------------------ posing
@@ -184,10 +208,12 @@ def _resolve(fname: str, *, urdf_path: Path) -> str:
 def _qmul(a, b) -> tuple[float, float, float, float]:
     aw, ax, ay, az = a
     bw, bx, by, bz = b
-    return (aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw)
+    return (
+        aw * bw - ax * bx - ay * by - az * bz,
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+    )
 
 
 def _joints(urdf, robot: Robot) -> list[_Joint]:
@@ -198,8 +224,9 @@ def _joints(urdf, robot: Robot) -> list[_Joint]:
         origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
         axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
-        kind = {"revolute": "revolute", "continuous": "revolute",
-                "prismatic": "prismatic"}.get(j.type, "fixed")
+        kind = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}.get(
+            j.type, "fixed"
+        )
         if j.type not in ("revolute", "continuous", "prismatic", "fixed"):
             warnings.warn(f"{j.name}: {j.type} joints are drawn fixed", stacklevel=2)
         source, mult, offset = index.get(j.name), 1.0, 0.0
@@ -213,8 +240,20 @@ def _joints(urdf, robot: Robot) -> list[_Joint]:
             origin = origin @ _motion(kind, axis, value)
             kind = "fixed"
         R = origin[:3, :3]
-        out.append(_Joint(j.name, j.child, kind, tuple(quaternion_from_rotation(R)),
-                          origin[:3, 3].copy(), R.copy(), axis, source, mult, offset))
+        out.append(
+            _Joint(
+                j.name,
+                j.child,
+                kind,
+                tuple(quaternion_from_rotation(R)),
+                origin[:3, 3].copy(),
+                R.copy(),
+                axis,
+                source,
+                mult,
+                offset,
+            )
+        )
     return out
 
 

@@ -17,8 +17,11 @@ from .robot_meshes import TINT_COLORS, RobotMeshes
 
 __all__ = ["SceneView", "sigma_colors", "PATH_COLORS"]
 
-PATH_COLORS = {"ok": (30, 160, 80), "warning": TINT_COLORS["warning"],
-               "danger": TINT_COLORS["danger"]}
+PATH_COLORS = {
+    "ok": (30, 160, 80),
+    "warning": TINT_COLORS["warning"],
+    "danger": TINT_COLORS["danger"],
+}
 """Colours of the path preview by sigma_min band (RGB), the same as the overlay's."""
 _POINT_COLOR = (40, 110, 230)
 _ARROW_COLOR = (150, 0, 255)  # the lost direction: violet, visible on the amber or red robot
@@ -55,15 +58,33 @@ class SceneView:
         reach = _reach(robot)
         self.reach = reach
         size = float(np.ceil(reach * 2.4 * 2) / 2)
-        scene.add_grid("/floor", width=size, height=size, cell_size=0.1, section_size=0.5,
-                       plane="xy", cell_color=(210, 210, 210), section_color=(150, 150, 150))
-        self.base_frame = scene.add_frame("/base_frame", axes_length=0.25 * reach,
-                                          axes_radius=0.008 * reach, origin_radius=0.012 * reach)
-        scene.add_label("/base_frame/label", "base", position=(0.0, 0.0, -0.02),
-                        font_screen_scale=0.8, anchor="top-left")
+        scene.add_grid(
+            "/floor",
+            width=size,
+            height=size,
+            cell_size=0.1,
+            section_size=0.5,
+            plane="xy",
+            cell_color=(210, 210, 210),
+            section_color=(150, 150, 150),
+        )
+        self.base_frame = scene.add_frame(
+            "/base_frame",
+            axes_length=0.25 * reach,
+            axes_radius=0.008 * reach,
+            origin_radius=0.012 * reach,
+        )
+        scene.add_label(
+            "/base_frame/label",
+            "base",
+            position=(0.0, 0.0, -0.02),
+            font_screen_scale=0.8,
+            anchor="top-left",
+        )
         self.meshes = RobotMeshes(server, robot, root="/robot", geometry=geometry)
-        self.tcp_frame = scene.add_frame("/tcp", axes_length=0.12 * reach,
-                                         axes_radius=0.005 * reach, origin_radius=0.009 * reach)
+        self.tcp_frame = scene.add_frame(
+            "/tcp", axes_length=0.12 * reach, axes_radius=0.005 * reach, origin_radius=0.009 * reach
+        )
         self._points = scene.add_frame("/points", show_axes=False)
         self._point_nodes: list = []
         self._path = None
@@ -75,7 +96,8 @@ class SceneView:
         self._arrow = None
         self._warning_label = None
         self.gizmo = scene.add_transform_controls(
-            "/gizmo", scale=0.2 * reach, line_width=2.0, depth_test=False, opacity=0.8)
+            "/gizmo", scale=0.2 * reach, line_width=2.0, depth_test=False, opacity=0.8
+        )
         self.gizmo_dragging = False
         self._lock = threading.Lock()
         server.initial_camera.position = (1.0 * reach, -0.85 * reach, 0.62 * reach)
@@ -113,16 +135,31 @@ class SceneView:
             s = self.reach
             for i, (name, T) in enumerate(points):
                 frame = self.server.scene.add_frame(
-                    f"/points/p{i}", axes_length=0.06 * s, axes_radius=0.003 * s,
-                    origin_radius=0.012 * s, origin_color=_POINT_COLOR,
-                    wxyz=quaternion_from_rotation(T[:3, :3]), position=T[:3, 3])
-                self.server.scene.add_label(f"/points/p{i}/label", name,
-                                            position=(0.0, 0.0, 0.02 * s), anchor="bottom-left",
-                                            font_screen_scale=0.9)
+                    f"/points/p{i}",
+                    axes_length=0.06 * s,
+                    axes_radius=0.003 * s,
+                    origin_radius=0.012 * s,
+                    origin_color=_POINT_COLOR,
+                    wxyz=quaternion_from_rotation(T[:3, :3]),
+                    position=T[:3, 3],
+                )
+                self.server.scene.add_label(
+                    f"/points/p{i}/label",
+                    name,
+                    position=(0.0, 0.0, 0.02 * s),
+                    anchor="bottom-left",
+                    font_screen_scale=0.9,
+                )
                 self._point_nodes.append(frame)
 
-    def set_path(self, positions: np.ndarray | None, sigma: np.ndarray | None, *,
-                 warning: float, danger: float) -> None:
+    def set_path(
+        self,
+        positions: np.ndarray | None,
+        sigma: np.ndarray | None,
+        *,
+        warning: float,
+        danger: float,
+    ) -> None:
         """Show the program's path (TCP positions (N, 3) [m]) coloured by sigma_min (N,);
         None hides it."""
         with self._lock:
@@ -143,7 +180,8 @@ class SceneView:
             colors = sigma_colors(worst[: len(segs)], warning, danger)
             colors = np.repeat(colors[:, None, :], 2, axis=1)
             self._path = self.server.scene.add_line_segments(
-                "/path", segs[keep], colors[keep], thickness=2.5, thickness_units="screen")
+                "/path", segs[keep], colors[keep], thickness=2.5, thickness_units="screen"
+            )
 
     # ------------------------------------------------------------ trace
     def trace_add(self, p: np.ndarray) -> None:
@@ -166,8 +204,12 @@ class SceneView:
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
         self._trace_count += 1
         node = self.server.scene.add_line_segments(
-            f"/trace/c{self._trace_count}", segs, _TRACE_COLOR, thickness=4.5,
-            thickness_units="screen")
+            f"/trace/c{self._trace_count}",
+            segs,
+            _TRACE_COLOR,
+            thickness=4.5,
+            thickness_units="screen",
+        )
         self._trace_nodes.append(node)
         if len(self._trace_nodes) > _TRACE_CHUNKS:
             self._trace_nodes.pop(0).remove()
@@ -199,17 +241,28 @@ class SceneView:
         d = d / n if n > 1e-9 else np.array([0.0, 0.0, 1.0])
         length = 0.3 * self.reach
         pts = np.array([[p, p + d * length], [p, p - d * length]], dtype=np.float32)
-        text = (f"{sing.kind.upper()} SINGULARITY  σmin {sing.sigma_min:.3f}" if
-                sing.kind in ("wrist", "elbow", "shoulder") else
-                f"SINGULARITY {sing.kind}  σmin {sing.sigma_min:.3f}")
+        text = (
+            f"{sing.kind.upper()} SINGULARITY  σmin {sing.sigma_min:.3f}"
+            if sing.kind in ("wrist", "elbow", "shoulder")
+            else f"SINGULARITY {sing.kind}  σmin {sing.sigma_min:.3f}"
+        )
         s = self.reach
         if self._arrow is None:
             self._arrow = self.server.scene.add_arrows(
-                "/singularity/arrow", pts, color, shaft_radius=0.006 * s, head_radius=0.018 * s,
-                head_length=0.05 * s)
+                "/singularity/arrow",
+                pts,
+                color,
+                shaft_radius=0.006 * s,
+                head_radius=0.018 * s,
+                head_length=0.05 * s,
+            )
             self._warning_label = self.server.scene.add_label(
-                "/singularity/label", text, position=p + d * length, anchor="bottom-center",
-                font_screen_scale=1.2)
+                "/singularity/label",
+                text,
+                position=p + d * length,
+                anchor="bottom-center",
+                font_screen_scale=1.2,
+            )
         else:
             self._arrow.points = pts
             self._arrow.colors = np.asarray(color, dtype=np.uint8)

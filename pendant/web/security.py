@@ -91,9 +91,11 @@ def bind_warning(host: str) -> str | None:
     """The warning to print when binding to `host`, or None for a loopback address."""
     if is_loopback(host):
         return None
-    return (f"WARNING: the pendant is listening on {host}, not only on this computer: anyone who "
-            "can reach this address can jog the simulated robot and change programs (there is "
-            "no authentication). Use --host 127.0.0.1 unless you need this.")
+    return (
+        f"WARNING: the pendant is listening on {host}, not only on this computer: anyone who "
+        "can reach this address can jog the simulated robot and change programs (there is "
+        "no authentication). Use --host 127.0.0.1 unless you need this."
+    )
 
 
 def origin_allowed(origin: str | None, host_header: str | None, *, loopback_only: bool) -> bool:
@@ -131,16 +133,21 @@ def harden(server: viser.ViserServer, *, host: str, refuse: Refuse | None = None
     installed = []
     ws = server._websock_server
     if refuse is None:
+
         def refuse(client_id, field, reason):
             pass
-    for name, install in (("share-url", _no_share_url), ("origin", _same_origin),
-                          ("values-only", _values_only), ("upload-size", _bounded_uploads)):
+
+    for name, install in (
+        ("share-url", _no_share_url),
+        ("origin", _same_origin),
+        ("values-only", _values_only),
+        ("upload-size", _bounded_uploads),
+    ):
         try:
             install(server, ws, host, refuse)
             installed.append(name)
         except Exception as exc:  # a viser whose internals changed
-            warnings.warn(f"pendant: could not install the {name} protection: {exc}",
-                          stacklevel=2)
+            warnings.warn(f"pendant: could not install the {name} protection: {exc}", stacklevel=2)
     return installed
 
 
@@ -166,13 +173,17 @@ def _same_origin(server, ws, host, refuse) -> None:
         try:
             headers = connection.request.headers
             origins, hosts = headers.get_all("Origin"), headers.get_all("Host")
-            ok = len(origins) <= 1 and len(hosts) == 1 and origin_allowed(
-                origins[0] if origins else None, hosts[0], loopback_only=loopback_only)
+            ok = (
+                len(origins) <= 1
+                and len(hosts) == 1
+                and origin_allowed(
+                    origins[0] if origins else None, hosts[0], loopback_only=loopback_only
+                )
+            )
         except Exception:
             ok, origins, hosts = False, [], []
         if not ok:
-            print(f"pendant: refused a websocket from origin {origins} (host {hosts})",
-                  flush=True)
+            print(f"pendant: refused a websocket from origin {origins} (host {hosts})", flush=True)
             await connection.close(1008, "origin not allowed")
 
     ws.on_client_connect(check)
@@ -249,7 +260,8 @@ def _values_only(server, ws, host, refuse) -> None:
             client = server.get_clients().get(client_id)
             if client is not None:
                 client._websock_connection.queue_message(
-                    _messages.GuiUpdateMessage(message.uuid, {"value": state.value}))
+                    _messages.GuiUpdateMessage(message.uuid, {"value": state.value})
+                )
 
     ws.register_handler(_messages.GuiUpdateMessage, values_only)
 
@@ -299,8 +311,11 @@ def _bounded_uploads(server, ws, host, refuse) -> None:
     states = gui._current_file_upload_states
     handles = gui._gui_input_handle_from_uuid
     buffer = ws._broadcast_buffer
-    start, part, finish = (gui._handle_file_transfer_start, gui._handle_file_transfer_part,
-                           gui._finish_file_upload)
+    start, part, finish = (
+        gui._handle_file_transfer_start,
+        gui._handle_file_transfer_part,
+        gui._finish_file_upload,
+    )
     ws.unregister_handler(_messages.FileTransferStartUpload, start)
     ws.unregister_handler(_messages.FileTransferPart, part)
     uploads = _UPLOADS[server] = _Uploads()
@@ -346,8 +361,10 @@ def _bounded_uploads(server, ws, host, refuse) -> None:
         if state["client_id"] != client_id:
             return  # another browser's transfer (its id was visible to every browser)
         content = message.content
-        if not isinstance(content, bytes) or \
-                state["transferred_bytes"] + len(content) > state["total_bytes"]:
+        if (
+            not isinstance(content, bytes)
+            or state["transferred_bytes"] + len(content) > state["total_bytes"]
+        ):
             states.pop(message.transfer_uuid, None)
             problem = f"more bytes than the {state['total_bytes']} announced"
             print(f"pendant: dropped an upload from browser {client_id}: {problem}", flush=True)

@@ -20,9 +20,17 @@ from pathlib import Path
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
-                 "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync", "--enable-unsafe-swiftshader"]
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--enable-unsafe-swiftshader",
+]
 READY_TIMEOUT = 30.0  # [s] for `pendant serve` to print that it is ready
 RENDER_TIMEOUT = 120_000  # [ms] software WebGL can starve the first seconds of a page
 POLL = 100  # [ms] poll page conditions on a timer: animation frames starve under software GL
@@ -61,13 +69,23 @@ class PendantServer:
         self.program = program
         self.port = free_port()
         env = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
-        cmd = [sys.executable, "-m", "pendant", "serve", str(program), "--host", "127.0.0.1",
-               "--port", str(self.port)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "pendant",
+            "serve",
+            str(program),
+            "--host",
+            "127.0.0.1",
+            "--port",
+            str(self.port),
+        ]
         if robot:
             cmd += ["--robot", robot]
         self.t_start = time.perf_counter()
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                     text=True, env=env)
+        self.proc = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
+        )
         self.output: list[str] = []
         self.ready_after = None
         deadline = time.monotonic() + READY_TIMEOUT
@@ -112,8 +130,12 @@ def chromium(browser_or_skip):
 
     with sync_playwright() as p, tempfile.TemporaryDirectory(prefix="pendant-chromium-") as d:
         context = p.chromium.launch_persistent_context(
-            d, executable_path=CHROMIUM, headless=True, args=CHROMIUM_ARGS,
-            viewport={"width": 1400, "height": 900})
+            d,
+            executable_path=CHROMIUM,
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1400, "height": 900},
+        )
         try:
             yield context
         finally:
@@ -124,7 +146,10 @@ def open_pendant(context, url: str):
     """A new page on the pendant, once the 3D scene has rendered and the GUI responds."""
     page = context.new_page()
     page.goto(url)
-    page.wait_for_function("window.__viserTestpoints?.rendererInfo?.render?.triangles > 0",
-                           timeout=RENDER_TIMEOUT, polling=POLL)
+    page.wait_for_function(
+        "window.__viserTestpoints?.rendererInfo?.render?.triangles > 0",
+        timeout=RENDER_TIMEOUT,
+        polling=POLL,
+    )
     page.get_by_role("button", name="STOP", exact=True).wait_for(timeout=RENDER_TIMEOUT)
     return page

@@ -37,8 +37,7 @@ def hide_software_rendering_notice(page) -> None:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawTextHelpFormatter)
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--out", default=str(HERE.parent / "snapshots"))
     ap.add_argument("--program", default=str(HERE.parent.parent / "programs" / "demo_ur5.pnd"))
     args = ap.parse_args(argv)
@@ -53,8 +52,12 @@ def main(argv=None) -> int:
         try:
             with sync_playwright() as p:
                 ctx = p.chromium.launch_persistent_context(
-                    str(Path(d) / "profile"), executable_path=CHROMIUM, headless=True,
-                    args=CHROMIUM_ARGS, viewport={"width": 1440, "height": 900})
+                    str(Path(d) / "profile"),
+                    executable_path=CHROMIUM,
+                    headless=True,
+                    args=CHROMIUM_ARGS,
+                    viewport={"width": 1440, "height": 900},
+                )
                 page = open_pendant(ctx, server.url)
                 time.sleep(2)
                 open_tab(page, "Program")
@@ -65,7 +68,10 @@ def main(argv=None) -> int:
                 # into the circle (line 31 of the demo): the rectangle's trace is drawn
                 page.wait_for_function(
                     "document.querySelector('#pendant-program-state')?.innerText"
-                    ".includes('line 31')", timeout=60_000, polling=POLL)
+                    ".includes('line 31')",
+                    timeout=60_000,
+                    polling=POLL,
+                )
                 time.sleep(2.5)
                 hide_software_rendering_notice(page)
                 page.screenshot(path=str(out / "pendant.png"))
@@ -76,7 +82,9 @@ def main(argv=None) -> int:
                 page.locator("#pendant-singularity").wait_for(timeout=30_000)
                 page.wait_for_function(
                     "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
-                    timeout=30_000, polling=POLL)
+                    timeout=30_000,
+                    polling=POLL,
+                )
                 time.sleep(1.5)
                 hide_software_rendering_notice(page)
                 page.screenshot(path=str(out / "pendant_singularity.png"))

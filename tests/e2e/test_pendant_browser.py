@@ -65,19 +65,28 @@ def slider_value(page, label: str) -> float:
 
 
 def wait_slider(page, label: str, value: float, timeout=TIMEOUT) -> None:
-    uuid = page.locator("label").filter(
-        has_text=re.compile(rf"^{re.escape(label)}$")).first.get_attribute("for")
+    uuid = (
+        page.locator("label")
+        .filter(has_text=re.compile(rf"^{re.escape(label)}$"))
+        .first.get_attribute("for")
+    )
     page.wait_for_function(
         """([uuid, v]) => { const t = document.getElementById(uuid)
                              ?.querySelector('[role=slider]');
                             return t && Math.abs(parseFloat(t.getAttribute('aria-valuenow')) - v)
-                                   < 1e-6; }""", arg=[uuid, value], timeout=timeout, polling=POLL)
+                                   < 1e-6; }""",
+        arg=[uuid, value],
+        timeout=timeout,
+        polling=POLL,
+    )
 
 
 def scene_node(page, name: str) -> dict | None:
-    return page.evaluate("""(name) => { const n = window.__viserSceneTree.getState()[name];
+    return page.evaluate(
+        """(name) => { const n = window.__viserSceneTree.getState()[name];
         return n ? {visibility: n.visibility, effective: n.effectiveVisibility} : null; }""",
-                         name)
+        name,
+    )
 
 
 def open_tab(page, name: str) -> None:
@@ -118,7 +127,9 @@ def test_jog_a_joint_with_plus_and_the_keyboard(page):
     wait_slider(page, "shoulder_pan_joint [deg]", 3.5)
     page.wait_for_function(
         "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
-        timeout=TIMEOUT, polling=POLL)
+        timeout=TIMEOUT,
+        polling=POLL,
+    )
 
 
 def test_teach_a_point_into_the_program_file(page, server):
@@ -138,7 +149,9 @@ def test_run_the_program_to_its_end(page, shots):
     page.get_by_role("button", name="Run").click()
     page.wait_for_function(
         "document.querySelector('#pendant-program-state')?.innerText.includes('done')",
-        timeout=60_000, polling=POLL)
+        timeout=60_000,
+        polling=POLL,
+    )
     cycle = page.locator("#pendant-cycle-time").inner_text()
     assert re.fullmatch(r"\d+\.\d\d s", cycle), cycle
     open_tab(page, "Plots")
@@ -158,23 +171,33 @@ def test_a_singularity_shows_the_overlay_in_every_browser(page, server, chromium
             banner.wait_for(timeout=TIMEOUT)
             p.wait_for_function(
                 "document.querySelector('#pendant-singularity')?.innerText"
-                ".includes('WRIST SINGULARITY')", timeout=TIMEOUT, polling=POLL)
+                ".includes('WRIST SINGULARITY')",
+                timeout=TIMEOUT,
+                polling=POLL,
+            )
             assert "σmin" in banner.inner_text()
             p.wait_for_function(
                 "window.__viserSceneTree.getState()['/robot_tint']?.visibility === true",
-                timeout=TIMEOUT, polling=POLL)
+                timeout=TIMEOUT,
+                polling=POLL,
+            )
             assert scene_node(p, "/robot")["visibility"] is False
             assert scene_node(p, "/singularity/arrow")["visibility"] is not False
         page.wait_for_function(
             "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
-            timeout=TIMEOUT, polling=POLL)
+            timeout=TIMEOUT,
+            polling=POLL,
+        )
         page.screenshot(path=str(shots / "e2e_singularity.png"))
         box.fill("-60")  # away from it: the overlay clears everywhere
         for p in (page, second):
-            p.wait_for_function("!document.querySelector('#pendant-singularity')",
-                                timeout=TIMEOUT, polling=POLL)
+            p.wait_for_function(
+                "!document.querySelector('#pendant-singularity')", timeout=TIMEOUT, polling=POLL
+            )
             p.wait_for_function(
                 "window.__viserSceneTree.getState()['/robot_tint']?.visibility === false",
-                timeout=TIMEOUT, polling=POLL)
+                timeout=TIMEOUT,
+                polling=POLL,
+            )
     finally:
         second.close()

@@ -35,17 +35,26 @@ class JogPanel:
         gizmo: The TCP gizmo in the scene (shown or hidden from here).
     """
 
-    def __init__(self, gui: viser.GuiApi, ui: Ui, controller: Controller, robot: Robot,
-                 gizmo: viser.TransformControlsHandle):
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        ui: Ui,
+        controller: Controller,
+        robot: Robot,
+        gizmo: viser.TransformControlsHandle,
+    ):
         self.ui = ui
         self.controller = controller
         self.gizmo_handle = gizmo
         c = controller
         self.scale = joint_scale(robot.revolute)
         self.increment = gui.add_dropdown(
-            "Increment", tuple(INCREMENTS), initial_value="1 mm | 1°",
+            "Increment",
+            tuple(INCREMENTS),
+            initial_value="1 mm | 1°",
             hint="Step of the −/+ buttons and of Cartesian steps (mm for X/Y/Z and prismatic "
-            "joints, degrees for A/B/C and revolute joints)")
+            "joints, degrees for A/B/C and revolute joints)",
+        )
         self.sliders: list = []
         self.steps: list = []
         q = np.asarray(c.q) * self.scale
@@ -54,35 +63,55 @@ class JogPanel:
                 lo = float(robot.lower_limits[i] * self.scale[i])
                 hi = float(robot.upper_limits[i] * self.scale[i])
                 unit = joint_unit(bool(robot.revolute[i]))
-                slider = gui.add_slider(f"{name} [{unit}]", round(lo, 2),
-                                        round(hi, 2), 0.1, float(clamp(round(q[i], 1), lo, hi)),
-                                        hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} {unit}")
-                step = gui.add_button_group(f"J{i + 1} {_MINUS}/{_PLUS}", (_MINUS, _PLUS),
-                                            hint=f"Step joint {i + 1} ({name}) by the increment")
+                slider = gui.add_slider(
+                    f"{name} [{unit}]",
+                    round(lo, 2),
+                    round(hi, 2),
+                    0.1,
+                    float(clamp(round(q[i], 1), lo, hi)),
+                    hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} {unit}",
+                )
+                step = gui.add_button_group(
+                    f"J{i + 1} {_MINUS}/{_PLUS}",
+                    (_MINUS, _PLUS),
+                    hint=f"Step joint {i + 1} ({name}) by the increment",
+                )
                 slider.on_update(ui.callback(self._slider_callback(i)))
                 step.on_click(ui.callback(self._step_callback(i)))
                 self.sliders.append(slider)
                 self.steps.append(step)
         with gui.add_folder("Cartesian"):
-            self.frame = gui.add_dropdown("Frame", FRAMES, initial_value="Base",
-                                          hint="Jog along the base axes or the tool's axes")
+            self.frame = gui.add_dropdown(
+                "Frame",
+                FRAMES,
+                initial_value="Base",
+                hint="Jog along the base axes or the tool's axes",
+            )
             self.cart_mode = gui.add_dropdown(
-                "Cartesian jog", CARTESIAN_MODES, initial_value=CARTESIAN_MODES[0],
+                "Cartesian jog",
+                CARTESIAN_MODES,
+                initial_value=CARTESIAN_MODES[0],
                 hint="Hold: moves while the button is held, stops when released. "
-                "Step: each click moves by one increment.")
+                "Step: each click moves by one increment.",
+            )
             self.cart_buttons: dict[tuple[str, int], viser.GuiButtonHandle] = {}
             for axis in JOG_AXES:
                 for sign in (-1, 1):
-                    b = gui.add_button(f"{axis} {_MINUS if sign < 0 else _PLUS}",
-                                       color=_AXIS_COLORS[axis],
-                                       hint=("rotate about " if axis in "ABC" else "move along ")
-                                       + {"A": "z", "B": "y", "C": "x"}.get(axis, axis.lower()))
+                    b = gui.add_button(
+                        f"{axis} {_MINUS if sign < 0 else _PLUS}",
+                        color=_AXIS_COLORS[axis],
+                        hint=("rotate about " if axis in "ABC" else "move along ")
+                        + {"A": "z", "B": "y", "C": "x"}.get(axis, axis.lower()),
+                    )
                     b.on_hold(ui.callback(self._hold_callback(axis, sign)), callback_hz=_HOLD_HZ)
                     b.on_click(ui.callback(self._click_callback(axis, sign)))
                     self.cart_buttons[(axis, sign)] = b
-        self.gizmo = gui.add_checkbox("TCP gizmo", True,
-                                      hint="Show the gizmo on the TCP: drag it to move the TCP "
-                                      "(solved by inverse kinematics)")
+        self.gizmo = gui.add_checkbox(
+            "TCP gizmo",
+            True,
+            hint="Show the gizmo on the TCP: drag it to move the TCP "
+            "(solved by inverse kinematics)",
+        )
 
         @self.gizmo.on_update
         @ui.callback
@@ -140,8 +169,7 @@ class JogPanel:
         return choice(self.frame.value, FRAMES, "Frame").lower()
 
     def _hold_mode(self) -> bool:
-        return choice(self.cart_mode.value, CARTESIAN_MODES, "Cartesian jog") == \
-            CARTESIAN_MODES[0]
+        return choice(self.cart_mode.value, CARTESIAN_MODES, "Cartesian jog") == CARTESIAN_MODES[0]
 
     def _hold_callback(self, axis: str, sign: int):
         c = self.controller
@@ -160,8 +188,7 @@ class JogPanel:
                 c.jog_release(axis, sign, self._frame())  # the click comes on release
             else:
                 inc = self.increment_value()
-                c.jog_increment(axis, sign, self._frame(), distance=mm(inc),
-                                angle=radians(inc))
+                c.jog_increment(axis, sign, self._frame(), distance=mm(inc), angle=radians(inc))
 
         return cb
 

@@ -34,9 +34,15 @@ class ProgramPanel:
         on_run_started: Called with the plan of a run (or step) that started.
     """
 
-    def __init__(self, server: viser.ViserServer, ui: Ui, session: Session, *,
-                 on_change: Callable[..., None],
-                 on_run_started: Callable[[ProgramPlan], None]):
+    def __init__(
+        self,
+        server: viser.ViserServer,
+        ui: Ui,
+        session: Session,
+        *,
+        on_change: Callable[..., None],
+        on_run_started: Callable[[ProgramPlan], None],
+    ):
         self.server = server
         self.ui = ui
         self.session = session
@@ -46,31 +52,55 @@ class ProgramPanel:
         self._on_change = on_change
         self._on_run_started = on_run_started
         gui = server.gui
-        self.file = gui.add_dropdown("Program file", self._file_options(), initial_value=doc.name,
-                                     hint=f"Programs in {self.store.root}")
-        self.upload = gui.add_upload_button("Upload .pnd", icon=viser.Icon.UPLOAD,
-                                            mime_type=".pnd,text/plain",
-                                            hint="Copy a program into the programs folder and "
-                                            "open it")
+        self.file = gui.add_dropdown(
+            "Program file",
+            self._file_options(),
+            initial_value=doc.name,
+            hint=f"Programs in {self.store.root}",
+        )
+        self.upload = gui.add_upload_button(
+            "Upload .pnd",
+            icon=viser.Icon.UPLOAD,
+            mime_type=".pnd,text/plain",
+            hint="Copy a program into the programs folder and open it",
+        )
         self.summary = gui.add_html("")
-        self.run = gui.add_button("Run", color="green", icon=viser.Icon.PLAYER_PLAY,
-                                  hint="Run the program (continue when paused)")
-        self.step = gui.add_button("Step", icon=viser.Icon.PLAYER_SKIP_FORWARD,
-                                   hint="Execute one instruction, then pause")
+        self.run = gui.add_button(
+            "Run",
+            color="green",
+            icon=viser.Icon.PLAYER_PLAY,
+            hint="Run the program (continue when paused)",
+        )
+        self.step = gui.add_button(
+            "Step", icon=viser.Icon.PLAYER_SKIP_FORWARD, hint="Execute one instruction, then pause"
+        )
         self.pause = gui.add_button("Pause", color="yellow", icon=viser.Icon.PLAYER_PAUSE)
         self.stop = gui.add_button("Stop", color="red", icon=viser.Icon.PLAYER_STOP)
-        self.start_line = gui.add_number("Start at line", 1, min=1,
-                                         max=max(1, len(doc.program.lines)), step=1,
-                                         hint="Run or Step from this line")
-        self.speed = gui.add_slider("Program speed [%]", 1, 100, 1,
-                                    round(c.program_override * 100),
-                                    hint="Program speed override (changes a running program)")
+        self.start_line = gui.add_number(
+            "Start at line",
+            1,
+            min=1,
+            max=max(1, len(doc.program.lines)),
+            step=1,
+            hint="Run or Step from this line",
+        )
+        self.speed = gui.add_slider(
+            "Program speed [%]",
+            1,
+            100,
+            1,
+            round(c.program_override * 100),
+            hint="Program speed override (changes a running program)",
+        )
         self.progress = gui.add_progress_bar(0.0)
         self.listing = gui.add_html("")
         with gui.add_folder("Edit program text", expand_by_default=False):
             self.text = gui.add_text("Text", doc.program.text, multiline=True)
-            self.save = gui.add_button("Save text", icon=viser.Icon.DEVICE_FLOPPY,
-                                       hint="Save (atomically, keeping a .bak) and check")
+            self.save = gui.add_button(
+                "Save text",
+                icon=viser.Icon.DEVICE_FLOPPY,
+                hint="Save (atomically, keeping a .bak) and check",
+            )
             self.revert = gui.add_button("Revert", icon=viser.Icon.ARROW_BACK_UP)
         with gui.add_folder("New program", expand_by_default=False):
             self.new_name = gui.add_text("File name", "", hint="e.g. cell_2.pnd")
@@ -124,8 +154,12 @@ class ProgramPanel:
         self.session.require_editable("Upload")
         name = self.document.upload(f.name, f.content)
         note = "" if name == f.name else f" (as {name}: {f.name} exists)"
-        self.ui.notify("Program uploaded", f"{f.name} saved in the programs folder{note}",
-                       level="success", client=client)
+        self.ui.notify(
+            "Program uploaded",
+            f"{f.name} saved in the programs folder{note}",
+            level="success",
+            client=client,
+        )
         return name
 
     def create_program(self, client=None) -> None:
@@ -135,8 +169,12 @@ class ProgramPanel:
             name += ".pnd"
         self.document.create(name)
         self.ui.show(self.new_name, "")
-        self.ui.notify("Program created", f"{self.document.name}: jog and Teach to add points",
-                       level="success", client=client)
+        self.ui.notify(
+            "Program created",
+            f"{self.document.name}: jog and Teach to add points",
+            level="success",
+            client=client,
+        )
 
     # ------------------------------------------------------------ text
     def save_text(self, client=None) -> None:
@@ -153,9 +191,13 @@ class ProgramPanel:
             text = text.replace("\n", "\r\n")
         program = self.document.set_text(text)
         n_err = sum(f.severity == "error" for f in program.errors)
-        self.ui.notify("Program saved", f"{self.document.name}"
-                      + (f": {n_err} syntax error(s), see the listing" if n_err else ""),
-                      level="warning" if n_err else "success", client=client)
+        self.ui.notify(
+            "Program saved",
+            f"{self.document.name}"
+            + (f": {n_err} syntax error(s), see the listing" if n_err else ""),
+            level="warning" if n_err else "success",
+            client=client,
+        )
 
     def revert_text(self) -> None:
         self._editor_base = self.document.program.text
@@ -228,23 +270,29 @@ class ProgramPanel:
         errors, warnings = render_findings_summary(self.findings)
         ct = "–" if self.cycle_time is None else f"{self.cycle_time:.2f} s"
         saved = "" if self.document.saved else " · <i>not saved yet</i>"
-        verdict = ("<b style='color:#c92a2a'>✖ {} error(s)</b>".format(errors) if errors else
-                   "<b style='color:#2b8a3e'>✔ check passed</b>")
+        verdict = (
+            "<b style='color:#c92a2a'>✖ {} error(s)</b>".format(errors)
+            if errors
+            else "<b style='color:#2b8a3e'>✔ check passed</b>"
+        )
         warn = f", <b style='color:#b35c00'>⚠ {warnings} warning(s)</b>" if warnings else ""
         mode = self.controller.mode
         robot_name = self.session.robot.name
-        other = program.robot.spec if program.robot and program.robot.spec != robot_name \
-            else None
+        other = program.robot.spec if program.robot and program.robot.spec != robot_name else None
         if other:
-            saved += (f" · <b style='color:#b35c00'>⚠ written for {html.escape(other)}, this "
-                      f"pendant runs {html.escape(robot_name)}</b>")
+            saved += (
+                f" · <b style='color:#b35c00'>⚠ written for {html.escape(other)}, this "
+                f"pendant runs {html.escape(robot_name)}</b>"
+            )
         self.summary.content = (
             "<div id='pendant-program-summary' style='margin:0 0.5em;font-size:12px;"
             "font-family:system-ui,sans-serif'>"
             f"<b>{html.escape(self.document.name)}</b> · {len(program.lines)} lines{saved}<br>"
             f"{verdict}{warn} · cycle time <b id='pendant-cycle-time'>{ct}</b> ({mode})<br>"
             f"<span id='pendant-program-state'>state: <b>{html.escape(state)}</b>"
-            + (f" · line {line}" if current else "") + "</span></div>")
+            + (f" · line {line}" if current else "")
+            + "</span></div>"
+        )
 
     def show_progress(self, snap: Snapshot) -> None:
         plan = self._plan_for_progress

@@ -21,8 +21,9 @@ _MODE_STYLE = {"T1": ("#ffd43b", "#000"), "T2": ("#ff922b", "#000"), "AUT": ("#3
 _SEVERITY_STYLE = {"warning": ("#ffb000", "#000"), "danger": ("#e03131", "#fff")}
 
 
-def mode_badge_html(mode: str, activity: str, program_state: str, line: int | None,
-                    program_name: str) -> str:
+def mode_badge_html(
+    mode: str, activity: str, program_state: str, line: int | None, program_name: str
+) -> str:
     """The mode indicator: a coloured badge with the mode, and what the robot is doing."""
     bg, fg = _MODE_STYLE[mode]
     if program_state in ("running", "stepping"):
@@ -39,11 +40,12 @@ def mode_badge_html(mode: str, activity: str, program_state: str, line: int | No
         '<div id="pendant-mode" style="margin:0 0.5em 0.4em;display:flex;align-items:center;'
         'gap:0.6em;font-family:system-ui,sans-serif">'
         f'<span data-mode="{mode}" style="background:{bg};color:{fg};font-weight:800;'
-        'font-size:18px;padding:2px 10px;border-radius:5px;letter-spacing:1px;'
+        "font-size:18px;padding:2px 10px;border-radius:5px;letter-spacing:1px;"
         f'border:2px solid #0002">{mode}</span>'
         '<span style="font-size:11.5px;line-height:1.25">'
-        f'<b>{html.escape(MODE_DESCRIPTIONS[mode])}</b><br>'
-        f'<span id="pendant-activity" style="font-weight:600">{doing}</span></span></div>')
+        f"<b>{html.escape(MODE_DESCRIPTIONS[mode])}</b><br>"
+        f'<span id="pendant-activity" style="font-weight:600">{doing}</span></span></div>'
+    )
 
 
 def banner_html(snapshot: Snapshot, robot, warning: float, danger: float) -> str:
@@ -51,8 +53,11 @@ def banner_html(snapshot: Snapshot, robot, warning: float, danger: float) -> str
     sing = snapshot.singularity
     bg, fg = _SEVERITY_STYLE[snapshot.severity]
     kind = sing.kind
-    title = (f"{kind.upper()} SINGULARITY" if kind in ("wrist", "elbow", "shoulder")
-             else f"SINGULARITY: cannot move {kind}")
+    title = (
+        f"{kind.upper()} SINGULARITY"
+        if kind in ("wrist", "elbow", "shoulder")
+        else f"SINGULARITY: cannot move {kind}"
+    )
     level = "DANGER" if snapshot.severity == "danger" else "WARNING"
     hint = _hint(kind, robot)
     lost = sing.lost_direction
@@ -71,7 +76,8 @@ def banner_html(snapshot: Snapshot, robot, warning: float, danger: float) -> str
         f'<div style="font-size:13px;font-weight:600">σmin = {sing.sigma_min:.4f} '
         f"(amber &lt; {warning:.3f}, red &lt; {danger:.3f})</div>"
         f'<div style="font-size:12px">The TCP can hardly {html.escape(lost_txt)} (arrow). '
-        f"{html.escape(hint)}</div></div>")
+        f"{html.escape(hint)}</div></div>"
+    )
 
 
 def _hint(kind: str, robot) -> str:
@@ -92,12 +98,22 @@ def readout_html(snapshot: Snapshot) -> str:
 
     def cell(name, value, unit):
         value = round(value, 1) + 0.0  # no "-0.0"
-        return (f'<span><span style="color:#868e96">{name}</span> '
-                f'<b style="display:inline-block;min-width:4.6em;text-align:right">{value:.1f}'
-                f'</b> <span style="color:#868e96">{unit}</span></span>')
+        return (
+            f'<span><span style="color:#868e96">{name}</span> '
+            f'<b style="display:inline-block;min-width:4.6em;text-align:right">{value:.1f}'
+            f'</b> <span style="color:#868e96">{unit}</span></span>'
+        )
 
-    cells = "".join([cell("X", x, "mm"), cell("Y", y, "mm"), cell("Z", z, "mm"),
-                     cell("A", a, "°"), cell("B", b, "°"), cell("C", c, "°")])
+    cells = "".join(
+        [
+            cell("X", x, "mm"),
+            cell("Y", y, "mm"),
+            cell("Z", z, "mm"),
+            cell("A", a, "°"),
+            cell("B", b, "°"),
+            cell("C", c, "°"),
+        ]
+    )
     return (
         '<div id="pendant-readout" style="margin:0 0.5em 0.3em;font-family:ui-monospace,Menlo,'
         'Consolas,monospace;font-size:11.5px">'
@@ -105,7 +121,8 @@ def readout_html(snapshot: Snapshot) -> str:
         f"{cells}</div>"
         f'<div style="color:#495057">TCP pose in the base frame · σmin '
         f"<b>{snapshot.singularity.sigma_min:.4f}</b> · TCP speed "
-        f"<b>{snapshot.tcp_speed * 1000:.0f}</b> mm/s</div></div>")
+        f"<b>{snapshot.tcp_speed * 1000:.0f}</b> mm/s</div></div>"
+    )
 
 
 class StatusPanel:
@@ -120,8 +137,16 @@ class StatusPanel:
         on_change: Called after a control changed the state (the app re-enables controls).
     """
 
-    def __init__(self, gui: viser.GuiApi, ui: Ui, controller: Controller, robot: Robot, *,
-                 program_name: Callable[[], str], on_change: Callable[..., None]):
+    def __init__(
+        self,
+        gui: viser.GuiApi,
+        ui: Ui,
+        controller: Controller,
+        robot: Robot,
+        *,
+        program_name: Callable[[], str],
+        on_change: Callable[..., None],
+    ):
         self.controller = controller
         self.robot = robot
         self.ui = ui
@@ -132,18 +157,33 @@ class StatusPanel:
         # whatever the control panel is scrolled to
         self.hud = gui.add_panel()
         with self.hud.add_tab("Status", viser.Icon.ROBOT):
-            self.mode_html = gui.add_html(mode_badge_html(c.mode, "idle", "idle", None,
-                                                          program_name()))
+            self.mode_html = gui.add_html(
+                mode_badge_html(c.mode, "idle", "idle", None, program_name())
+            )
             self.banner = gui.add_html("", visible=False)
         self.hud.float(x=-12, y=12, width=400)
-        self.mode = gui.add_dropdown("Mode", MODES, initial_value=c.mode,
-                                     hint=f"T1: manual reduced speed (TCP ≤ "
-                                     f"{T1_SPEED_LIMIT * 1e3:.0f} mm/s); T2: manual at "
-                                     "programmed speed; AUT: programs only")
-        self.jog_speed = gui.add_slider("Jog speed [%]", 1, 100, 1, round(c.jog_override * 100),
-                                        hint="Override of every manual motion (jog, Go to)")
-        self.stop = gui.add_button("STOP", color="red", icon=viser.Icon.HAND_STOP,
-                                   hint="Stop the program, a Go to or a jog at once")
+        self.mode = gui.add_dropdown(
+            "Mode",
+            MODES,
+            initial_value=c.mode,
+            hint=f"T1: manual reduced speed (TCP ≤ "
+            f"{T1_SPEED_LIMIT * 1e3:.0f} mm/s); T2: manual at "
+            "programmed speed; AUT: programs only",
+        )
+        self.jog_speed = gui.add_slider(
+            "Jog speed [%]",
+            1,
+            100,
+            1,
+            round(c.jog_override * 100),
+            hint="Override of every manual motion (jog, Go to)",
+        )
+        self.stop = gui.add_button(
+            "STOP",
+            color="red",
+            icon=viser.Icon.HAND_STOP,
+            hint="Stop the program, a Go to or a jog at once",
+        )
         self.readout = gui.add_html(readout_html(snap))
         self._shown = {}
 
@@ -172,16 +212,21 @@ class StatusPanel:
 
     def update(self, snap: Snapshot, *, force: bool = False) -> None:
         """Show the snapshot (the caller throttles)."""
-        badge = mode_badge_html(snap.mode, snap.activity, snap.program_state, snap.line,
-                                self.program_name())
+        badge = mode_badge_html(
+            snap.mode, snap.activity, snap.program_state, snap.line, self.program_name()
+        )
         self._set(self.mode_html, "content", badge, force)
         if snap.severity == "ok":
             if self.banner.visible:
                 self.banner.visible = False
         else:
             c = self.controller
-            self._set(self.banner, "content",
-                      banner_html(snap, self.robot, c.warning_sigma, c.danger_sigma), force)
+            self._set(
+                self.banner,
+                "content",
+                banner_html(snap, self.robot, c.warning_sigma, c.danger_sigma),
+                force,
+            )
             if not self.banner.visible:
                 self.banner.visible = True
         self._set(self.readout, "content", readout_html(snap), force)

@@ -36,19 +36,30 @@ class TeachPanel:
         self.ui = ui
         self.session = session
         self.document = session.document
-        self.name = gui.add_text("Point name", self.document.suggest_point_name(),
-                                 hint="Letters, digits and _; an existing name is touched up "
-                                 "(after confirmation)")
-        self.teach = gui.add_button("Teach point", color="blue", icon=viser.Icon.MAP_PIN,
-                                    hint="Store the current joint values under this name")
+        self.name = gui.add_text(
+            "Point name",
+            self.document.suggest_point_name(),
+            hint="Letters, digits and _; an existing name is touched up (after confirmation)",
+        )
+        self.teach = gui.add_button(
+            "Teach point",
+            color="blue",
+            icon=viser.Icon.MAP_PIN,
+            hint="Store the current joint values under this name",
+        )
         gui.add_divider()
         self.point = gui.add_dropdown("Point", (_NO_POINTS,), hint="A point of the program")
-        self.goto = gui.add_button("Go to", icon=viser.Icon.PLAYER_TRACK_NEXT,
-                                   hint="Move to the point (PTP at jog speed)")
+        self.goto = gui.add_button(
+            "Go to", icon=viser.Icon.PLAYER_TRACK_NEXT, hint="Move to the point (PTP at jog speed)"
+        )
         self.rename_to = gui.add_text("Rename to", "", hint="New name for the selected point")
         self.rename = gui.add_button("Rename", icon=viser.Icon.PENCIL)
-        self.delete = gui.add_button("Delete", color="red", icon=viser.Icon.TRASH,
-                                     hint="Delete the selected point (not while a motion uses it)")
+        self.delete = gui.add_button(
+            "Delete",
+            color="red",
+            icon=viser.Icon.TRASH,
+            hint="Delete the selected point (not while a motion uses it)",
+        )
         self.table = gui.add_html("")
         self.pending: dict[int | None, tuple[str, list[float]]] = {}
         """Touch-ups waiting for confirmation: browser id -> (name, joint values)."""
@@ -85,8 +96,12 @@ class TeachPanel:
             return None
         doc.teach(name, values)
         line = doc.program.points[name].line
-        self.ui.notify("Point taught", f"{name} added to {doc.name} (line {line})",
-                       level="success", client=client)
+        self.ui.notify(
+            "Point taught",
+            f"{name} added to {doc.name} (line {line})",
+            level="success",
+            client=client,
+        )
         self.ui.show(self.name, next_name(name, doc.program.points))
         return name
 
@@ -101,7 +116,8 @@ class TeachPanel:
                 f"<div style='margin:0 0.5em'><b>{html.escape(name)}</b> is defined on line "
                 f"{program.points[name].line}:<div style='{code}'>{html.escape(old)}</div>"
                 "<p>Replace it with the current position?</p>"
-                f"<div style='{code}'>{html.escape(format_point_line(name, values))}</div></div>")
+                f"<div style='{code}'>{html.escape(format_point_line(name, values))}</div></div>"
+            )
             ok = gui.add_button(f"Touch up {name}", color="orange")
             cancel = gui.add_button("Cancel")
         self.last_modal = (modal, ok, cancel)
@@ -127,8 +143,12 @@ class TeachPanel:
         self.session.require_editable("Touch up")
         name, values = pending
         self.document.teach(name, values, touch_up=True)
-        self.ui.notify("Point touched up", f"{name} now J({format_values(values, 3)})",
-                       level="success", client=client)
+        self.ui.notify(
+            "Point touched up",
+            f"{name} now J({format_values(values, 3)})",
+            level="success",
+            client=client,
+        )
         return name
 
     def point_joints(self, name: str) -> np.ndarray:
@@ -147,15 +167,23 @@ class TeachPanel:
         doc.rename(old, new)
         self.ui.show(self.rename_to, "")
         self.ui.show(self.point, new)
-        self.ui.notify("Point renamed", f"{old} is now {new} everywhere in {doc.name}",
-                       level="success", client=client)
+        self.ui.notify(
+            "Point renamed",
+            f"{old} is now {new} everywhere in {doc.name}",
+            level="success",
+            client=client,
+        )
 
     def delete_point(self, client=None) -> None:
         self.session.require_editable("Delete")
         name = self._selected()
         self.document.delete(name)
-        self.ui.notify("Point deleted", f"{name} removed from {self.document.name}",
-                       level="success", client=client)
+        self.ui.notify(
+            "Point deleted",
+            f"{name} removed from {self.document.name}",
+            level="success",
+            client=client,
+        )
 
     # ------------------------------------------------------------ state
     def show_program(self, program: Program) -> None:
@@ -169,9 +197,11 @@ class TeachPanel:
             pos = p.position
             values = format_values(pos.values, 1)
             frame = f" in {html.escape(pos.frame)}" if pos.frame else ""
-            rows.append(f"<tr><td style='padding:1px 10px 1px 0'><b>{html.escape(name)}</b></td>"
-                        f"<td style='color:#888;padding:1px 10px 1px 0'>{p.line}</td>"
-                        f"<td>{pos.kind}({html.escape(values)}){frame}</td></tr>")
+            rows.append(
+                f"<tr><td style='padding:1px 10px 1px 0'><b>{html.escape(name)}</b></td>"
+                f"<td style='color:#888;padding:1px 10px 1px 0'>{p.line}</td>"
+                f"<td>{pos.kind}({html.escape(values)}){frame}</td></tr>"
+            )
         body = "".join(rows) or "<tr><td>No points: jog the robot, name the point, Teach.</td></tr>"
         self.table.content = (
             '<div style="margin:0 0.5em;font-size:11.5px;font-family:ui-monospace,Menlo,'
@@ -179,7 +209,8 @@ class TeachPanel:
             '<table id="pendant-points" style="border-collapse:collapse">'
             "<tr style='color:#888'><td style='padding-right:10px'>point</td>"
             "<td style='padding-right:10px'>line</td><td>value (J: deg | mm; X: mm, deg)</td></tr>"
-            f"{body}</table></div>")
+            f"{body}</table></div>"
+        )
         if self.name.value.strip() == "":
             self.ui.show(self.name, self.document.suggest_point_name())
 
