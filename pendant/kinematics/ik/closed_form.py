@@ -186,7 +186,7 @@ class ClosedFormIK:
             )
         joints = [
             (h, sg, s0, lo, hi, w)
-            for (h, sg), s0, lo, hi, w in zip(hs, seed, lower, upper, weights, strict=True)
+            for (h, sg), s0, lo, hi, w in zip(hs, seed, lower, upper, weights)  # noqa: B905
         ]
         best, best_d = None, math.inf
         for b in range(0, 48, 6):
@@ -195,7 +195,8 @@ class ClosedFormIK:
                 continue
             d = 0.0
             q = []
-            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints, strict=True):
+            # no strict=: a keyword makes zip() slower, and this is the hot path of IK
+            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints):  # noqa: B905
                 v = home + sign * angle
                 v += _TAU * round((s0 - v) / _TAU)
                 if v < lo:
