@@ -5,12 +5,10 @@ simulated clock, write its trajectory). Nothing here imports viser.
 
 from __future__ import annotations
 
-import csv
 import math
 import os
 import re
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from typing import TextIO
 
 import numpy as np
@@ -149,6 +147,9 @@ def check_programs(
     jobs = jobs or os.cpu_count() or 1
     if len(paths) <= 1 or jobs <= 1:
         return [check_program(p, robot_spec, reduced_speed=reduced_speed) for p in paths]
+    # imported here: multiprocessing costs 20 ms of start-up, needless for one program
+    from concurrent.futures import ProcessPoolExecutor
+
     with ProcessPoolExecutor(max_workers=min(jobs, len(paths))) as pool:
         return list(
             pool.map(_check_one, [(p, robot_spec, reduced_speed) for p in paths], chunksize=1)
@@ -225,6 +226,8 @@ def run_program(
 
 def _write_csv(path: str, robot: Robot, rows) -> None:
     """t [s], line, joints [rad or m], TCP position [m]: one row per sample."""
+    import csv
+
     Q = np.array([r[2] for r in rows])
     P = robot.fk_positions(Q)
     with open(path, "w", newline="", encoding="utf-8") as f:
