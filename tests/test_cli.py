@@ -266,3 +266,19 @@ print("no viser")
 def test_run_reports_an_unwritable_output_without_a_traceback(files, capsys, tmp_path):
     status, err = run(capsys, files["clean"], "--headless", "--csv", tmp_path / "no" / "x.csv")
     assert status == 2 and "cannot write" in err and "No such file" in err
+
+
+def test_a_closed_pipe_ends_quietly():
+    """``pendant robots | head -1``: the reader goes away, pendant stops without a traceback."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pendant", "robots"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    proc.stdout.close()  # nobody reads: the first write fails with EPIPE
+    _, err = proc.communicate(timeout=60)
+    assert b"Traceback" not in err, err.decode()
+    assert proc.returncode in (141, 0)
