@@ -454,3 +454,11 @@ def test_loop_thread_survives_a_failing_listener(ur5):
         assert any("boom" in n.message for n in notices)
     finally:
         c.close()
+
+
+def test_the_listing_numbers_lines_as_the_parser_does():
+    # a form feed or a line separator inside a comment is not a line break for the parser
+    program = parse_program("# a\x0cb\u2028c\nPOINT p = J(1, 2)\nPTP q\n")
+    html = render_listing(program, program.errors)
+    assert 'data-line="3"' in html and 'data-line="4"' not in html
+    assert program.errors[0].line == 3 and "unknown-point" in html

@@ -13,6 +13,7 @@ from collections.abc import Iterable
 
 from ..findings import Finding
 from ..language import Program
+from ..language.text import split_ending
 
 __all__ = ["render_listing", "render_findings_summary"]
 
@@ -37,7 +38,8 @@ def render_listing(
     by_line: dict[int, list[Finding]] = defaultdict(list)
     for f in findings:
         by_line[f.line or 1].append(f)
-    lines = program.text.splitlines() or [""]
+    # the parser's lines (LF, CRLF, CR only), so that findings sit at their line numbers
+    lines = [split_ending(line)[0] for line in program.lines] or [""]
     n = len(lines)
     first, last = 1, n
     if current_line is not None and n > window:
