@@ -150,7 +150,9 @@ def test_teach_appends_then_touch_up_needs_confirmation(store):
         doc.teach("p1", HOME_DEG)
     assert doc.teach("p1", [11.5, -90, 90, -90, -90, 0], touch_up=True) == "touched-up"
     assert "POINT p1 = J(11.5, -90, 90, -90, -90, 0)" in (store.root / "demo.pnd").read_text()
-    assert len(seen) == 2 and "p1" in seen[-1].points
+    assert len(seen) == 2 and "p1" in seen[-1].program.points
+    assert [c.origin for c in seen] == ["teach p1", "touch-up p1"]
+    assert [c.version for c in seen] == [2, 3]
 
 
 def test_teach_keeps_an_edit_made_meanwhile(store):

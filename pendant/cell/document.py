@@ -1,33 +1,142 @@
-"""The program open in the pendant, and every change the operator makes to it.
+"""The program open in the pendant as one versioned document, and every change made to it.
 
-Each change (teach, touch-up, rename, delete, edited text, upload) is written to the program
-file at once and atomically (:func:`pendant.storage.save_text_atomic`), so nothing is lost on
-reload or crash. Before changing the file, the document re-reads it: an edit made meanwhile by
-another tool is kept, not overwritten.
+Every state of the open program's text has a version number, which grows by one with each
+change: a teach, touch-up, rename or delete, an editor save, an upload, opening another file,
+and an edit made on disk by another program (:meth:`ProgramDocument.poll` notices it; the web
+pendant polls twice a second). A change is applied to the version it was made on:
 
-Nothing here imports viser.
+* teach, rename and delete are operations on points: they are applied to the newest text
+  (re-read from disk first), so they merge with anything else that changed;
+* a touch-up confirmed later is refused when the point's line changed since it was asked;
+* an editor save carries the text and version its draft was made from: the edit is merged
+  line by line (:mod:`~pendant.cell.merging`) with what changed since, or refused with an
+  :class:`EditConflict` that says where, never written over changes it has not seen. A draft
+  is always saved to the file it was made from.
+
+Each write is atomic, keeps the previous version as ``.bak`` and is made only if the file on
+disk is still the text it is based on (a change made meanwhile by another program is taken
+in first). Nothing here imports viser.
 """
 
 from __future__ import annotations
 
 import re
 import threading
+from collections import deque
 from collections.abc import Callable, Iterable
+from dataclasses import dataclass
 from typing import Literal
 
 from ..errors import Refused
 from ..language import Motion, Program, editing, parse_program
-from .store import MAX_PROGRAM_BYTES, ProgramStore, check_text
+from ..language.text import dominant_ending, split_lines
+from .merging import merge_texts
+from .store import MAX_PROGRAM_BYTES, FileStamp, ProgramStore, check_text
 from .validate import point_name
 
-__all__ = ["ProgramDocument"]
+__all__ = ["ProgramDocument", "DocumentChange", "Draft", "EditConflict", "SaveResult"]
+
+_HISTORY = 64  # the origins of the latest versions, for messages
+
+
+@dataclass(frozen=True)
+class DocumentChange:
+    """A new version of the open program."""
+
+    program: Program
+    """The program as it is now (its ``text`` is the file's content)."""
+    name: str
+    """File name of the open program."""
+    version: int
+    """The new version number."""
+    origin: str
+    """What made it: 'open', 'create', 'upload', 'teach p1', 'touch-up p1', 'rename p1 -> p2',
+    'delete p1', 'editor', 'disk' (another program changed the file), 'disk-missing'."""
+
+
+@dataclass(frozen=True)
+class Draft:
+    """What an edit of the whole text is based on: the file, its version and its text then."""
+
+    name: str
+    version: int
+    text: str
+
+
+@dataclass(frozen=True)
+class SaveResult:
+    """What an editor save did."""
+
+    program: Program
+    """The saved program."""
+    name: str
+    """The file it went to (the draft's)."""
+    merged_with: tuple[str, ...] = ()
+    """The changes made since the draft's version that the save was merged with (origins)."""
+    opened: bool = True
+    """False when the saved file is not the open program (another was opened meanwhile)."""
+
+
+class EditConflict(Refused):
+    """An edit made on an older version overlaps with what changed since; nothing was
+    written. The operator sees both texts and decides.
+
+    Attributes:
+        name: The file.
+        current_text: The file's text now.
+        conflicts: (first, last) lines of `current_text` that both changed.
+        changed_by: What changed the file since the draft's version (origins).
+    """
+
+    def __init__(
+        self,
+        field: str,
+        *,
+        name: str,
+        current_text: str,
+        conflicts: tuple[tuple[int, int], ...],
+        changed_by: tuple[str, ...],
+    ):
+        self.name = name
+        self.current_text = current_text
+        self.conflicts = conflicts
+        self.changed_by = changed_by
+        super().__init__(
+            field,
+            f"not saved: {name} changed since you started editing ({describe(changed_by)}), "
+            f"and {where_lines(conflicts)} changed there and in your text. Your text is still "
+            "in the editor; compare it with the file now and save again",
+        )
+
+
+def where_lines(conflicts: tuple[tuple[int, int], ...]) -> str:
+    """'line 4 was', 'lines 4-6 were', 'lines 2 and 7 were'."""
+    parts = [f"{a}" if b <= a else f"{a}-{b}" for a, b in conflicts]
+    one = len(parts) == 1 and "-" not in parts[0]
+    listed = parts[0] if len(parts) == 1 else ", ".join(parts[:-1]) + " and " + parts[-1]
+    return f"line {listed} was" if one else f"lines {listed} were"
+
+
+def describe(origins: tuple[str, ...]) -> str:
+    """The changes of :attr:`DocumentChange.origin` as an operator reads them."""
+    words = {
+        "disk": "another program changed the file",
+        "disk-missing": "another program deleted the file",
+        "editor": "another editor save",
+    }
+    seen: list[str] = []
+    for o in origins:
+        text = words.get(o, o)
+        if text not in seen:
+            seen.append(text)
+    return ", ".join(seen) or "another change"
 
 
 class ProgramDocument:
-    """The open program: its file name in the store, its text and its parse.
+    """The open program: its file name in the store, its text, its parse and its version.
 
-    Thread-safe: every method holds the document's lock. Subscribers are called with the new
-    :class:`~pendant.language.Program` after every change, outside the lock.
+    Thread-safe: every method holds the document's lock. Subscribers are called with a
+    :class:`DocumentChange` after every change, outside the lock.
 
     Args:
         store: The programs folder.
@@ -40,9 +149,12 @@ class ProgramDocument:
         self.store = store
         self._robot_name = robot_name
         self._lock = threading.RLock()
-        self._subscribers: list[Callable[[Program], None]] = []
+        self._subscribers: list[Callable[[DocumentChange], None]] = []
         self._name = store.path(name).name
-        self._program = self._load(self._name)
+        self._version = 1
+        self._origins: deque[tuple[int, str, str]] = deque(maxlen=_HISTORY)
+        self._program, self._stamp = self._load(self._name)
+        self._origins.append((1, self._name, "open"))
 
     # ------------------------------------------------------------ reading
     @property
@@ -56,47 +168,90 @@ class ProgramDocument:
         return self._program
 
     @property
+    def version(self) -> int:
+        """The version of :attr:`program`."""
+        return self._version
+
+    @property
     def saved(self) -> bool:
         """True when the program exists as a file."""
         return self.store.path(self._name).is_file()
 
-    def subscribe(self, callback: Callable[[Program], None]) -> None:
+    def draft(self) -> Draft:
+        """What an edit of the whole text made now is based on."""
+        with self._lock:
+            return Draft(self._name, self._version, self._program.text)
+
+    def subscribe(self, callback: Callable[[DocumentChange], None]) -> None:
         self._subscribers.append(callback)
 
     def _new_text(self) -> str:
         return f"# program created by the pendant\nROBOT {self._robot_name}\n"
 
-    def _load(self, name: str) -> Program:
+    def _load(self, name: str) -> tuple[Program, FileStamp | None]:
         p = self.store.path(name)
-        text = self.store.read(name) if p.is_file() else self._new_text()
-        return parse_program(text, p)
+        stamp = self.store.stamp(name)
+        text = self.store.read(name) if stamp is not None else self._new_text()
+        return parse_program(text, p), stamp
 
-    def _fresh(self) -> Program:
-        """The program as it is on disk now (another tool may have changed it)."""
-        p = self.store.path(self._name)
-        if p.is_file():
-            text = self.store.read(self._name)
-            if text != self._program.text:
-                self._program = parse_program(text, p)
-        return self._program
+    def _new_version(self, program: Program, origin: str) -> DocumentChange:
+        self._version += 1
+        self._program = program
+        self._origins.append((self._version, self._name, origin))
+        return DocumentChange(program, self._name, self._version, origin)
 
-    def _commit(self, text: str) -> Program:
-        p = self.store.write(self._name, text)
-        self._program = parse_program(text, p)
-        return self._program
+    def _changed_since(self, name: str, version: int) -> tuple[str, ...]:
+        return tuple(o for v, n, o in self._origins if v > version and n == name)
 
-    def _publish(self, program: Program) -> None:
-        for cb in list(self._subscribers):
-            cb(program)
+    def _fresh(self) -> DocumentChange | None:
+        """Take in a change made on disk by another program (caller holds the lock): the
+        new version, or None when the file is as we last knew it."""
+        stamp = self.store.stamp(self._name)
+        if stamp == self._stamp:
+            return None
+        if stamp is None:  # deleted meanwhile: the text is kept, the next change writes it
+            self._stamp = None
+            return self._new_version(self._program, "disk-missing")
+        text = self.store.read(self._name)  # Refused when unreadable: the stamp stays old,
+        self._stamp = stamp  # so every later change is refused too until it can be read
+        if text == self._program.text:
+            return None
+        return self._new_version(parse_program(text, self.store.path(self._name)), "disk")
+
+    def _commit(self, text: str, origin: str, *, field: str = "Save") -> DocumentChange:
+        """Write `text` as the new version (caller holds the lock and has taken in the disk)."""
+        p = self.store.write(self._name, text, field=field)
+        self._stamp = self.store.stamp(self._name)
+        return self._new_version(parse_program(text, p), origin)
+
+    def _publish(self, *changes: DocumentChange | None) -> None:
+        for change in changes:
+            if change is None:
+                continue
+            for cb in list(self._subscribers):
+                cb(change)
+
+    # ------------------------------------------------------------ watching
+    def poll(self) -> DocumentChange | None:
+        """Look at the file on disk: when another program changed it, read it as a new
+        version (origin 'disk') and tell the subscribers. Returns that change, or None."""
+        with self._lock:
+            try:
+                change = self._fresh()
+            except Refused:
+                return None  # unreadable for now (being written, not UTF-8): try again later
+        self._publish(change)
+        return change
 
     # ------------------------------------------------------------ opening
     def open(self, name) -> Program:
         """Open program `name` of the store (a new, empty one when it does not exist)."""
         with self._lock:
             name = self.store.path(name).name
-            program = self._load(name)
-            self._name, self._program = name, program
-        self._publish(program)
+            program, stamp = self._load(name)
+            self._name, self._stamp = name, stamp
+            change = self._new_version(program, "open")
+        self._publish(change)
         return program
 
     def create(self, name) -> Program:
@@ -110,11 +265,11 @@ class ProgramDocument:
             if p.exists():
                 raise Refused("New program", f"{p.name} exists: pick it in the list")
             text = self._new_text()
-            self.store.write(p.name, text)
-            self._name = p.name
-            program = self._program = parse_program(text, p)
-        self._publish(program)
-        return program
+            self.store.write(p.name, text, field="New program")
+            self._name, self._stamp = p.name, self.store.stamp(p.name)
+            change = self._new_version(parse_program(text, p), "create")
+        self._publish(change)
+        return change.program
 
     def upload(self, filename, content: bytes) -> str:
         """Store an uploaded program under its own name (``-2``, ``-3``... appended when that
@@ -136,34 +291,103 @@ class ProgramDocument:
         check_text(text)
         with self._lock:
             name = self.store.unused_name(self.store.path(filename, "Upload").name)
-            self.store.write(name, text)
-            self._name = name
-            program = self._program = parse_program(text, self.store.path(name))
-        self._publish(program)
+            self.store.write(name, text, field="Upload")
+            self._name, self._stamp = name, self.store.stamp(name)
+            change = self._new_version(parse_program(text, self.store.path(name)), "upload")
+        self._publish(change)
         return name
 
-    # ------------------------------------------------------------ changes
-    def set_text(self, text) -> Program:
-        """Replace the whole text (the editor's Save)."""
-        check_text(text)
-        with self._lock:
-            program = self._commit(text)
-        self._publish(program)
-        return program
+    # ------------------------------------------------------------ whole-text edits
+    def save_draft(self, text, draft: Draft, *, force: bool = False) -> SaveResult:
+        """Save an edit of the whole text (the editor's Save) to the file it was made from.
 
-    def teach(
-        self, name, joint_values_deg_mm: Iterable[float], *, touch_up: bool = False
-    ) -> Literal["added", "touched-up"]:
-        """Store joint values [deg or mm] as point `name`: a new POINT line when the name is
-        new; the existing line rewritten when `touch_up` is True.
+        `text` is the edited text and `draft` what it was made from. When the file changed
+        since (a teach, another browser, another program on disk), the edit is merged with
+        those changes line by line; `force` saves `text` as it is instead (the operator chose
+        to replace the file with it, having seen both).
 
         Raises:
-            Refused: an invalid name, or an existing name without `touch_up`.
+            EditConflict: the edit and the changes since touch the same lines; nothing written.
+            Refused: the text is not a program text, or the file cannot be written.
+        """
+        check_text(text)
+        text = _with_endings_of(text, draft.text)
+        conflict: EditConflict | None = None
+        with self._lock:
+            if draft.name != self._name:
+                return self._save_other(text, draft, force=force)
+            seen = self._fresh()
+            current = self._program.text
+            changed_by = self._changed_since(draft.name, draft.version)
+            change = None
+            if force or draft.version == self._version or current == draft.text:
+                merged, merged_with = text, ()
+            else:
+                m = merge_texts(draft.text, text, current)
+                merged, merged_with = m.text, changed_by
+                if not m.clean:
+                    conflict = EditConflict(
+                        "Save text",
+                        name=draft.name,
+                        current_text=current,
+                        conflicts=m.conflicts,
+                        changed_by=changed_by,
+                    )
+            if conflict is None:
+                change = self._commit(merged, "editor", field="Save text")
+        self._publish(seen, change)  # a change seen on disk is shown even when refused
+        if conflict is not None:
+            raise conflict
+        return SaveResult(change.program, draft.name, merged_with)
+
+    def _save_other(self, text: str, draft: Draft, *, force: bool) -> SaveResult:
+        """A draft of a file that is no longer the open program (caller holds the lock)."""
+        name = self.store.path(draft.name, "Save text").name
+        stamp = self.store.stamp(name)
+        current = self.store.read(name) if stamp is not None else draft.text
+        merged, merged_with = text, ()
+        if not force and current != draft.text:
+            m = merge_texts(draft.text, text, current)
+            changed_by = self._changed_since(name, draft.version) or ("another change",)
+            if not m.clean:
+                raise EditConflict(
+                    "Save text",
+                    name=name,
+                    current_text=current,
+                    conflicts=m.conflicts,
+                    changed_by=changed_by,
+                )
+            merged, merged_with = m.text, changed_by
+        p = self.store.write(name, merged, field="Save text")
+        return SaveResult(parse_program(merged, p), name, merged_with, opened=False)
+
+    def set_text(self, text) -> Program:
+        """Replace the whole text of the open program with `text`, now (an edit based on the
+        newest version: nothing is overwritten unseen)."""
+        return self.save_draft(text, self.draft()).program
+
+    # ------------------------------------------------------------ point edits
+    def teach(
+        self,
+        name,
+        joint_values_deg_mm: Iterable[float],
+        *,
+        touch_up: bool = False,
+        expected_line: str | None = None,
+    ) -> Literal["added", "touched-up"]:
+        """Store joint values [deg or mm] as point `name`: a new POINT line when the name is
+        new; the existing line rewritten when `touch_up` is True. For a touch-up confirmed
+        after a question, `expected_line` is the point's line as it was shown then.
+
+        Raises:
+            Refused: an invalid name, an existing name without `touch_up`, or (with
+                `expected_line`) a point whose line changed since.
         """
         name = point_name(name)
         values = [float(v) for v in joint_values_deg_mm]
         with self._lock:
-            program = self._fresh()
+            seen = self._fresh()
+            program = self._program
             exists = name in program.points
             if exists and not touch_up:
                 raise Refused(
@@ -171,22 +395,39 @@ class ProgramDocument:
                     f"{name} exists (line {program.points[name].line}); "
                     "confirm the touch-up to replace it",
                 )
-            program = self._commit(editing.with_point(program, name, values))
-        self._publish(program)
+            if expected_line is not None:
+                now = point_line(program, name)
+                if now != expected_line.strip():
+                    what = f"is now: {now}" if now is not None else "was deleted"
+                    raise Refused(
+                        "Touch up",
+                        f"{name} changed since you asked ({what}); nothing was changed: "
+                        "teach it again to touch it up",
+                    )
+            origin = f"{'touch-up' if exists else 'teach'} {name}"
+            change = self._commit(
+                editing.with_point(program, name, values), origin, field="Teach point"
+            )
+        self._publish(seen, change)
         return "touched-up" if exists else "added"
 
     def rename(self, old, new) -> Program:
         """Rename point `old` to `new` everywhere the program uses it."""
         old, new = point_name(old, "Point"), point_name(new, "New name")
         with self._lock:
-            program = self._fresh()
+            seen = self._fresh()
+            program = self._program
             if old not in program.points:
                 raise Refused("Point", f"{old} is not a point of {self._name}")
             if new in program.points:
                 raise Refused("New name", f"{new} exists already (line {program.points[new].line})")
-            program = self._commit(editing.with_point_renamed(program, old, new))
-        self._publish(program)
-        return program
+            change = self._commit(
+                editing.with_point_renamed(program, old, new),
+                f"rename {old} -> {new}",
+                field="Rename",
+            )
+        self._publish(seen, change)
+        return change.program
 
     def delete(self, name) -> Program:
         """Delete point `name`.
@@ -196,7 +437,8 @@ class ProgramDocument:
         """
         name = point_name(name, "Point")
         with self._lock:
-            program = self._fresh()
+            seen = self._fresh()
+            program = self._program
             if name not in program.points:
                 raise Refused("Point", f"{name} is not a point of {self._name}")
             users = uses_of(program, name)
@@ -206,9 +448,11 @@ class ProgramDocument:
                     f"{name} is used on line{'s' if len(users) > 1 else ''} "
                     f"{', '.join(map(str, users))}: change those motions first",
                 )
-            program = self._commit(editing.without_point(program, name))
-        self._publish(program)
-        return program
+            change = self._commit(
+                editing.without_point(program, name), f"delete {name}", field="Delete"
+            )
+        self._publish(seen, change)
+        return change.program
 
     def suggest_point_name(self) -> str:
         """The first of p1, p2, ... that the program does not define."""
@@ -217,6 +461,21 @@ class ProgramDocument:
         while f"p{k}" in taken:
             k += 1
         return f"p{k}"
+
+
+def point_line(program: Program, name: str) -> str | None:
+    """The POINT line of `name` (stripped), or None when the program has no such point."""
+    p = program.points.get(name)
+    if p is None:
+        return None
+    return program.lines[p.line - 1].strip()
+
+
+def _with_endings_of(text: str, like: str) -> str:
+    """`text` with the line endings of `like` (a browser's text area has LF only)."""
+    ending = dominant_ending(split_lines(like))
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
+    return text if ending == "\n" else text.replace("\n", ending)
 
 
 def uses_of(program: Program, name: str) -> list[int]:

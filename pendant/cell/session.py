@@ -7,6 +7,7 @@ other front ends can drive it without a browser.
 from __future__ import annotations
 
 import threading
+import traceback
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -18,7 +19,7 @@ from ..kinematics import Robot
 from ..language import Program
 from ..units import to_deg_mm
 from .controller import Controller
-from .document import ProgramDocument
+from .document import DocumentChange, ProgramDocument
 from .store import ProgramStore
 
 __all__ = ["Session", "ProgramChange"]
@@ -26,12 +27,17 @@ __all__ = ["Session", "ProgramChange"]
 
 @dataclass(frozen=True)
 class ProgramChange:
-    """The open program changed (opened, taught, edited, uploaded...)."""
+    """The open program changed (opened, taught, edited, uploaded, changed on disk...)."""
 
     program: Program
     applied: bool
     """False while a program runs: the file is saved, and the interpreter takes the new
     text when the run ends (a second :class:`ProgramChange` says so)."""
+    version: int = 0
+    """The document's version of `program`."""
+    origin: str = ""
+    """What made the change (see :class:`~pendant.cell.document.DocumentChange`); 'disk'
+    when another program changed the file."""
 
 
 class Session:
@@ -53,7 +59,11 @@ class Session:
         self.document = ProgramDocument(store, program_name, robot_name=robot.name)
         self.controller = Controller(robot, self.document.program, period=period)
         self._lock = threading.Lock()
-        self._pending: Program | None = None
+        self._pending: DocumentChange | None = None
+        self._watching = threading.Event()
+        self._watcher: threading.Thread | None = None
+        self._files: tuple[str, ...] = tuple(store.names())
+        self._files_listeners: list[Callable[[tuple[str, ...]], None]] = []
         self._listeners: list[Callable[[ProgramChange], None]] = []
         self._event_listeners: list[Callable[[Event], None]] = []
         self.document.subscribe(self._program_changed)
@@ -63,6 +73,21 @@ class Session:
     def on_program_change(self, callback: Callable[[ProgramChange], None]) -> None:
         """Call `callback` with every :class:`ProgramChange` (on the thread that made it)."""
         self._listeners.append(callback)
+
+    def on_files_change(self, callback: Callable[[tuple[str, ...]], None]) -> None:
+        """Call `callback` with the program names of the folder when they change (a program
+        added or removed by another program; seen by the watcher)."""
+        self._files_listeners.append(callback)
+
+    def poll_files(self) -> tuple[str, ...] | None:
+        """Look at the programs folder: the new list of names when it changed, else None."""
+        names = tuple(self.store.names())
+        if names == self._files:
+            return None
+        self._files = names
+        for cb in list(self._files_listeners):
+            cb(names)
+        return names
 
     def on_event(self, callback: Callable[[Event], None]) -> None:
         """Call `callback` (on the loop thread) with every interpreter event, in order; when a
@@ -80,15 +105,15 @@ class Session:
         """The robot with the open program's tool."""
         return self.controller.robot
 
-    def _program_changed(self, program: Program) -> None:
+    def _program_changed(self, change: DocumentChange) -> None:
         try:
-            self.controller.set_program(program)
+            self.controller.set_program(change.program)
             applied = True
         except Refused:
             applied = False  # another browser started the program meanwhile
         with self._lock:
-            self._pending = None if applied else program
-        self._publish(ProgramChange(program, applied))
+            self._pending = None if applied else change
+        self._publish(ProgramChange(change.program, applied, change.version, change.origin))
 
     def _on_event(self, event: Event) -> None:
         for cb in list(self._event_listeners):
@@ -174,7 +199,33 @@ class Session:
         """The program planned from the current configuration in the current mode."""
         return self.controller.plan_preview()
 
+    # ------------------------------------------------------------ watching the file
+    def start_watching(self, period: float = 0.5) -> None:
+        """Look at the program file every `period` [s] (a thread): a change made by another
+        program becomes a new version, shown to every front end."""
+        if self._watcher is not None:
+            return
+        self._watching.set()
+
+        def watch():
+            while self._watching.is_set():
+                try:
+                    self.document.poll()
+                    self.poll_files()
+                except Exception:  # the watcher must survive anything; the next poll retries
+                    traceback.print_exc()
+                self._stop_watching.wait(period)
+
+        self._stop_watching = threading.Event()
+        self._watcher = threading.Thread(target=watch, name="pendant-file-watch", daemon=True)
+        self._watcher.start()
+
     # ------------------------------------------------------------ closing
     def close(self) -> None:
-        """Stop the control loop."""
+        """Stop the control loop and the file watcher."""
+        if self._watcher is not None:
+            self._watching.clear()
+            self._stop_watching.set()
+            self._watcher.join(timeout=2.0)
+            self._watcher = None
         self.controller.close()

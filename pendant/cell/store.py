@@ -10,16 +10,28 @@ Nothing here imports viser.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import Refused
 from ..storage import save_text_atomic
 from .validate import program_file_name
 
-__all__ = ["ProgramStore", "MAX_PROGRAM_BYTES"]
+__all__ = ["ProgramStore", "FileStamp", "MAX_PROGRAM_BYTES"]
 
 MAX_PROGRAM_BYTES = 256 * 1024
 """Largest program accepted from an upload or the editor [bytes]."""
+
+
+@dataclass(frozen=True)
+class FileStamp:
+    """What identifies one state of a file on disk without reading it: a change of any field
+    means the file may have been changed (by us or by another program)."""
+
+    mtime_ns: int
+    size: int
+    inode: int
+    device: int
 
 
 class ProgramStore:
@@ -62,6 +74,14 @@ class ProgramStore:
     def exists(self, name) -> bool:
         return self.path(name).is_file()
 
+    def stamp(self, name) -> FileStamp | None:
+        """The :class:`FileStamp` of program `name`, or None when there is no such file."""
+        try:
+            st = os.stat(self.path(name))
+        except (FileNotFoundError, NotADirectoryError):
+            return None
+        return FileStamp(st.st_mtime_ns, st.st_size, st.st_ino, st.st_dev)
+
     def read(self, name) -> str:
         """The text of program `name`.
 
@@ -80,12 +100,27 @@ class ProgramStore:
                 return f.read()
         except UnicodeDecodeError:
             raise Refused("Program", f"{p.name} is not UTF-8 text") from None
+        except OSError as exc:
+            raise Refused("Program", f"cannot read {p.name}: {exc.strerror or exc}") from None
 
-    def write(self, name, text: str) -> Path:
-        """Save `text` as program `name` atomically (the previous version kept as ``.bak``)."""
+    def write(self, name, text: str, *, field: str = "Save") -> Path:
+        """Save `text` as program `name` atomically (the previous version kept as ``.bak``).
+
+        Raises:
+            Refused: the folder or the file cannot be written (read-only, full, ...); the
+                file on disk is then as it was.
+        """
         check_text(text)
         p = self.path(name)
-        save_text_atomic(p, text)
+        try:
+            save_text_atomic(p, text)
+        except OSError as exc:
+            reason = exc.strerror or str(exc)
+            raise Refused(
+                field,
+                f"cannot write {p.name} in {self.root}: {reason}. Nothing was changed: the "
+                "file on disk is as it was",
+            ) from None
         return p
 
     def unused_name(self, name) -> str:

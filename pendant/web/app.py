@@ -139,6 +139,7 @@ class PendantApp:
 
         self.scene.gizmo.on_update(self._gizmo_event)
         session.on_program_change(self._program_changed)
+        session.on_files_change(lambda names: self.ui.guard(self.program.show_files))
         self.controller.on_snapshot(self._render)
         session.on_event(self._on_event)
         self.controller.on_notice(self._on_notice)
@@ -146,6 +147,7 @@ class PendantApp:
         self._render(self.controller.last_snapshot)
         if run_loop:
             self.controller.start()
+            session.start_watching()  # edits made on disk by other programs
 
     def settle(self, timeout: float = 10.0) -> None:
         """Wait until the background worker has done what was asked of it (tests)."""
@@ -154,7 +156,7 @@ class PendantApp:
     def close(self) -> None:
         """Stop the control loop and the worker (the server is the caller's)."""
         self._closed = True
-        self.controller.close()
+        self.session.close()
         self._worker.shutdown(wait=True, cancel_futures=True)
 
     def _refused(self, client_id: int, field: str, reason: str) -> None:
@@ -244,6 +246,21 @@ class PendantApp:
     # ------------------------------------------------------------ program
     def _program_changed(self, change: ProgramChange) -> None:
         """The document changed (opened, taught, edited...): on the caller's thread."""
+        name = self.document.name
+        if change.origin == "disk":
+            self.ui.notify(
+                "Changed on disk",
+                f"{name} was changed by another program: version {change.version} is shown "
+                "(an edit in progress is merged with it when it is saved)",
+                level="warning",
+            )
+        elif change.origin == "disk-missing":
+            self.ui.notify(
+                "Deleted on disk",
+                f"{name} was deleted by another program; the pendant keeps its text and the "
+                "next change writes it again",
+                level="warning",
+            )
         if not change.applied:
             # another browser started the program meanwhile: the file is saved; the
             # interpreter takes the new text when the run ends

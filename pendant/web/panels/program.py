@@ -11,6 +11,7 @@ from collections.abc import Callable
 import viser
 
 from ...cell import Session, Snapshot
+from ...cell.document import Draft, EditConflict, describe, where_lines
 from ...cell.validate import clamp, finite
 from ...errors import Refused
 from ...execution import Event, ProgramPlan
@@ -95,6 +96,7 @@ class ProgramPanel:
         self.progress = gui.add_progress_bar(0.0)
         self.listing = gui.add_html("")
         with gui.add_folder("Edit program text", expand_by_default=False):
+            self.editor_status = gui.add_html("")
             self.text = gui.add_text("Text", doc.program.text, multiline=True)
             self.save = gui.add_button(
                 "Save text",
@@ -105,7 +107,10 @@ class ProgramPanel:
         with gui.add_folder("New program", expand_by_default=False):
             self.new_name = gui.add_text("File name", "", hint="e.g. cell_2.pnd")
             self.create = gui.add_button("Create", icon=viser.Icon.FILE_PLUS)
-        self._editor_base = doc.program.text
+        self.draft: Draft = doc.draft()
+        """What the editor's text is based on: the file, its version and its text then."""
+        self.last_conflict = None
+        """(modal, keep, take, replace) buttons of the latest conflict shown (tests)."""
         self.findings: tuple[Finding, ...] = ()
         """Findings shown in the listing: the preview's, or the running plan's."""
         self.cycle_time: float | None = None
@@ -120,6 +125,7 @@ class ProgramPanel:
         self.pause.on_click(ui.callback(lambda e: (c.pause(), on_change())))
         self.stop.on_click(ui.callback(lambda e: (c.stop(), on_change())))
         self.save.on_click(ui.callback(lambda e: self.save_text(e.client)))
+        self.text.on_update(ui.callback(lambda e: self.show_editor_status()))
         self.revert.on_click(ui.callback(lambda e: self.revert_text()))
         self.create.on_click(ui.callback(lambda e: self.create_program(e.client)))
         self.speed.on_update(ui.callback(lambda e: self._speed()))
@@ -177,31 +183,124 @@ class ProgramPanel:
         )
 
     # ------------------------------------------------------------ text
-    def save_text(self, client=None) -> None:
+    def editing(self) -> bool:
+        """True when the editor holds changes not saved yet."""
+        return self.text.value != self.draft.text
+
+    def save_text(self, client=None, *, force: bool = False) -> None:
+        """Save the editor's text to the file its draft was made from, merged with what
+        changed since; on a conflict, show that browser both texts (nothing is written)."""
         self.session.require_editable("Save text")
         text = self.text.value
         if not isinstance(text, str):
             raise Refused("Save text", "expected text")
-        # a browser's text area has "\n" line endings: keep the file's own
-        text = text.replace("\r\n", "\n")
-        if text and not text.endswith("\n"):
+        if text and not text.endswith(("\n", "\r")):
             text += "\n"
-        old = self.document.program.text
-        if old.count("\r\n") > old.count("\n") / 2:
-            text = text.replace("\n", "\r\n")
-        program = self.document.set_text(text)
+        draft = self.draft
+        try:
+            result = self.document.save_draft(text, draft, force=force)
+        except EditConflict as exc:
+            self._show_conflict(client, exc, text)
+            raise
+        self.draft = self.document.draft()
+        self.ui.show(self.text, self.draft.text)
+        self.show_editor_status()
+        program = result.program
         n_err = sum(f.severity == "error" for f in program.errors)
+        notes = []
+        if result.merged_with:
+            notes.append(f"merged with {describe(result.merged_with)}")
+        if not result.opened:
+            notes.append(f"the open program is {self.document.name}")
+        if n_err:
+            notes.append(f"{n_err} syntax error(s), see the listing")
         self.ui.notify(
             "Program saved",
-            f"{self.document.name}"
-            + (f": {n_err} syntax error(s), see the listing" if n_err else ""),
+            result.name + (f": {'; '.join(notes)}" if notes else ""),
             level="warning" if n_err else "success",
             client=client,
         )
 
     def revert_text(self) -> None:
-        self._editor_base = self.document.program.text
-        self.ui.show(self.text, self._editor_base)
+        """Drop the editor's changes: it shows the open program as it is now."""
+        self.draft = self.document.draft()
+        self.ui.show(self.text, self.draft.text)
+        self.show_editor_status()
+
+    def _show_conflict(self, client, exc: EditConflict, mine: str) -> None:
+        """Both texts to the browser that saved: the file now (its conflicting lines marked)
+        and, still in the editor, its own; it keeps editing, takes the file's text, or
+        replaces the file with its own."""
+        gui = client.gui if client is not None else self.server.gui
+        marked = set()
+        for a, b in exc.conflicts:
+            marked.update(range(a, max(a, b) + 1))
+        rows = []
+        for k, line in enumerate(exc.current_text.splitlines() or [""], start=1):
+            style = "background:#ffe3e3;" if k in marked else ""
+            rows.append(
+                f"<div style='white-space:pre;{style}'><span style='color:#999'>{k:>3}</span> "
+                f"{html.escape(line) or ' '}</div>"
+            )
+        code = (
+            "font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;max-height:300px;"
+            "overflow:auto;border:1px solid #ddd;border-radius:4px;background:#fcfcfc"
+        )
+        with gui.add_modal(f"Not saved: {exc.name} changed meanwhile") as modal:
+            gui.add_html(
+                "<div id='pendant-conflict' style='margin:0 0.5em;font-size:12px'>"
+                f"<p>{html.escape(exc.name)} changed since you started editing "
+                f"({html.escape(describe(exc.changed_by))}), and "
+                f"{where_lines(exc.conflicts)} changed there and in your text, so nothing "
+                "was saved.</p>"
+                f"<p><b>{html.escape(exc.name)} now</b> (the lines both changed are red):</p>"
+                f"<div style='{code}'>{''.join(rows)}</div>"
+                "<p>Your text is still in the editor.</p></div>"
+            )
+            keep = gui.add_button("Keep editing")
+            take = gui.add_button("Take the file's text (drop mine)")
+            replace = gui.add_button("Replace the file with mine", color="red")
+        self.last_conflict = (modal, keep, take, replace)
+
+        @keep.on_click
+        def _(event):
+            modal.close()
+
+        @take.on_click
+        @self.ui.callback
+        def _(event):
+            modal.close()
+            self.revert_text()
+
+        @replace.on_click
+        @self.ui.callback
+        def _(event):
+            modal.close()
+            self.ui.show(self.text, mine)
+            self.save_text(event.client, force=True)
+
+    def show_editor_status(self) -> None:
+        """Which file and version the editor's text is based on, and whether it has
+        changes not saved yet."""
+        d, doc = self.draft, self.document
+        parts = [f"<b>{html.escape(d.name)}</b> version {d.version}"]
+        if self.editing():
+            parts.append("<b style='color:#b35c00'>unsaved changes</b>")
+            if d.name != doc.name:
+                parts.append(
+                    f"<b style='color:#b35c00'>not the open program ({html.escape(doc.name)})"
+                    "</b>: Save writes to the file they were made in"
+                )
+            elif d.version != doc.version:
+                parts.append(f"the file changed since (now version {doc.version}): Save merges")
+        else:
+            parts.append("up to date")
+        content = (
+            "<div id='pendant-editor-status' style='margin:0 0.5em;font-size:11.5px;"
+            f"font-family:system-ui,sans-serif'>Editing {' · '.join(parts)}</div>"
+        )
+        if self.editor_status.content != content:
+            self.editor_status.content = content
 
     # ------------------------------------------------------------ running
     def start_at(self) -> int | None:
@@ -232,14 +331,24 @@ class ProgramPanel:
             self.ui.show(self.speed, v)
 
     # ------------------------------------------------------------ state
+    def show_files(self) -> None:
+        """The programs of the folder in the file list (one was added or removed)."""
+        with self.ui.quiet():
+            options = self._file_options()
+            if tuple(self.file.options) != options:
+                self.file.options = options
+                self.file.value = self.document.name
+
     def show_program(self, program: Program) -> None:
         """A new or changed program: file list, editor, start-line range."""
         with self.ui.quiet():
             self.file.options = self._file_options()
             self.file.value = self.document.name
-        if self.text.value == self._editor_base or self.text.value == program.text:
-            self.ui.show(self.text, program.text)
-            self._editor_base = program.text
+        if not self.editing() or self.text.value == program.text:
+            # no unsaved changes: the editor follows the program
+            self.draft = self.document.draft()
+            self.ui.show(self.text, self.draft.text)
+        self.show_editor_status()
         # until the preview is planned: the parse errors (stale findings would mislead)
         self.findings, self.cycle_time = tuple(program.errors), None
         n = max(1, len(program.lines))

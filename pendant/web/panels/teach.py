@@ -61,8 +61,9 @@ class TeachPanel:
             hint="Delete the selected point (not while a motion uses it)",
         )
         self.table = gui.add_html("")
-        self.pending: dict[int | None, tuple[str, list[float]]] = {}
-        """Touch-ups waiting for confirmation: browser id -> (name, joint values)."""
+        self.pending: dict[int | None, tuple[str, list[float], str]] = {}
+        """Touch-ups waiting for confirmation: browser id -> (name, joint values, the point's
+        line as the question showed it)."""
         self.last_modal = None
         """(modal, confirm button, cancel button) of the latest confirmation (tests)."""
         self._lock = threading.Lock()
@@ -106,10 +107,10 @@ class TeachPanel:
         return name
 
     def _ask_touch_up(self, client, name: str, values: list[float], program: Program) -> None:
-        with self._lock:
-            self.pending[None if client is None else client.client_id] = (name, values)
-        gui = client.gui if client is not None else self.gui
         old = program.lines[program.points[name].line - 1].strip()
+        with self._lock:
+            self.pending[None if client is None else client.client_id] = (name, values, old)
+        gui = client.gui if client is not None else self.gui
         with gui.add_modal(f"Touch up {name}?") as modal:
             code = "font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px"
             gui.add_html(
@@ -141,8 +142,9 @@ class TeachPanel:
         if pending is None:
             raise Refused("Touch up", "nothing to confirm")
         self.session.require_editable("Touch up")
-        name, values = pending
-        self.document.teach(name, values, touch_up=True)
+        name, values, asked = pending
+        # the point as it was shown in the question: if it changed since, nothing is replaced
+        self.document.teach(name, values, touch_up=True, expected_line=asked)
         self.ui.notify(
             "Point touched up",
             f"{name} now J({format_values(values, 3)})",
