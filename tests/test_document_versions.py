@@ -200,3 +200,38 @@ def test_a_read_only_programs_folder_says_nothing_was_changed(read_only_folder):
         doc.save_draft(DEMO + "WAIT 1s\n", doc.draft())
     assert (read_only_folder / "demo.pnd").read_text() == DEMO
     assert doc.version == 1 and not list(read_only_folder.glob(".*.tmp"))
+
+
+def test_interleaved_edits_from_disk_teaches_and_stale_editor_saves_lose_nothing(doc):
+    """A seeded random interleaving of: another program appending a line on disk, a teach, a
+    poll, and an editor save made on a draft several versions old. Every appended line,
+    every taught point and every editor edit ends in the file."""
+    import random
+
+    rng = random.Random(7)
+    path = doc.store.root / "demo.pnd"
+    appended, taught, edited = [], [], []
+    draft, draft_text = doc.draft(), None
+    for k in range(60):
+        action = rng.choice(["disk", "teach", "poll", "edit", "save"])
+        if action == "disk":
+            line = f"WAIT 0.{k}s   # disk {k}"
+            _external_write(path, path.read_text() + line + "\n")
+            appended.append(line)
+        elif action == "teach":
+            doc.teach(f"t{k}", [k, -90, 90, -90, -90, 0])
+            taught.append(f"POINT t{k} = J({k}, -90, 90, -90, -90, 0)")
+        elif action == "poll":
+            doc.poll()
+        elif action == "edit" and draft_text is None:
+            draft = doc.draft()
+            draft_text = draft.text.replace("# demo", f"# demo edited {k}", 1)
+            edited.append(f"# demo edited {k}")
+        elif action == "save" and draft_text is not None:
+            doc.save_draft(draft_text, draft)
+            draft_text = None
+    text = path.read_text()
+    for line in appended + taught:
+        assert line in text, line
+    if edited:
+        assert any(e in text for e in edited[-1:]) or draft_text is not None

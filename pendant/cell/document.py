@@ -219,9 +219,30 @@ class ProgramDocument:
         return self._new_version(parse_program(text, self.store.path(self._name)), "disk")
 
     def _commit(self, text: str, origin: str, *, field: str = "Save") -> DocumentChange:
-        """Write `text` as the new version (caller holds the lock and has taken in the disk)."""
+        """Write `text` as the new version (caller holds the lock and has taken in the disk).
+
+        The file is checked once more just before it is replaced, and read back after: a
+        change another program makes in between is never taken for ours (the next look at
+        the disk sees it), and one made just before is not overwritten.
+
+        Raises:
+            Refused: the file changed on disk while this change was being made (nothing
+                written: the change shows, the operator tries again), or cannot be written.
+        """
+        if self.store.stamp(self._name) != self._stamp:
+            raise Refused(
+                field,
+                f"{self._name} changed on disk just now (another program): nothing was "
+                "written; look at the new text and try again",
+            )
         p = self.store.write(self._name, text, field=field)
-        self._stamp = self.store.stamp(self._name)
+        stamp = self.store.stamp(self._name)
+        try:
+            ours = self.store.read(self._name) == text
+        except Refused:
+            ours = False
+        if ours:
+            self._stamp = stamp
         return self._new_version(parse_program(text, p), origin)
 
     def _publish(self, *changes: DocumentChange | None) -> None:
