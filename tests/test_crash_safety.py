@@ -1,5 +1,6 @@
 """Killing the process (SIGKILL) during repeated teach-and-save cycles never loses a program:
-the file is always a complete old or new version, parseable, and the backup is there."""
+the file is always a complete old or new version, parseable, and the backup is there; the
+temporaries a killed writer leaves are removed by the next save, so they never pile up."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import time
 from pathlib import Path
 
 from pendant.language import load_program
+from pendant.storage import save_text_atomic
 
 TEACHER = r"""
 import itertools, sys
@@ -60,8 +62,14 @@ def test_sigkill_during_teach_and_save_never_truncates(tmp_path):
         backup = Path(str(path) + ".bak")
         assert backup.exists()
         assert load_program(backup).ok
-        # no temporary files are left behind to confuse the program list
-        leftovers = [p for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
-        for p in leftovers:  # a kill between mkstemp and rename may leave one: harmless
-            assert not p.name.endswith(".pnd")
+        # a kill between creating a temporary and renaming it may leave one, of the file
+        # or of its backup, hidden and never named *.pnd; the killed writer's first save
+        # removed those of the writers killed before it: they never pile up
+        leftovers = [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")]
+        assert len(leftovers) <= 2, leftovers
+        assert all(n.startswith((".cell.pnd.", ".cell.pnd.bak.")) for n in leftovers), leftovers
     assert kills >= 5
+    # the next save removes them: no stale temporary remains
+    save_text_atomic(path, path.read_text() + "WAIT 0.1s\n")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cell.pnd", "cell.pnd.bak"]
+    assert load_program(path).ok
