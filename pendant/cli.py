@@ -24,11 +24,17 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("program", nargs="?", help="program file (.pnd) to load")
     serve.add_argument("--robot", help="robot name or URDF path (default: ur5)")
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
-    serve.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    serve.add_argument(
+        "--port",
+        type=_port,
+        default=8080,
+        help="TCP port from 0 to 65535 (default 8080; the next free one if busy; 0: any free)",
+    )
 
     exit_codes = (
         "exit status: 0 no error (warnings allowed), 1 an error finding, 2 unusable "
-        "input (missing or non-UTF-8 file, syntax error, unknown robot)"
+        "input (a missing, non-regular, over 1 MiB or non-UTF-8 file, a syntax error, an "
+        "unknown robot, a check that failed) or an output that cannot be written"
     )
     run = sub.add_parser(
         "run",
@@ -98,6 +104,17 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _port(text: str) -> int:
+    """A ``--port`` value: a whole number from 0 to 65535."""
+    try:
+        port = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a port number (0 to 65535)") from None
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{port} is not a port number (0 to 65535)")
+    return port
+
+
 def _version() -> str:
     from . import __version__
 
@@ -121,10 +138,56 @@ def _cmd_robots(args) -> int:
 
 def _cmd_check(args) -> int:
     from .check import FORMATS, check_programs, exit_code
+    from .findings import EXIT_UNUSABLE
 
     reports = check_programs(args.programs, args.robot, reduced_speed=args.t1)
-    sys.stdout.write(FORMATS[args.format](reports))
+    try:
+        _write_stdout(FORMATS[args.format](reports))
+    except BrokenPipeError:
+        raise
+    except OSError as exc:  # > /dev/full, a disk full, an I/O error
+        _drop_stdout()
+        _error(f"cannot write the report: {exc.strerror or exc}")
+        return EXIT_UNUSABLE
     return exit_code(reports)
+
+
+def _write_stdout(text: str) -> None:
+    """Write `text` to stdout and flush it, so that a write error is raised here. Written
+    as UTF-8 bytes, with the undecodable bytes of file names given back as they were
+    (surrogateescape), whatever the locale."""
+    out = sys.stdout
+    buffer = getattr(out, "buffer", None)
+    if buffer is None:  # a text stream (a test's capture): it takes text as it is
+        out.write(text)
+        out.flush()
+        return
+    out.flush()
+    buffer.write(text.encode("utf-8", errors="surrogateescape"))
+    buffer.flush()
+
+
+def _error(message: str) -> None:
+    """``pendant: error: MESSAGE`` on stderr, best effort (stderr may be unwritable too)."""
+    try:
+        print(f"pendant: error: {message}", file=sys.stderr, flush=True)
+    except OSError:
+        pass
+
+
+def _drop_stdout() -> None:
+    """Point stdout at /dev/null once it cannot be written (a full disk, a closed pipe): what
+    its buffer still holds is lost anyway, and exiting must not fail on it again."""
+    import os
+
+    try:
+        null = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(null, sys.stdout.fileno())
+        finally:
+            os.close(null)
+    except (OSError, ValueError, AttributeError):
+        pass  # not a real file (a test's capture): nothing to drop
 
 
 def _cmd_run(args) -> int:
@@ -163,14 +226,29 @@ def main(argv: list[str] | None = None) -> int:
             return serve_main(args)
         parser.error(f"unknown command {args.command}")
     except PendantError as exc:
-        print(f"pendant: error: {exc}", file=sys.stderr)
+        _error(str(exc))
         return EXIT_UNUSABLE
     except KeyboardInterrupt:
         return 130
     except BrokenPipeError:
         # the reader went away (``pendant robots | head``): stop quietly, as Unix tools do
-        import os
-
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        _drop_stdout()
         return 141
+    except OSError as exc:
+        # what the system refused (an output that cannot be written, stderr full, ...): one
+        # line, not a traceback
+        import errno
+
+        if exc.filename:
+            where = f"{exc.filename}: "
+        elif exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG, errno.EIO):
+            where = "cannot write the output: "
+        else:
+            where = ""
+        try:
+            sys.stdout.flush()
+        except OSError:
+            _drop_stdout()  # stdout was the one that failed
+        _error(f"{where}{exc.strerror or exc}")
+        return EXIT_UNUSABLE
     return EXIT_OK

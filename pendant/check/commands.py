@@ -9,6 +9,7 @@ import math
 import os
 import re
 import sys
+from pathlib import Path
 from typing import TextIO
 
 import numpy as np
@@ -17,12 +18,14 @@ from ..errors import PendantError
 from ..execution import Interpreter, plan_program
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 from ..kinematics import Robot
-from ..language import Program, load_program
+from ..language import Program, parse_program
 from ..motion import MotionOptions, Trajectory
+from ..storage import FileTooLargeError, NotARegularFileError, read_file_bounded
 from .reports import ProgramReport, format_finding
 
 __all__ = [
     "DEFAULT_ROBOT",
+    "MAX_PROGRAM_FILE_BYTES",
     "robot_spec_of",
     "open_program",
     "check_program",
@@ -32,6 +35,11 @@ __all__ = [
 
 DEFAULT_ROBOT = "ur5"
 """Robot used when neither the program (ROBOT) nor the command line (--robot) names one."""
+
+MAX_PROGRAM_FILE_BYTES = 1024 * 1024
+"""Largest program file ``pendant check`` and ``pendant run`` read [bytes]: 1 MiB, so any
+program of up to 1 MB of text is checked. (The web pendant's own limit is
+:data:`pendant.cell.MAX_PROGRAM_BYTES`.)"""
 
 
 def robot_spec_of(program: Program, robot_spec: str | None = None) -> str:
@@ -53,16 +61,24 @@ def robot_spec_of(program: Program, robot_spec: str | None = None) -> str:
 def open_program(path: str | os.PathLike, robot_spec: str | None = None):
     """Load the program at `path` and the robot it is for (see :func:`robot_spec_of`).
 
+    Only a regular file of at most :data:`MAX_PROGRAM_FILE_BYTES` is read (a FIFO or a
+    device is not even opened for reading: it could block or never end).
+
     Returns:
         (program, robot, None) when both are usable, or (program or None, None, report) with
-        a report that says why not: a missing or non-UTF-8 file, a syntax error, an unknown
-        robot (all 'unusable', exit code 2).
+        a report that says why not: a missing, unreadable, non-regular, too large or
+        non-UTF-8 file, a syntax error, an unknown robot (all 'unusable', exit code 2).
     """
     p = str(path)
     try:
-        program = load_program(path)
+        data = read_file_bounded(path, max_bytes=MAX_PROGRAM_FILE_BYTES)
+        program = parse_program(data.decode("utf-8"), Path(path))
+    except NotARegularFileError as exc:
+        return None, None, _unreadable(p, robot_spec, exc, unusable="not a regular file")
+    except FileTooLargeError as exc:
+        return None, None, _unreadable(p, robot_spec, exc, unusable="too large")
     except UnicodeDecodeError as exc:
-        line, col = _position_of_byte(path, exc.start)
+        line, col = _position_of_byte(data, exc.start)
         f = Finding(
             "syntax",
             "error",
@@ -73,9 +89,7 @@ def open_program(path: str | os.PathLike, robot_spec: str | None = None):
         )
         return None, None, ProgramReport(p, robot_spec, (f,), unusable="not UTF-8")
     except OSError as exc:
-        reason = exc.strerror or str(exc)
-        f = Finding("syntax", "error", f"cannot read the program file: {reason}", line=1, col=1)
-        return None, None, ProgramReport(p, robot_spec, (f,), unusable="unreadable")
+        return None, None, _unreadable(p, robot_spec, exc, unusable="unreadable")
     spec = robot_spec_of(program, robot_spec)
     try:
         robot = Robot.load(spec)
@@ -120,10 +134,18 @@ def check_program(
     )
 
 
-def _position_of_byte(path, offset: int) -> tuple[int, int]:
+def _unreadable(path: str, robot_spec, exc: OSError, *, unusable: str) -> ProgramReport:
+    """The report of a program file that cannot be read, saying what it is or why (the
+    finding code is the one of unreadable files, 'syntax', at line 1; the report and each
+    line of the text format name the file)."""
+    reason = exc.strerror or str(exc)
+    f = Finding("syntax", "error", f"cannot read the program file: {reason}", line=1, col=1)
+    return ProgramReport(path, robot_spec, (f,), unusable=unusable)
+
+
+def _position_of_byte(data: bytes, offset: int) -> tuple[int, int]:
     """Line and column (1-based, counting the valid characters before it) of byte `offset`."""
-    with open(path, "rb") as f:
-        head = f.read(offset).decode("utf-8", errors="replace")
+    head = data[:offset].decode("utf-8", errors="replace")
     lines = re.split(r"\r\n|\n|\r", head)
     return len(lines), len(lines[-1]) + 1
 
@@ -132,9 +154,34 @@ def _key(f: Finding):
     return (f.line or 0, f.col or 0)
 
 
-def _check_one(args):
+def _check_one(args) -> ProgramReport:
+    """:func:`check_program` that never raises: if something unexpected goes wrong (a bug,
+    a MemoryError), the report of that program says so and the others are not affected."""
     path, robot_spec, reduced_speed = args
-    return check_program(path, robot_spec, reduced_speed=reduced_speed)
+    try:
+        return check_program(path, robot_spec, reduced_speed=reduced_speed)
+    except Exception as exc:
+        return _failed(path, robot_spec, _internal_error(exc))
+
+
+def _internal_error(exc: BaseException) -> str:
+    text = f"{type(exc).__name__}: {exc}"
+    if len(text) > 300:
+        text = text[:300] + "..."
+    return f"internal error while checking this program (please report it): {text}"
+
+
+_CRASHED = (
+    "the process checking this program ended abruptly (killed, or out of memory): "
+    "nothing could be reported for it"
+)
+
+
+def _failed(path: str, robot_spec, message: str, *, unusable: str = "internal error"):
+    """The report of a program whose check went wrong: an error at line 1 saying what (the
+    finding code is the one of unreadable files, 'syntax')."""
+    f = Finding("syntax", "error", message, line=1, col=1)
+    return ProgramReport(str(path), robot_spec, (f,), unusable=unusable)
 
 
 def check_programs(
@@ -142,18 +189,51 @@ def check_programs(
 ) -> list[ProgramReport]:
     """Check several programs (see :func:`check_program`), in parallel processes when there
     are several: `jobs` of them (default: one per core). Reports come in the order of
-    `paths`."""
-    paths = [str(p) for p in paths]
+    `paths`, one for each, always: a program whose check fails unexpectedly gets a report
+    saying so ('internal error'), and so does one whose worker process dies (it is checked
+    again alone, in a process of its own, so that the others are unaffected)."""
+    tasks = [(str(p), robot_spec, reduced_speed) for p in paths]
     jobs = jobs or os.cpu_count() or 1
-    if len(paths) <= 1 or jobs <= 1:
-        return [check_program(p, robot_spec, reduced_speed=reduced_speed) for p in paths]
+    if len(tasks) <= 1 or jobs <= 1:
+        return [_check_one(t) for t in tasks]
     # imported here: multiprocessing costs 20 ms of start-up, needless for one program
     from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
 
-    with ProcessPoolExecutor(max_workers=min(jobs, len(paths))) as pool:
-        return list(
-            pool.map(_check_one, [(p, robot_spec, reduced_speed) for p in paths], chunksize=1)
-        )
+    reports: list[ProgramReport | None] = [None] * len(tasks)
+    try:
+        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
+            futures = [pool.submit(_check_one, t) for t in tasks]
+            for i, future in enumerate(futures):
+                try:
+                    reports[i] = future.result()
+                except BrokenProcessPool:
+                    pass  # a worker died: which program killed it is found out below
+                except Exception as exc:  # e.g. a report that could not be sent back
+                    reports[i] = _failed(tasks[i][0], robot_spec, _internal_error(exc))
+    except OSError:
+        pass  # no worker process could be started: the rest is checked below, one by one
+    return [
+        report if report is not None else _check_alone(task)
+        for report, task in zip(reports, tasks, strict=True)
+    ]
+
+
+def _check_alone(task) -> ProgramReport:
+    """Check one program in a worker process of its own: if that process dies, only this
+    program's report says so."""
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        with ProcessPoolExecutor(max_workers=1) as pool:
+            return pool.submit(_check_one, task).result()
+    except BrokenProcessPool:
+        return _failed(task[0], task[1], _CRASHED, unusable="checker crashed")
+    except OSError:
+        return _check_one(task)  # no process can be started: check it here
+    except Exception as exc:
+        return _failed(task[0], task[1], _internal_error(exc))
 
 
 # ---------------------------------------------------------------- pendant run --headless

@@ -5,8 +5,9 @@ the exit status it means."""
 from __future__ import annotations
 
 import json
+import re
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 
@@ -103,11 +104,22 @@ def format_json(reports) -> str:
     return json.dumps(doc, indent=2) + "\n"
 
 
+# characters XML 1.0 cannot hold at all (C0 controls but tab and newlines, lone surrogates
+# such as a file name's undecodable bytes, U+FFFE/U+FFFF)
+_NOT_XML = re.compile("[^\t\n\r\u0020-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _xml(text: str) -> str:
+    """`text` with each character XML cannot hold written as a Python escape (``\\x01``)."""
+    return _NOT_XML.sub(lambda m: ascii(m.group())[1:-1], text)
+
+
 def format_junit(reports) -> str:
     """JUnit XML: a test suite per program, a failing test case per error finding (warnings as
-    passing cases with their message in system-out), a passing 'plan' case when clean."""
+    passing cases with their message in system-out), a passing 'plan' case when clean. Always
+    well-formed: characters XML cannot hold (in a file name, say) are written escaped."""
     suites = ET.Element("testsuites", name="pendant check")
-    for r in reports:
+    for r in map(_xml_safe, reports):
         errors = [f for f in r.findings if f.severity == "error"]
         suite = ET.SubElement(
             suites,
@@ -137,6 +149,11 @@ def format_junit(reports) -> str:
                 ET.SubElement(case, "system-out").text = text
     ET.indent(suites)
     return ET.tostring(suites, encoding="unicode", xml_declaration=True) + "\n"
+
+
+def _xml_safe(r: ProgramReport) -> ProgramReport:
+    findings = tuple(replace(f, message=_xml(f.message), code=_xml(f.code)) for f in r.findings)
+    return replace(r, path=_xml(r.path), findings=findings)
 
 
 FORMATS = {"text": format_text, "json": format_json, "junit": format_junit}
