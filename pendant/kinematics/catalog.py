@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from functools import cache
@@ -27,8 +28,18 @@ from importlib import metadata
 from pathlib import Path
 
 from ..errors import RobotLoadError
+from ..storage import file_kind
 
-__all__ = ["RobotSpec", "available_robots", "resolve_robot", "resolve_package_uri", "robots_dirs"]
+__all__ = [
+    "RobotSpec",
+    "available_robots",
+    "resolve_robot",
+    "resolve_package_uri",
+    "robots_dirs",
+    "MESH_SUFFIXES",
+    "mesh_file_problem",
+    "MESH_RULE",
+]
 
 _ERD_PREFIX = "example-robot-data:"
 
@@ -181,3 +192,29 @@ def resolve_package_uri(uri: str, urdf_path: Path) -> Path:
         uri = uri[len("file://") :]
     p = Path(uri)
     return p if p.is_absolute() else (urdf_path.parent / p)
+
+
+MESH_SUFFIXES = (".stl", ".dae", ".obj", ".ply", ".off", ".glb", ".gltf")
+"""The mesh files pendant draws (in any letter case): the 3D formats trimesh reads."""
+
+MESH_RULE = "a mesh must be a regular file named *" + ", *".join(MESH_SUFFIXES)
+"""What :func:`mesh_file_problem` accepts, in words, for messages."""
+
+
+def mesh_file_problem(path: Path) -> str | None:
+    """Why the file at `path` cannot be drawn as a robot mesh, or None when it can be: it
+    must exist, be a regular file (a FIFO or a device could block or never end) and have one
+    of :data:`MESH_SUFFIXES` (anything else, ``/etc/passwd`` say, is not read at all).
+    Returns 'not found' for a missing file, else a phrase such as 'is a FIFO (named pipe),
+    not a regular file', to follow the file's name."""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        return "not found"
+    except OSError as exc:
+        return f"cannot be read: {exc.strerror or exc}"
+    if not stat.S_ISREG(st.st_mode):
+        return f"is {file_kind(st.st_mode)}, not a regular file"
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        return "is not a mesh file pendant reads"
+    return None

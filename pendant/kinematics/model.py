@@ -262,17 +262,38 @@ class Robot:
         return self._definition.mesh_paths()
 
     def check_meshes(self) -> None:
-        """Raise if a visual mesh of the URDF cannot be found (the kinematics do not need
-        them; drawing the robot does).
+        """Raise if a visual mesh of the URDF cannot be drawn: it is missing, or it is not a
+        mesh file pendant reads (see :func:`~pendant.kinematics.catalog.mesh_file_problem`:
+        a regular file with a mesh suffix; ``/etc/passwd`` or a FIFO is refused). The
+        kinematics do not need meshes; drawing the robot does.
 
         Raises:
-            RobotLoadError: naming the URDF, the mesh URIs and where they were looked for.
+            RobotLoadError: naming the URDF, the mesh URIs, the files they resolve to and
+                what is wrong with each.
         """
-        missing = [
-            (uri, path)
+        import os
+
+        from .catalog import MESH_RULE, mesh_file_problem
+
+        problems = [
+            (uri, path, mesh_file_problem(path))
             for uri, path in zip(self.mesh_uris, self.mesh_paths(), strict=True)
-            if not path.is_file()
         ]
+        unusable = [
+            (uri, path, why) for uri, path, why in problems if why not in (None, "not found")
+        ]
+        if unusable:
+            listed = "; ".join(
+                f"{uri} resolves to {os.path.realpath(path)}, which {why}"
+                for uri, path, why in unusable[:5]
+            )
+            more = f" and {len(unusable) - 5} more" if len(unusable) > 5 else ""
+            raise RobotLoadError(
+                f"{self.urdf_path}: {len(unusable)} mesh file(s) cannot be drawn: {listed}{more} "
+                f"({MESH_RULE})",
+                spec=self.name,
+            )
+        missing = [(uri, path) for uri, path, why in problems if why == "not found"]
         if missing:
             listed = "; ".join(f"{uri} (looked for {path})" for uri, path in missing[:5])
             more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""

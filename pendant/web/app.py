@@ -39,6 +39,7 @@ from ..execution import Event, ProgramPlan
 from ..kinematics import Robot
 from ..language import Program
 from ..motion import Trajectory
+from .address import free_port
 from .callbacks import Ui
 from .panels.jog import JogPanel
 from .panels.plots import PlotsPanel
@@ -447,12 +448,20 @@ def serve_main(args) -> int:
         except Refused:
             pass
     robot = Robot.load(spec)
+    robot.check_meshes()  # a missing mesh, or /etc/passwd as one: a clear error, no server
     geometry = os.environ.get("PENDANT_MESHES", "visual")
     if geometry not in ("visual", "collision"):
         geometry = "visual"
     port = int(args.port)
-    server = viser.ViserServer(host=host, port=port, label="pendant", verbose=False)
-    app = PendantApp(server, robot, store, name, geometry=geometry, host=host)
+    # bindable before viser tries (it would hang on a port it cannot bind)
+    server = viser.ViserServer(
+        host=host, port=free_port(host, port), label="pendant", verbose=False
+    )
+    try:
+        app = PendantApp(server, robot, store, name, geometry=geometry, host=host)
+    except BaseException:
+        server.stop()
+        raise
     actual = server.get_port()
     shown_host = "localhost" if host in ("0.0.0.0", "::") else host
     note = f" (port {port} was busy)" if port not in (0, actual) else ""

@@ -11,6 +11,7 @@ axes (no yourdfpy scene-graph update). That is about five times cheaper than
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from dataclasses import dataclass
 from functools import partial
@@ -20,8 +21,9 @@ import numpy as np
 import trimesh
 import viser
 
+from ..errors import RobotLoadError
 from ..kinematics import Robot
-from ..kinematics.catalog import resolve_package_uri
+from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
 from ..transforms import quaternion_from_rotation
 
 __all__ = ["RobotMeshes", "TINT_COLORS"]
@@ -58,6 +60,13 @@ class RobotMeshes:
             much lighter, used by the browser tests); falls back to the visual meshes when the
             URDF has no collision geometry.
         tint: Also build the tinted copy used by :meth:`set_tint`.
+
+    Raises:
+        RobotLoadError: a mesh of the URDF is not a mesh file pendant reads (a FIFO, a
+            device, ``/etc/passwd``: see :func:`~pendant.kinematics.catalog.mesh_file_problem`)
+            or cannot be parsed; the message names the URDF and the mesh. (A missing mesh
+            is left out of the drawing, as yourdfpy does; :meth:`Robot.check_meshes` refuses
+            those of the visual geometry before a server is started.)
     """
 
     def __init__(
@@ -69,8 +78,6 @@ class RobotMeshes:
         geometry: str = "visual",
         tint: bool = True,
     ):
-        import yourdfpy
-
         if geometry not in ("visual", "collision"):
             raise ValueError(f"geometry must be 'visual' or 'collision', got {geometry!r}")
         self._server = server
@@ -87,9 +94,12 @@ class RobotMeshes:
             return
         path = Path(robot.urdf_path)
         collision = geometry == "collision"
-        handler = partial(_resolve, urdf_path=path)
-        urdf = yourdfpy.URDF.load(
+        asked: list[str] = []  # the mesh URIs yourdfpy asked for, the last one last
+        handler = partial(_resolve, urdf_path=path, spec=robot.name, asked=asked)
+        urdf = _load_urdf(
             path,
+            asked,
+            robot.name,
             build_scene_graph=not collision,
             load_meshes=not collision,
             build_collision_scene_graph=collision,
@@ -98,8 +108,13 @@ class RobotMeshes:
         )
         scene = urdf.collision_scene if collision else urdf.scene
         if collision and (scene is None or not scene.geometry):
-            urdf = yourdfpy.URDF.load(
-                path, build_scene_graph=True, load_meshes=True, filename_handler=handler
+            urdf = _load_urdf(
+                path,
+                asked,
+                robot.name,
+                build_scene_graph=True,
+                load_meshes=True,
+                filename_handler=handler,
             )
             scene, collision = urdf.scene, False
         self._joints = _joints(urdf, robot)
@@ -201,8 +216,36 @@ class RobotMeshes:
         return self._tint_level
 
 
-def _resolve(fname: str, *, urdf_path: Path) -> str:
-    return str(resolve_package_uri(fname, urdf_path))
+def _resolve(fname: str, *, urdf_path: Path, spec: str, asked: list[str]) -> str:
+    """The file yourdfpy is to read for mesh URI `fname`, once it is known to be a mesh file
+    pendant reads (a missing one is returned as it is: yourdfpy leaves it out)."""
+    asked.append(fname)
+    p = resolve_package_uri(fname, urdf_path)
+    why = mesh_file_problem(p)
+    if why not in (None, "not found"):
+        raise RobotLoadError(
+            f"{urdf_path}: mesh {fname} resolves to {os.path.realpath(p)}, which {why} "
+            f"({MESH_RULE})",
+            spec=spec,
+        )
+    return str(p)
+
+
+def _load_urdf(path: Path, asked: list[str], spec: str, **options):
+    """yourdfpy's URDF with its meshes; a mesh that trimesh cannot parse is a
+    RobotLoadError naming it (the last one asked for), not the parser's exception."""
+    import yourdfpy
+
+    try:
+        return yourdfpy.URDF.load(path, **options)
+    except RobotLoadError:
+        raise
+    except Exception as exc:
+        mesh = f"mesh {asked[-1]}" if asked else "its geometry"
+        raise RobotLoadError(
+            f"{path}: {mesh} cannot be read: {type(exc).__name__}: {str(exc)[:200]}",
+            spec=spec,
+        ) from exc
 
 
 def _qmul(a, b) -> tuple[float, float, float, float]:
