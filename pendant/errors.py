@@ -111,9 +111,11 @@ class UnreachableError(PendantError):
         self.position_error = float(position_error)
         self.orientation_error = float(orientation_error)
         self.best_q = best_q
+        # a target 1e200 m away is not worth 200 digits of millimetres
+        dp = self.position_error
+        shown = f"{dp * 1e3:.3f} mm" if dp < 1e3 else f"{dp:.4g} m"
         super().__init__(
-            f"{message} (residual {self.position_error * 1e3:.3f} mm, "
-            f"{math.degrees(self.orientation_error):.3f} deg)"
+            f"{message} (residual {shown}, {math.degrees(self.orientation_error):.3f} deg)"
         )
 
 

@@ -202,6 +202,21 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt):
     """LIN and CIRC: the TCP on a path through targets given as poses or taught joints."""
     line, col = st.line, st.col
     targets = [resolve_target(robot, program, t, q, line) for t in st.targets]
+    for written, (kind, value) in zip(st.targets, targets, strict=True):
+        if kind == "X":
+            # a pose the arm cannot get near: no path to sample (1e200 m would not fit)
+            try:
+                robot.check_reach(value)
+            except UnreachableError as exc:
+                raise ResolveError(
+                    Finding(
+                        "unreachable",
+                        "error",
+                        f"{st.kind} target out of reach: {exc}",
+                        line=line,
+                        col=written.col,
+                    )
+                ) from None
     poses = [robot.fk(v) if k == "J" else v for k, v in targets]
     try:
         if st.kind == "LIN":

@@ -142,3 +142,10 @@ class Chain:
             for j in range(2, model.njoints)
         )
         return reach + float(np.linalg.norm(model.frames[self.frame_id].placement.translation))
+
+    def distance_bound(self) -> float:
+        """An upper bound of the TCP's distance from the base origin [m] at any joint values,
+        the travel of prismatic joints not counted: every joint placement (the first one
+        too) and the TCP's placement laid end to end."""
+        first = float(np.linalg.norm(self.model.jointPlacements[1].translation))
+        return first + self.reach_bound()

@@ -24,6 +24,7 @@ from .chain import Chain
 from .checks import check_q, check_transform, check_twist
 from .differential import damped_solve, rate_limited
 from .ik import IkPathResult, IkSolver, make_solver
+from .ik.base import distance_from_base
 from .joints import Joints
 from .loading import RobotDefinition, load_definition
 from .singularity import Singularity, measure_singularity, six_axis_measures
@@ -247,6 +248,14 @@ class Robot:
         return self._curvature_bound
 
     @property
+    def reach_bound(self) -> float:
+        """[m] An upper bound of the TCP's distance from the base origin at any joint values
+        within the limits (the joint and TCP placements end to end, plus the travel of the
+        prismatic joints). Inverse kinematics refuses a target farther than this (plus the
+        1e-6 m tolerance) before any arithmetic."""
+        return self._solver.reach
+
+    @property
     def solver(self) -> IkSolver:
         """The inverse kinematics of this TCP (closed form or numeric)."""
         return self._solver
@@ -435,12 +444,21 @@ class Robot:
         (UR family, spherical-wrist arms), Newton-Raphson with damped least squares otherwise,
         from the seed first and then from random restarts.
 
+        Every answer is verified: forward kinematics at the returned joint values puts the
+        TCP within 1e-6 m and 1e-6 rad of `T_target` (position only below six axes), or
+        there is no answer. A target farther from the base than :attr:`reach_bound` is
+        unreachable without any computation, however far (1e200 m, the largest float); tiny
+        coordinates (1e-300 m, subnormals) are ordinary numbers, solved as a position that
+        close to the base origin is; non-finite ones are invalid.
+
         Args:
             T_target: ``T_base_tcp`` (4x4) [m].
             seed: Joint values to stay near (default :attr:`home`).
             restarts: Random restarts allowed when the seed does not converge.
 
         Raises:
+            InvalidInputError: `T_target` is not a finite 4x4 pose (or `seed` not finite
+                joint values).
             UnreachableError: no solution within the joint limits; carries the residual.
         """
         T = check_transform(T_target, "T_target")
@@ -453,7 +471,8 @@ class Robot:
     def ik_solutions(self, T_target, *, seeds: int = 200) -> list[np.ndarray]:
         """The distinct solutions (branches) for `T_target` within limits: all of them for a
         closed-form arm, those found from `seeds` random seeds otherwise. Each branch appears
-        once (joint values differing by 2 pi count as the same branch); sorted."""
+        once (joint values differing by 2 pi count as the same branch); sorted. Each is
+        verified as :meth:`ik`'s answer is; none for a target beyond :attr:`reach_bound`."""
         return self._solver.solutions(check_transform(T_target, "T_target"), seeds=seeds)
 
     def ik_path(self, T_path, seed) -> IkPathResult:
@@ -463,7 +482,9 @@ class Robot:
         Closed-form arms solve all samples at once and follow, sample to sample, the branch
         nearest to the previous one; other arms use Newton from the previous sample. Revolute
         joints are unwrapped along the path (no 2 pi jumps). The path stops at the first sample
-        without a solution within limits.
+        without a solution within limits. Every sample returned is verified as :meth:`ik`'s
+        answer is (closed forms: by a vectorised forward kinematics, about 0.5 us a sample);
+        a sample beyond :attr:`reach_bound` ends the path as 'unreachable'.
 
         Args:
             T_path: (N, 4, 4) TCP poses [m].
@@ -474,7 +495,30 @@ class Robot:
             raise InvalidInputError("expected finite (N, 4, 4) poses", argument="T_path")
         return self._solver.solve_path(T_path, self.check_q(seed, "seed"))
 
+    def check_reach(self, T_target, argument: str = "T_target") -> np.ndarray:
+        """`T_target` as a checked 4x4 pose whose position is within :attr:`reach_bound` of
+        the base (a pose within it may still be out of reach: :meth:`ik` says).
+
+        Raises:
+            InvalidInputError: not a finite 4x4 pose.
+            UnreachableError: farther from the base than the arm reaches.
+        """
+        T = check_transform(T_target, argument)
+        if self._solver.beyond_reach(T):
+            raise self._beyond_reach(T)
+        return T
+
+    def _beyond_reach(self, T) -> UnreachableError:
+        distance = distance_from_base(T)
+        return UnreachableError(
+            f"{self.name}: the target is {distance:.6g} m from the base, beyond the arm's "
+            f"reach ({self.reach_bound:.3f} m at most)",
+            position_error=distance - self.reach_bound,
+        )
+
     def _unreachable(self, T, seed) -> UnreachableError:
+        if self._solver.beyond_reach(T):
+            return self._beyond_reach(T)  # without a best attempt: the answer is known
         numeric = getattr(self._solver, "numeric", self._solver)
         best, dp, dr = numeric.best_attempt(T, seed)
         return UnreachableError(

@@ -1,21 +1,31 @@
 """The :class:`~pendant.kinematics.ik.base.IkSolver` interface over a recognised closed
 form (:mod:`pendant.kinematics.ik.closed_form`): joint limits, the branch nearest a seed,
-and branch following along a path."""
+and branch following along a path.
+
+Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
+single pose (about 1 us), the closed form's vectorised product of exponentials for a path
+(about 0.5 us a sample). Where the closed form's answer misses the target by more than
+1e-6 m or 1e-6 rad (it never has within the reach; it is the guard against numerical
+trouble), Newton from that answer decides."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from ..joints import Joints
-from .base import IkPathResult, IkSolver
+from .base import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, IkPathResult, IkSolver
 from .closed_form import ClosedFormIK
 from .numeric import NumericSolver, distinct_branches
 
 __all__ = ["ClosedFormSolver"]
 
 _TWO_PI = 2.0 * math.pi
+_forward_kinematics = pin.forwardKinematics
+_frame_placement = pin.updateFramePlacement
+_dist = math.dist
 
 
 class ClosedFormSolver(IkSolver):
@@ -33,34 +43,85 @@ class ClosedFormSolver(IkSolver):
         self.family = closed_form.family
         self.joints = joints
         self.numeric = numeric
+        self.reach = numeric.reach
+        self._chain = numeric.chain
+        self._model = numeric.chain.model
+        self._frame_id = numeric.chain.frame_id
+        self._limits = closed_form.limits(joints.lower_list, joints.upper_list, joints.seed_weights)
 
     def solve(self, T, seed, *, restarts: int = 0, max_iterations: int = 0):
-        # the closed form is exact (checked against Pinocchio when it was recognised): no
-        # residual check here
         j = self.joints
-        q = self.closed_form.nearest(T, seed.tolist(), j.lower_list, j.upper_list, j.seed_weights)
+        q = self.closed_form.nearest(T, seed.tolist(), self._limits)
         if q is None:
             return None
-        # the limits were widened by 1e-9 for the search: clamp back onto them
-        return np.array(
+        # the limits were widened by 1e-9 for the search: clamp back onto them (no strict=:
+        # it costs 0.15 us, a tenth of the verification below)
+        q = np.array(
             [
                 lo if v < lo else hi if v > hi else v
-                for v, lo, hi in zip(q, j.lower_exact, j.upper_exact, strict=True)
+                for v, lo, hi in zip(q, j.lower_exact, j.upper_exact)  # noqa: B905
             ]
         )
+        # verified by one Pinocchio FK (NumericSolver.verified, inlined: this is the hot
+        # path): sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
+        model, data = self._model, self._chain.data
+        _forward_kinematics(model, data, q)
+        h = _frame_placement(model, data, self._frame_id).homogeneous
+        if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+            return q
+        if self.numeric.residual(q, T) is not None:
+            return q
+        return self._newton_from(q, T, seed)
 
     def solutions(self, T, *, seeds: int = 0) -> list[np.ndarray]:
         found = []
         for row in self.closed_form.solutions(T):
             if np.all(np.isfinite(row)):
                 q = self.joints.nearest_equivalent(row, self.joints.home)
-                if q is not None and self.numeric.residual(q, T) is not None:
+                if q is not None and self.numeric.verified(q, T):
                     found.append(q)
         return distinct_branches(found, self.joints)
 
     def solve_path(self, T_path, seed) -> IkPathResult:
         if len(T_path) <= 1:
             return self.numeric.solve_path(T_path, seed)
+        res = self._follow_branches(T_path, seed)
+        k = self._first_missed(res.q, T_path)
+        if k is None:
+            return res
+        # the closed form missed sample k: Newton takes the path on from the sample before
+        rest = self.numeric.solve_path(T_path[k:], res.q[k - 1] if k else seed)
+        return IkPathResult(
+            np.concatenate([res.q[:k], rest.q]),
+            failed_at=None if rest.failed_at is None else k + rest.failed_at,
+            reason=rest.reason,
+            joint=rest.joint,
+            residual=rest.residual,
+        )
+
+    def _newton_from(self, q, T, seed) -> np.ndarray | None:
+        """Newton from the closed form's answer `q`, which missed `T`: its converged answer
+        within the limits nearest `seed`, or None."""
+        q = self.numeric.newton(T, q, 30)
+        return None if q is None else self.joints.nearest_equivalent(q, seed)
+
+    def _first_missed(self, Q: np.ndarray, T_path: np.ndarray) -> int | None:
+        """Index of the first of the joint values `Q` (K, 6) whose TCP is not within the
+        tolerance of its target pose in `T_path`, or None."""
+        if not len(Q):
+            return None
+        T = self.closed_form.forward(Q)
+        K = len(Q)
+        dp = T[:, :3, 3] - T_path[:K, :3, 3]
+        dR = T[:, :3, :3] - T_path[:K, :3, :3]
+        # |dR|_F / sqrt(2) is the angle for small angles, as in NumericSolver.residual
+        missed = (np.einsum("ki,ki->k", dp, dp) > POSITION_TOLERANCE**2) | (
+            np.einsum("kij,kij->k", dR, dR) > 2.0 * ORIENTATION_TOLERANCE**2
+        )
+        return int(np.argmax(missed)) if missed.any() else None
+
+    def _follow_branches(self, T_path, seed) -> IkPathResult:
+        """The closed form's solutions along the path, on one branch where it can."""
         Q = self.closed_form.solutions_batch(T_path)  # (N, B, n), NaN: no such branch
         N, B, n = Q.shape
         two_pi = _TWO_PI

@@ -5,21 +5,47 @@ limits; it is immutable and safe to call from several threads. :class:`IkSolver`
 three questions a teach pendant asks: the solution nearest a seed (a target), every branch
 (the arm configurations of a pose), and a continuous solution along a sampled path (LIN,
 CIRC). The closed forms (UR, spherical wrist) and the numeric solver answer all three.
+
+Every answer is verified before a solver returns it: the TCP at the returned joint values is
+within :data:`POSITION_TOLERANCE` and :data:`ORIENTATION_TOLERANCE` of the target (Newton
+stops only on such a residual; a closed-form answer is checked by forward kinematics). A
+target farther from the base than the arm's :attr:`IkSolver.reach` has no solution, and no
+solver computes with it: that keeps absurd positions (1e200 m) away from the arithmetic.
 """
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["IkSolver", "IkPathResult", "IK_TOLERANCE"]
+__all__ = [
+    "IkSolver",
+    "IkPathResult",
+    "IK_TOLERANCE",
+    "POSITION_TOLERANCE",
+    "ORIENTATION_TOLERANCE",
+    "distance_from_base",
+]
 
 IK_TOLERANCE = 1e-9
 """Newton iterations stop when the pose error (the norm of log6 of the error transform, m and
 rad together; the position alone below six axes) is under this. Solutions are accepted within
 1e-6 m and 1e-6 rad."""
+
+POSITION_TOLERANCE = 1e-6
+"""[m] Largest TCP position error of an accepted solution."""
+ORIENTATION_TOLERANCE = 1e-6
+"""[rad] Largest TCP orientation error of an accepted solution (full-pose arms)."""
+
+
+def distance_from_base(T: np.ndarray) -> float:
+    """|p| [m] of the translation of a 4x4 pose, without overflow (inf only when |p| itself
+    exceeds the largest float)."""
+    x, y, z = T[:3, 3].tolist()
+    return math.hypot(x, y, z)
 
 
 @dataclass(frozen=True)
@@ -35,7 +61,8 @@ class IkPathResult:
     joint: int | None = None
     """Index of the joint whose limit the path leaves ('joint-limit')."""
     residual: float = 0.0
-    """Position error of the best attempt at the failing sample [m]."""
+    """Position error of the best attempt at the failing sample [m] (beyond the reach: how
+    far beyond it the sample is, a lower bound of any attempt's error)."""
 
 
 class IkSolver(ABC):
@@ -45,6 +72,14 @@ class IkSolver(ABC):
 
     family: str
     """'ur', 'spherical-wrist' (closed forms) or 'numeric'."""
+    reach: float
+    """[m] An upper bound of the TCP's distance from the base origin at any joint values
+    within the limits."""
+
+    def beyond_reach(self, T: np.ndarray) -> bool:
+        """True when the position of the pose `T` is farther from the base than
+        :attr:`reach` plus :data:`POSITION_TOLERANCE`: no solution can be accepted there."""
+        return distance_from_base(T) > self.reach + POSITION_TOLERANCE
 
     @abstractmethod
     def solve(

@@ -60,6 +60,21 @@ Every returned row reproduces the pose, singular or not.  Where the IK has a con
 split of q4 / q6 (decided by rounding); on a UR, whose axes 2, 3, 4 and 6 are then all
 parallel, the sum q2 + q3 + q4 is chosen to put the elbow mid-range (two choices, one per
 wrist row).  At the shoulder and elbow singularities the two branches coincide.
+
+Targets
+-------
+No target gets near the arithmetic with numbers that could overflow.  A TCP position
+farther from the base origin than :attr:`ClosedFormIK.reach` (the joint origins and the TCP
+laid end to end, about 1 m) plus 1e-6 m has no branch: :meth:`ClosedFormIK.solutions` gives
+NaN rows and :meth:`ClosedFormIK.nearest` None, decided by comparing the squared distance
+with the squared reach in floats (a coordinate of 1e200 m squares to inf, which compares as
+far; nothing is raised).  Everything within the reach is of the size of the arm, so no
+intermediate result overflows.  Tiny coordinates (1e-300 m, subnormals down to 5e-324 m)
+are ordinary numbers: added to the arm's dimensions they vanish in rounding (a square of
+one underflows to zero), so a position that close to the base origin is solved as the
+origin itself, which it is within 1e-300 m.  Non-finite poses give NaN
+(:class:`~pendant.kinematics.model.Robot` refuses them before).  The caller verifies every
+answer by forward kinematics (:class:`~pendant.kinematics.ik.analytic.ClosedFormSolver`).
 """
 
 from __future__ import annotations
@@ -69,6 +84,8 @@ from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
 import pinocchio as pin
+
+from .base import POSITION_TOLERANCE
 
 __all__ = ["ClosedFormIK", "recognise"]
 
@@ -109,6 +126,9 @@ class ClosedFormIK:
             axis, shape (6,).  ``q = q_home + q_sign * canonical angle``.
         base_rotation: Rotation [-] (3, 3) from the canonical frame to the base frame.
         base_origin: Origin [m] (3,) of the canonical frame (on axis 1) in the base frame.
+        reach: [m] The distance of the first joint origin from the base, of each joint
+            origin from the next and of the last from the TCP, summed: the TCP is never
+            farther from the base (each of these distances is fixed in one link).
     """
 
     family: str
@@ -121,7 +141,6 @@ class ClosedFormIK:
         self.base_rotation = np.array(R_base, dtype=float)
         self.base_origin = np.array(p_base, dtype=float)
         self._flip = bool((self.q_sign < 0).any())
-        self._home_sign = None  # (q_home_i, q_sign_i) as floats, for nearest()
         # q = q_home + sign * angle = pi - y with y = (pi - q_home + 6 pi) - sign * angle, and
         # y mod 2 pi by fmod (exact for y >= 0): y > 0 because |angle| <= 5 pi (see _finish)
         self._wrap_c = _PI - self.q_home + 3.0 * _TAU
@@ -134,7 +153,22 @@ class ClosedFormIK:
             self._rot = np.eye(4)
             self._rot[:3, :3] = self.base_rotation.T
         self._s = tuple(float(v) for v in const)
-        self._screw = screw  # (dirs (6,3), points (6,3), M0 (4,4)) at q = 0, base frame
+        dirs, pts, M0 = screw  # axes (6, 3), points on them (6, 3) [m], TCP (4, 4); q = 0
+        links = np.diff(np.vstack([np.zeros(3), pts, M0[:3, 3]]), axis=0)
+        self.reach = float(np.sum(np.linalg.norm(links, axis=1)))
+        far = self.reach + POSITION_TOLERANCE
+        self._far = far  # [m] a target farther from the base has no solution
+        self._far2 = far * far
+        # forward(): exp(S_i q_i) = [I + s K + (1 - c) K^2, -(s K + (1 - c) K^2) p] for the
+        # unit axis k_i (K its cross-product matrix) through the point p_i
+        K = np.zeros((6, 3, 3))
+        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -dirs[:, 2], dirs[:, 1], -dirs[:, 0]
+        K -= K.transpose(0, 2, 1)
+        K2 = K @ K
+        self._fk_rot = np.concatenate([K, K2], axis=2)  # (6, 3, 6): [K | K^2]
+        Kp, K2p = np.einsum("kij,kj->ki", K, pts), np.einsum("kij,kj->ki", K2, pts)
+        self._fk_shift = np.stack([Kp, K2p], axis=2)  # (6, 3, 2): [K p | K^2 p]
+        self._fk_tcp = np.array(M0[:3, :], dtype=float)  # (3, 4)
 
     def __repr__(self) -> str:
         return f"ClosedFormIK(family={self.family!r}, frame_id={self.frame_id})"
@@ -165,7 +199,18 @@ class ClosedFormIK:
             a *= self._sign48
         return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
 
-    def nearest(self, T_base_tcp: np.ndarray, seed, lower, upper, weights) -> list[float] | None:
+    def limits(self, lower, upper, weights) -> tuple:
+        """The joint limits and distance weights as :meth:`nearest` takes them (made once
+        by the caller: preparing them on every call cost 0.65 us).
+
+        Args:
+            lower, upper, weights: sequences of 6 floats [rad]; the distance to a seed is
+                ``sum((w_i (q_i - seed_i))^2)``.
+        """
+        home, sign = self.q_home.tolist(), self.q_sign.tolist()
+        return tuple(zip(home, sign, lower, upper, weights, strict=True))
+
+    def nearest(self, T_base_tcp: np.ndarray, seed, limits: tuple) -> list[float] | None:
         """The solution nearest `seed` within the limits, each joint shifted by whole turns
         to be nearest its seed value; None when no branch fits the limits.
 
@@ -173,21 +218,12 @@ class ClosedFormIK:
         8 x 6 arrays is larger than the arithmetic).
 
         Args:
-            seed, lower, upper, weights: sequences of 6 floats [rad]; the distance is
-                ``sum((w_i (q_i - seed_i))^2)``.
+            seed: 6 floats [rad].
+            limits: From :meth:`limits`.
         """
         out = self._angles(T_base_tcp)
         if out is None:
             return None
-        hs = self._home_sign
-        if hs is None:
-            hs = self._home_sign = tuple(
-                zip(self.q_home.tolist(), self.q_sign.tolist(), strict=True)
-            )
-        joints = [
-            (h, sg, s0, lo, hi, w)
-            for (h, sg), s0, lo, hi, w in zip(hs, seed, lower, upper, weights)  # noqa: B905
-        ]
         best, best_d = None, math.inf
         for b in range(0, 48, 6):
             row = out[b : b + 6]
@@ -196,7 +232,7 @@ class ClosedFormIK:
             d = 0.0
             q = []
             # no strict=: a keyword makes zip() slower, and this is the hot path of IK
-            for angle, (home, sign, s0, lo, hi, w) in zip(row, joints):  # noqa: B905
+            for angle, s0, (home, sign, lo, hi, w) in zip(row, seed, limits):  # noqa: B905
                 v = home + sign * angle
                 v += _TAU * round((s0 - v) / _TAU)
                 if v < lo:
@@ -230,6 +266,12 @@ class ClosedFormIK:
         if T.ndim != 3 or T.shape[1:] != (4, 4):
             raise ValueError(f"T_base_tcp must have shape (N, 4, 4), got {T.shape}")
         s = self._s
+        # targets beyond the reach (or NaN) are replaced by the base frame, and their rows
+        # set to NaN at the end; clipping to twice the reach keeps the squares finite
+        P = np.clip(T[:, :3, 3], -2.0 * self._far, 2.0 * self._far)
+        within = np.einsum("ki,ki->k", P, P) <= self._far2
+        if not within.all():
+            T = np.where(within[:, None, None], T, np.eye(4))
         if self._rot is not None:
             T = self._rot @ T
         n = len(T)
@@ -255,7 +297,9 @@ class ClosedFormIK:
         X2 = np.broadcast_to(A2, X0.shape)
         xw = c1[..., 0] * wx[:, None] + s1[..., 0] * wy[:, None]  # (N, shoulder)
         out = self._batch_rest(phi1, X0, X1, X2, xw, wz)  # (N, shoulder, elbow, wrist, 6)
-        return self._finish(out.reshape(n, 8, 6))
+        out = self._finish(out.reshape(n, 8, 6))
+        out[~within] = _NAN
+        return out
 
     def forward(self, q: np.ndarray) -> np.ndarray:
         """Forward kinematics (product of exponentials, numpy), for checks and batches.
@@ -270,21 +314,32 @@ class ClosedFormIK:
         q = np.asarray(q, dtype=float)
         lead = q.shape[:-1]
         q = q.reshape(-1, 6)
-        dirs, pts, M0 = self._screw
-        T = np.broadcast_to(np.eye(4), (len(q), 4, 4)).copy()
+        n = len(q)
+        # the rotations as stacked rows (3 n, 3): R exp(S q) = R + s (R K) + (1 - c) (R K^2)
+        # is one (3 n, 3) x (3, 6) product per joint, and its shift R (-(s K + (1 - c) K^2) p)
+        # one (3 n, 3) x (3, 2) product (about 0.5 us per pose for a path of 1000)
+        s = np.repeat(np.sin(q), 3, axis=0)
+        v = np.repeat(1.0 - np.cos(q), 3, axis=0)
+        R = np.tile(np.eye(3), (n, 1))
+        p = np.zeros(3 * n)
         for i in range(6):
-            kx, ky, kz = dirs[i]
-            Kx = np.array([[0.0, -kz, ky], [kz, 0.0, -kx], [-ky, kx, 0.0]])
-            s, c = np.sin(q[:, i]), np.cos(q[:, i])
-            R = np.eye(3) + s[:, None, None] * Kx + (1.0 - c)[:, None, None] * (Kx @ Kx)
-            E = np.zeros((len(q), 4, 4))
-            E[:, :3, :3] = R
-            E[:, :3, 3] = pts[i] - R @ pts[i]
-            E[:, 3, 3] = 1.0
-            T = T @ E
-        return (T @ M0).reshape(*lead, 4, 4)
+            si, vi = s[:, i], v[:, i]
+            shift = R @ self._fk_shift[i]
+            p -= si * shift[:, 0] + vi * shift[:, 1]
+            turn = R @ self._fk_rot[i]
+            R = R + si[:, None] * turn[:, :3] + vi[:, None] * turn[:, 3:]
+        tcp = R @ self._fk_tcp  # (3 n, 4): R M0 and the TCP's position R p_M0
+        T = np.zeros((n, 4, 4))
+        T[:, :3, :] = tcp.reshape(n, 3, 4)
+        T[:, :3, 3] += p.reshape(n, 3)
+        T[:, 3, 3] = 1.0
+        return T.reshape(*lead, 4, 4)
 
     # --- shared internals ---------------------------------------------------------------------
+
+    def _beyond_reach(self, T: np.ndarray) -> bool:
+        x, y, z = T[:3, 3].tolist()
+        return math.hypot(x, y, z) > self._far
 
     def _finish(self, a: np.ndarray) -> np.ndarray:
         """Canonical angles -> joint values: q_home + sign * angle, wrapped to (-pi, pi].
@@ -340,8 +395,12 @@ class _SphericalWristIK(ClosedFormIK):
         if type(T_base_tcp) is not np.ndarray:
             T_base_tcp = np.asarray(T_base_tcp, dtype=float)
         if self._rot is not None:
+            if self._beyond_reach(T_base_tcp):  # before the rotation, which could overflow
+                return None
             T_base_tcp = self._rot @ T_base_tcp
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+        if px * px + py * py + pz * pz > self._far2:  # inf when it overflows: far too
+            return None
         out = [_NAN] * 48
         # wrist centre w [m] and A = R K, both in the canonical frame
         wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0
@@ -453,8 +512,12 @@ class _URIK(ClosedFormIK):
         if type(T_base_tcp) is not np.ndarray:
             T_base_tcp = np.asarray(T_base_tcp, dtype=float)
         if self._rot is not None:
+            if self._beyond_reach(T_base_tcp):  # before the rotation, which could overflow
+                return None
             T_base_tcp = self._rot @ T_base_tcp
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+        if px * px + py * py + pz * pz > self._far2:  # inf when it overflows: far too
+            return None
         out = [_NAN] * 48
         # w [m]: where axes 5 and 6 meet; A = R K: the rotation to decompose
         wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0

@@ -1,6 +1,10 @@
 """Numeric inverse kinematics for any arm: Levenberg-Marquardt Newton on the pose error
 (log6 in the TCP frame for six or more axes, the position alone below six), clamped into the
-joint limits, from the seed first and then from random restarts."""
+joint limits, from the seed first and then from random restarts.
+
+Newton returns joint values only where forward kinematics puts the TCP within 1e-9 of the
+target: its answers are verified by construction. Targets beyond :attr:`NumericSolver.reach`
+are refused before the first iteration."""
 
 from __future__ import annotations
 
@@ -12,7 +16,14 @@ import pinocchio as pin
 from ..chain import Chain
 from ..differential import damped_solve
 from ..joints import Joints
-from .base import IK_TOLERANCE, IkPathResult, IkSolver
+from .base import (
+    IK_TOLERANCE,
+    ORIENTATION_TOLERANCE,
+    POSITION_TOLERANCE,
+    IkPathResult,
+    IkSolver,
+    distance_from_base,
+)
 
 __all__ = ["NumericSolver", "distinct_branches"]
 
@@ -37,9 +48,16 @@ class NumericSolver(IkSolver):
         self.task_rows = tuple(task_rows)
         self.full_pose = len(self.task_rows) == 6
         self._infinite = np.full(joints.dof, np.inf)
+        largest = np.maximum(np.abs(joints.lower), np.abs(joints.upper))
+        travel = np.where(joints.revolute, 0.0, largest)
+        self.reach = chain.distance_bound() + float(np.sum(travel))
+        """[m] The joint and TCP placements end to end plus the largest travel of every
+        prismatic joint: no TCP position is farther from the base."""
 
     # ---------------------------------------------------------------- IkSolver
     def solve(self, T, seed, *, restarts: int = 50, max_iterations: int = 100):
+        if self.beyond_reach(T):
+            return None
         joints = self.joints
         q = self.newton(T, seed, max_iterations)
         if q is not None:
@@ -62,6 +80,8 @@ class NumericSolver(IkSolver):
         return None
 
     def solutions(self, T, *, seeds: int = 200) -> list[np.ndarray]:
+        if self.beyond_reach(T):
+            return []
         rng = np.random.default_rng(7)
         found = []
         for _ in range(seeds):
@@ -74,7 +94,7 @@ class NumericSolver(IkSolver):
         out = np.empty((len(T_path), self.joints.dof))
         q = seed
         for k in range(len(T_path)):
-            q_new = self.newton(T_path[k], q, 30)
+            q_new = None if self.beyond_reach(T_path[k]) else self.newton(T_path[k], q, 30)
             if q_new is None:
                 return self.diagnose(out[:k], T_path[k], q)
             out[k] = q_new
@@ -140,18 +160,40 @@ class NumericSolver(IkSolver):
         """(position [m], orientation [rad]) error of the TCP at `q` from `T` when within the
         1e-6 m / 1e-6 rad tolerance, else None."""
         R, p = self.chain.fk_rotation_translation(q)
-        dp = p - T[:3, 3]
-        dp = math.sqrt(float(dp @ dp))
+        dp = math.hypot(*(p - T[:3, 3]).tolist())  # no overflow for a target at 1e200 m
         if not self.full_pose:
-            return (dp, 0.0) if dp <= 1e-6 else None
+            return (dp, 0.0) if dp <= POSITION_TOLERANCE else None
         # |R_a - R_b|_F = 2 sqrt(2) sin(angle / 2) ~ sqrt(2) angle for small angles
         dR = R - T[:3, :3]
         dr = math.sqrt(float(np.einsum("ij,ij->", dR, dR)) / 2.0)
-        return (dp, dr) if dp <= 1e-6 and dr <= 1e-6 else None
+        return (dp, dr) if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE else None
+
+    def verified(self, q: np.ndarray, T: np.ndarray) -> bool:
+        """True when the TCP at `q` is within the tolerance of :meth:`residual` of `T`: one
+        Pinocchio forward kinematics and, on a full pose, one distance of 16 numbers
+        (about 1 us together)."""
+        if self.full_pose:
+            chain = self.chain
+            model = chain.model
+            pin.forwardKinematics(model, chain.data, q)
+            h = pin.updateFramePlacement(model, chain.data, chain.frame_id).homogeneous
+            # sqrt(|dp|^2 + |dR|_F^2) bounds both |dp| and |dR|_F / sqrt(2): within 1e-6,
+            # both errors are; otherwise the exact test decides
+            if math.dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+                return True
+        return self.residual(q, T) is not None
 
     def diagnose(self, done: np.ndarray, T, q_prev) -> IkPathResult:
         """Why a path has no solution at `T` after `done`: a joint limit (a solution exists
-        without the limits) or the workspace (with the residual from the last sample)."""
+        without the limits) or the workspace (with the residual from the last sample, or how
+        far beyond :attr:`reach` `T` is)."""
+        if self.beyond_reach(T):
+            return IkPathResult(
+                done,
+                failed_at=len(done),
+                reason="unreachable",
+                residual=distance_from_base(T) - self.reach,
+            )
         q = self.newton(T, q_prev, 60, limits=False)
         if q is not None:
             over = np.maximum(self.joints.lower - q, q - self.joints.upper)
