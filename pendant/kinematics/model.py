@@ -483,7 +483,7 @@ class Robot:
         nearest to the previous one; other arms use Newton from the previous sample. Revolute
         joints are unwrapped along the path (no 2 pi jumps). The path stops at the first sample
         without a solution within limits. Every sample returned is verified as :meth:`ik`'s
-        answer is (closed forms: by a vectorised forward kinematics, about 0.5 us a sample);
+        answer is (closed forms: by a vectorised forward kinematics, about 0.4 us a sample);
         a sample beyond :attr:`reach_bound` ends the path as 'unreachable'.
 
         Args:

@@ -4,7 +4,7 @@ and branch following along a path.
 
 Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
 single pose (about 1 us), the closed form's vectorised product of exponentials for a path
-(about 0.5 us a sample). Where the closed form's answer misses the target by more than
+(about 0.4 us a sample). Where the closed form's answer misses the target by more than
 1e-6 m or 1e-6 rad (it never has within the reach; it is the guard against numerical
 trouble), Newton from that answer decides."""
 
@@ -110,15 +110,18 @@ class ClosedFormSolver(IkSolver):
         tolerance of its target pose in `T_path`, or None."""
         if not len(Q):
             return None
-        T = self.closed_form.forward(Q)
-        K = len(Q)
-        dp = T[:, :3, 3] - T_path[:K, :3, 3]
-        dR = T[:, :3, :3] - T_path[:K, :3, :3]
-        # |dR|_F / sqrt(2) is the angle for small angles, as in NumericSolver.residual
+        D = self.closed_form.forward(Q)
+        D -= T_path[: len(Q)]
+        # |dp|^2 + |dR|_F^2 within 1e-12 bounds both errors; the others are decided exactly,
+        # |dR|_F / sqrt(2) being the angle for small angles (as in NumericSolver.residual)
+        doubt = np.flatnonzero(np.einsum("kij,kij->k", D, D) > POSITION_TOLERANCE**2)
+        if not doubt.size:
+            return None
+        dp, dR = D[doubt, :3, 3], D[doubt, :3, :3]
         missed = (np.einsum("ki,ki->k", dp, dp) > POSITION_TOLERANCE**2) | (
             np.einsum("kij,kij->k", dR, dR) > 2.0 * ORIENTATION_TOLERANCE**2
         )
-        return int(np.argmax(missed)) if missed.any() else None
+        return int(doubt[np.argmax(missed)]) if missed.any() else None
 
     def _follow_branches(self, T_path, seed) -> IkPathResult:
         """The closed form's solutions along the path, on one branch where it can."""

@@ -165,9 +165,9 @@ class ClosedFormIK:
         K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -dirs[:, 2], dirs[:, 1], -dirs[:, 0]
         K -= K.transpose(0, 2, 1)
         K2 = K @ K
-        self._fk_rot = np.concatenate([K, K2], axis=2)  # (6, 3, 6): [K | K^2]
-        Kp, K2p = np.einsum("kij,kj->ki", K, pts), np.einsum("kij,kj->ki", K2, pts)
-        self._fk_shift = np.stack([Kp, K2p], axis=2)  # (6, 3, 2): [K p | K^2 p]
+        self._fk_K, self._fk_K2 = K, K2  # (6, 3, 3)
+        self._fk_Kp = np.einsum("kij,kj->ki", K, pts)  # (6, 3): K p [m]
+        self._fk_K2p = np.einsum("kij,kj->ki", K2, pts)
         self._fk_tcp = np.array(M0[:3, :], dtype=float)  # (3, 4)
 
     def __repr__(self) -> str:
@@ -315,19 +315,23 @@ class ClosedFormIK:
         lead = q.shape[:-1]
         q = q.reshape(-1, 6)
         n = len(q)
-        # the rotations as stacked rows (3 n, 3): R exp(S q) = R + s (R K) + (1 - c) (R K^2)
-        # is one (3 n, 3) x (3, 6) product per joint, and its shift R (-(s K + (1 - c) K^2) p)
-        # one (3 n, 3) x (3, 2) product (about 0.5 us per pose for a path of 1000)
-        s = np.repeat(np.sin(q), 3, axis=0)
-        v = np.repeat(1.0 - np.cos(q), 3, axis=0)
+        # the rotations as stacked rows (3 n, 3), so that R exp(S q) = R + s (R K) +
+        # (1 - c) (R K^2) and its shift R (-(s K + (1 - c) K^2) p) are (3 n, 3) x (3, 3) and
+        # (3 n, 3) x (3,) products (about 0.4 us per pose for a path of 1000)
+        s = np.repeat(np.sin(q.T), 3, axis=1)  # (6, 3 n): joint i's sine on every row
+        v = np.repeat(1.0 - np.cos(q.T), 3, axis=1)
         R = np.tile(np.eye(3), (n, 1))
         p = np.zeros(3 * n)
         for i in range(6):
-            si, vi = s[:, i], v[:, i]
-            shift = R @ self._fk_shift[i]
-            p -= si * shift[:, 0] + vi * shift[:, 1]
-            turn = R @ self._fk_rot[i]
-            R = R + si[:, None] * turn[:, :3] + vi[:, None] * turn[:, 3:]
+            si, vi = s[i], v[i]
+            p -= si * (R @ self._fk_Kp[i])
+            p -= vi * (R @ self._fk_K2p[i])
+            A = R @ self._fk_K[i]
+            A *= si[:, None]
+            B = R @ self._fk_K2[i]
+            B *= vi[:, None]
+            R += A
+            R += B
         tcp = R @ self._fk_tcp  # (3 n, 4): R M0 and the TCP's position R p_M0
         T = np.zeros((n, 4, 4))
         T[:, :3, :] = tcp.reshape(n, 3, 4)
