@@ -426,7 +426,7 @@ def test_serve_binds_loopback_by_default_and_warns_otherwise(tmp_path, monkeypat
     with pytest.raises(_Started):
         web_app.serve_main(args)
     err = capsys.readouterr().err
-    assert hosts[-1] == "0.0.0.0" and "WARNING" in err and "no authentication" in err
+    assert hosts[-1] == "0.0.0.0" and "WARNING" in err and "access token" in err
 
 
 def test_the_cli_defaults_to_loopback():

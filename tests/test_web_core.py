@@ -233,7 +233,7 @@ def test_origin_check():
 def test_bind_warning_for_other_interfaces():
     assert is_loopback("127.0.0.1") and is_loopback("localhost") and is_loopback("::1")
     assert bind_warning("127.0.0.1") is None
-    assert "WARNING" in bind_warning("0.0.0.0") and "authentication" in bind_warning("0.0.0.0")
+    assert "WARNING" in bind_warning("0.0.0.0") and "access token" in bind_warning("0.0.0.0")
 
 
 # ---------------------------------------------------------------- jogging maths

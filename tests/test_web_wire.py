@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 from viser import _messages
+from websockets.exceptions import InvalidStatus
 
 from tests.support.app import connect_clients, wait_until
 from tests.support.wire import RawClient, notifications
@@ -75,11 +76,12 @@ def test_the_share_tunnel_cannot_be_started_from_a_browser(app, client):
 
 
 def test_pages_from_other_origins_are_refused(app):
+    """At the handshake (403), before the connection exists: see test_web_handshake.py."""
     port = app.server.get_port()
-    evil = RawClient(port, origin="http://evil.example")
-    assert evil.closed.wait(5)
-    null = RawClient(port, origin="null")
-    assert null.closed.wait(5)
+    for origin in ("http://evil.example", "null", f"http://localhost:{port + 1}"):
+        with pytest.raises(InvalidStatus) as refused:
+            RawClient(port, origin=origin)
+        assert refused.value.response.status_code == 403, origin
     # the browser's own page (Origin = Host), and a client that is not a browser (no Origin)
     for ok in (RawClient(port, origin=f"http://127.0.0.1:{port}"), RawClient(port)):
         time.sleep(0.3)

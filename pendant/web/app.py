@@ -46,7 +46,7 @@ from .panels.program import ProgramPanel
 from .panels.status import StatusPanel
 from .panels.teach import TeachPanel
 from .scene import SceneView
-from .security import bind_warning, harden
+from .security import TOKEN_PARAMETER, access_token, bind_warning, harden
 
 __all__ = ["PendantApp", "serve_main", "DEFAULT_PROGRAM", "choose_program"]
 
@@ -66,6 +66,9 @@ class PendantApp:
         program_name: File name of the program to open (a new one if it does not exist).
         geometry: 'visual' meshes (the product), or 'collision' (light, for browser tests).
         host: The interface the server is bound to (for the origin check).
+        token: The access token every browser must present (``?token=`` in the address,
+            then a cookie); required when `host` is not a loopback address
+            (:func:`~pendant.web.security.harden`).
         run_loop: Start the control-loop thread. Tests may leave it off and call
             ``app.controller.tick(dt)`` to step deterministically.
         period: Control-loop period while something moves [s]: the scene update rate.
@@ -80,6 +83,7 @@ class PendantApp:
         *,
         geometry: str = "visual",
         host: str = "127.0.0.1",
+        token: str | None = None,
         run_loop: bool = True,
         period: float = 0.02,
     ):
@@ -87,7 +91,7 @@ class PendantApp:
         self.robot = robot
         self.store = store
         self.ui = Ui(server)
-        self.protections = harden(server, host=host, refuse=self._refused)
+        self.protections = harden(server, host=host, token=token, refuse=self._refused)
         server.gui.configure_theme(
             show_share_button=False, control_width="large", brand_color=(25, 113, 194)
         )
@@ -427,11 +431,14 @@ def serve_main(args) -> int:
 
     The environment variable ``PENDANT_MESHES=collision`` draws the robot with its collision
     meshes (the browser tests use it: software rendering is slow with the visual meshes).
+    Beyond loopback every browser needs an access token: ``PENDANT_TOKEN``, else a fresh
+    one; it is printed once, in the URL, and never again.
     """
     t0 = time.perf_counter()
     from ..check import DEFAULT_ROBOT
 
     host = args.host or "127.0.0.1"
+    token = access_token(host)
     warning = bind_warning(host)
     if warning:
         print(f"pendant: {warning}", file=sys.stderr, flush=True)
@@ -452,12 +459,19 @@ def serve_main(args) -> int:
         geometry = "visual"
     port = int(args.port)
     server = viser.ViserServer(host=host, port=port, label="pendant", verbose=False)
-    app = PendantApp(server, robot, store, name, geometry=geometry, host=host)
+    try:
+        app = PendantApp(server, robot, store, name, geometry=geometry, host=host, token=token)
+    except BaseException:
+        server.stop()
+        raise
     actual = server.get_port()
     shown_host = "localhost" if host in ("0.0.0.0", "::") else host
+    if ":" in shown_host:
+        shown_host = f"[{shown_host}]"
+    query = f"?{TOKEN_PARAMETER}={token}" if token else ""
     note = f" (port {port} was busy)" if port not in (0, actual) else ""
     print(
-        f"pendant: {robot.name} teach pendant ready at http://{shown_host}:{actual}/{note} "
+        f"pendant: {robot.name} teach pendant ready at http://{shown_host}:{actual}/{query}{note} "
         f"in {time.perf_counter() - t0:.2f} s; program {store.root / name}. Ctrl+C stops.",
         flush=True,
     )

@@ -5,10 +5,23 @@ viser has no authentication and checks nothing a browser sends. On top of bindin
 
 * **no share tunnel from a browser**: the server accepts a share-URL request from any client
   even with the share button hidden; the request handlers are replaced by a refusal.
-* **same-origin websockets only**: a page from another site open in the operator's browser
-  could otherwise connect to ``ws://127.0.0.1:8080`` and jog the robot or rewrite programs.
-  Connections whose ``Origin`` is not the pendant's own address are closed, and on a
-  loopback bind the ``Host`` must be a loopback name (which also defeats DNS rebinding).
+* **websockets checked before they are accepted** (:func:`handshake_problem`): a page from
+  another site open in the operator's browser could otherwise connect to
+  ``ws://127.0.0.1:8080`` and jog the robot or rewrite programs. The opening handshake of a
+  websocket whose ``Origin`` is not the pendant's own address is answered ``403 Forbidden``;
+  on a loopback bind the ``Host`` must also be a loopback name (which defeats DNS
+  rebinding). The answer is given before the connection exists for viser, so nothing a
+  refused client sends, even in the same TCP segment as its handshake, is ever read.
+  Closing a connection after it was accepted would not do: viser still dispatches the
+  messages that arrived before the close. As a second line, viser dispatches messages only
+  from connections this check let through (one accepted before :func:`harden` ran is
+  closed, and nothing it sent is dispatched).
+* **an access token beyond loopback**: with a `token` (required when the bind is not a
+  loopback address), every websocket handshake and every file of the page must carry it:
+  ``?token=...`` in the address, or the cookie :func:`token_cookie_name` that the page's
+  first answer sets (``HttpOnly; SameSite=Strict``; the answer redirects to the address
+  without the token, so that it does not stay in the address bar). Tokens are compared in
+  constant time and never printed (``pendant serve`` prints its URL once, at start).
 * **values only, of the input's type, within its limits**: a GUI update may carry any handle
   attribute (``update_cb``, ``removed``...); only ``value`` updates are passed on, and only
   values of the input's own type (a finite number for a slider, text for a text field...), one
@@ -29,28 +42,48 @@ viser has no authentication and checks nothing a browser sends. On top of bindin
   and a second upload completing before the first callback ran would replace it.
 
 These reach into viser's message handlers (private attributes), so each is checked at
-install time; :func:`harden` returns what it installed and warns about what it could not.
+install time; :func:`harden` returns what it installed and warns about what it could not,
+except for the handshake check: without it :func:`harden` raises (a pendant that cannot
+refuse other sites' pages must not serve).
 """
 
 from __future__ import annotations
 
+import asyncio
+import gc
+import hmac
+import http
 import ipaddress
 import math
+import os
+import secrets
+import string
 import threading
 import warnings
 import weakref
 from collections import deque
 from collections.abc import Callable
-from urllib.parse import urlsplit
+from urllib.parse import parse_qs, urlencode, urlsplit
 
 import msgspec
 import viser
+import websockets.asyncio.server
 from viser import _messages
+from websockets.datastructures import Headers
+from websockets.http11 import Response
+
+from ..errors import PendantError
 
 __all__ = [
     "harden",
     "is_loopback",
     "origin_allowed",
+    "handshake_problem",
+    "new_token",
+    "token_cookie_name",
+    "TOKEN_PARAMETER",
+    "TOKEN_VARIABLE",
+    "access_token",
     "bind_warning",
     "value_problem",
     "take_upload",
@@ -74,6 +107,44 @@ MAX_TEXT_BYTES = 512 * 1024
 Refuse = Callable[[int, str, str], None]
 """``refuse(client_id, field, reason)``: tell a browser that its input was dropped."""
 _LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1", "[::1]")
+TOKEN_PARAMETER = "token"
+"""The query parameter of the pendant's address that carries the access token."""
+TOKEN_VARIABLE = "PENDANT_TOKEN"
+"""The environment variable that sets the access token (not a command-line option: every
+user of the computer can read another's command lines)."""
+_TOKEN_CHARACTERS = frozenset(string.ascii_letters + string.digits + "-_.~")
+_MIN_TOKEN_LENGTH = 16
+
+
+def new_token() -> str:
+    """A fresh access token: 32 random bytes, URL-safe (43 characters)."""
+    return secrets.token_urlsafe(32)
+
+
+def access_token(host: str, environ=None) -> str | None:
+    """The access token of a pendant bound to `host`: :data:`TOKEN_VARIABLE` when set (on
+    any bind, loopback too), else a fresh one (:func:`new_token`) beyond loopback, else None.
+
+    Raises:
+        PendantError: The variable is set to something unfit for a URL and a cookie, or
+            shorter than 16 characters.
+    """
+    environ = os.environ if environ is None else environ
+    given = environ.get(TOKEN_VARIABLE)
+    if given is not None:
+        if len(given) < _MIN_TOKEN_LENGTH or not set(given) <= _TOKEN_CHARACTERS:
+            raise PendantError(
+                f"{TOKEN_VARIABLE} must be at least {_MIN_TOKEN_LENGTH} characters among "
+                "letters, digits and - _ . ~ (or unset: a fresh token is made)"
+            )
+        return given
+    return None if is_loopback(host) else new_token()
+
+
+def token_cookie_name(port: int) -> str:
+    """The cookie that carries the access token of the pendant on `port` (cookies are
+    shared by every port of a host: one name per port keeps two pendants apart)."""
+    return f"pendant-token-{port}"
 
 
 def is_loopback(host: str) -> bool:
@@ -92,9 +163,10 @@ def bind_warning(host: str) -> str | None:
     if is_loopback(host):
         return None
     return (
-        f"WARNING: the pendant is listening on {host}, not only on this computer: anyone who "
-        "can reach this address can jog the simulated robot and change programs (there is "
-        "no authentication). Use --host 127.0.0.1 unless you need this."
+        f"WARNING: the pendant is listening on {host}, not only on this computer: anyone "
+        "with the address printed below (it holds a secret access token) can jog the "
+        "simulated robot and change programs, and the connection is not encrypted (http): "
+        "use this only on a network you trust, or --host 127.0.0.1."
     )
 
 
@@ -121,15 +193,73 @@ def origin_allowed(origin: str | None, host_header: str | None, *, loopback_only
     return parts.netloc.lower() == host
 
 
-def harden(server: viser.ViserServer, *, host: str, refuse: Refuse | None = None) -> list[str]:
+def handshake_problem(
+    path: str, headers, *, loopback_only: bool, token: str | None, cookie_name: str
+) -> str | None:
+    """Why a websocket handshake (or, with a `token`, a request for the page) must be
+    refused, or None when it may proceed. The reason never contains a token.
+
+    Args:
+        path: The request's path with its query (``/?token=...``).
+        headers: Its headers (``get_all(name)`` gives every value of a header).
+        loopback_only: The server is bound to a loopback address (see
+            :func:`origin_allowed`).
+        token: The access token every request must carry, or None for none.
+        cookie_name: The cookie that may carry it (:func:`token_cookie_name`).
+    """
+    origins, hosts = headers.get_all("Origin"), headers.get_all("Host")
+    if len(origins) > 1 or len(hosts) != 1:
+        return f"{len(origins)} Origin and {len(hosts)} Host headers"
+    origin = origins[0] if origins else None
+    if not origin_allowed(origin, hosts[0], loopback_only=loopback_only):
+        return f"origin {_brief(origin)} is not this pendant's (host {_brief(hosts[0])})"
+    if token is None:
+        return None
+    presented = _presented_tokens(path, headers, cookie_name)
+    if not presented:
+        return "no access token"
+    expected = token.encode("utf-8")
+    # every candidate is compared, in constant time: the time taken says nothing of the token
+    matches = [hmac.compare_digest(t.encode("utf-8", "replace"), expected) for t in presented]
+    return None if any(matches) else "wrong access token"
+
+
+def _presented_tokens(path: str, headers, cookie_name: str) -> list[str]:
+    query = urlsplit(path).query
+    found = parse_qs(query, keep_blank_values=True).get(TOKEN_PARAMETER, [])
+    for header in headers.get_all("Cookie"):
+        for item in header.split(";"):
+            name, _, value = item.strip().partition("=")
+            if name == cookie_name:
+                found.append(value.strip('"'))
+    return found[:8]  # a flood of candidates buys nothing
+
+
+def harden(
+    server: viser.ViserServer,
+    *,
+    host: str,
+    token: str | None = None,
+    refuse: Refuse | None = None,
+) -> list[str]:
     """Install the protections above on `server`. Returns the names of those installed.
 
     Args:
         server: The viser server.
         host: The interface it is bound to.
+        token: The access token every websocket (and every file of the page) must carry
+            (see :func:`new_token`); required when `host` is not a loopback address.
         refuse: Called (on the event loop) when a browser's GUI value or upload is dropped,
             to tell that browser why (refused uploads are also printed).
+
+    Raises:
+        PendantError: No token for a bind beyond loopback, or the handshake check cannot be
+            installed on this viser.
     """
+    if not token and not is_loopback(host):
+        raise PendantError(
+            f"the pendant is bound to {host}, beyond this computer: it needs an access token"
+        )
     installed = []
     ws = server._websock_server
     if refuse is None:
@@ -137,9 +267,17 @@ def harden(server: viser.ViserServer, *, host: str, refuse: Refuse | None = None
         def refuse(client_id, field, reason):
             pass
 
+    try:
+        _checked_handshakes(server, ws, host, token or None)
+    except Exception as exc:  # a viser or websockets whose internals changed
+        raise PendantError(
+            f"cannot check websocket handshakes on this viser ({exc}); refusing to serve"
+        ) from exc
+    installed.append("origin")
+    if token:
+        installed.append("token")
     for name, install in (
         ("share-url", _no_share_url),
-        ("origin", _same_origin),
         ("values-only", _values_only),
         ("upload-size", _bounded_uploads),
     ):
@@ -162,31 +300,110 @@ def _no_share_url(server, ws, host, refuse) -> None:
     ws.register_handler(_messages.ShareUrlRequest, refuse_share)
 
 
-def _same_origin(server, ws, host, refuse) -> None:
+def _websockets_server(ws) -> websockets.asyncio.server.Server:
+    """The websockets server viser runs (viser keeps no reference to it): the one serving
+    on viser's own event loop."""
+    loop = ws._background_event_loop
+    found = []
+    for obj in gc.get_objects():
+        if isinstance(obj, websockets.asyncio.server.Server) and obj.loop is loop:
+            try:
+                if obj.is_serving():
+                    found.append(obj)
+            except AttributeError:  # a port viser tried and could not bind: never served
+                pass
+    if len(found) != 1:
+        raise RuntimeError(f"{len(found)} websockets servers on viser's event loop")
+    return found[0]
+
+
+def _checked_handshakes(server, ws, host: str, token: str | None) -> None:
+    """Check every handshake in the websockets server's ``process_request`` hook, before
+    the connection is accepted; dispatch messages only from connections it let through."""
     loopback_only = is_loopback(host)
-    live = ws._live_connections  # checked now: fail at install, not at the first connection
+    cookie = token_cookie_name(server.get_port())
+    live = ws._live_connections
+    loop = ws._background_event_loop
+    dispatch = ws._handle_incoming_message
+    wss = _websockets_server(ws)
+    serve_file = wss.process_request  # viser's: a file of the page, or None for a websocket
+    approved: weakref.WeakSet = weakref.WeakSet()  # connections let through by the check
 
-    async def check(conn) -> None:
-        connection = live.get(conn.client_id)
-        if connection is None:
-            return
-        try:
-            headers = connection.request.headers
-            origins, hosts = headers.get_all("Origin"), headers.get_all("Host")
-            ok = (
-                len(origins) <= 1
-                and len(hosts) == 1
-                and origin_allowed(
-                    origins[0] if origins else None, hosts[0], loopback_only=loopback_only
+    def process_request(connection, request):
+        response = serve_file(connection, request) if serve_file is not None else None
+        problem = handshake_problem(
+            request.path,
+            request.headers,
+            loopback_only=loopback_only,
+            token=token,
+            cookie_name=cookie,
+        )
+        if response is None:  # to become a websocket
+            if problem is not None:
+                print(
+                    f"pendant: refused a websocket from {_peer(connection)}: {problem}",
+                    flush=True,
                 )
+                return connection.respond(http.HTTPStatus.FORBIDDEN, f"{problem}\n")
+            approved.add(connection)
+            return None
+        if token is None:
+            return response
+        if problem is not None:
+            return connection.respond(
+                http.HTTPStatus.FORBIDDEN,
+                "This pendant needs its access token: open the address that pendant serve "
+                "printed when it started.\n",
             )
-        except Exception:
-            ok, origins, hosts = False, [], []
-        if not ok:
-            print(f"pendant: refused a websocket from origin {origins} (host {hosts})", flush=True)
-            await connection.close(1008, "origin not allowed")
+        parts = urlsplit(request.path)
+        query = parse_qs(parts.query, keep_blank_values=True)
+        if TOKEN_PARAMETER not in query:
+            return response
+        # the address with the token: keep it in a cookie, and take it out of the address bar
+        del query[TOKEN_PARAMETER]
+        location = (parts.path or "/") + (f"?{urlencode(query, doseq=True)}" if query else "")
+        return Response(
+            http.HTTPStatus.SEE_OTHER.value,
+            "See Other",
+            Headers(
+                {
+                    "Location": location,
+                    "Set-Cookie": f"{cookie}={token}; Path=/; HttpOnly; SameSite=Strict",
+                    "Cache-Control": "no-store",
+                    "Content-Length": "0",
+                }
+            ),
+        )
 
-    ws.on_client_connect(check)
+    async def only_approved(client_id, message) -> None:
+        connection = live.get(client_id)
+        if connection is not None and connection in approved:
+            await dispatch(client_id, message)
+
+    async def drop(client_id, message) -> None:
+        pass
+
+    async def close_unchecked(conn) -> None:
+        # a connect callback: runs before viser reads the connection's first message
+        connection = live.get(conn.client_id)
+        if connection is None or connection in approved:
+            return
+        conn._handle_incoming_message = drop  # its own handlers (the camera's) too
+        await connection.close(1008, "not checked")
+
+    ws._handle_incoming_message = only_approved
+    ws.on_client_connect(close_unchecked)
+    wss.process_request = process_request
+    for connection in list(live.values()):  # accepted before the check existed
+        if connection not in approved:
+            asyncio.run_coroutine_threadsafe(connection.close(1008, "not checked"), loop)
+
+
+def _peer(connection) -> str:
+    try:
+        return str(connection.remote_address[0])
+    except Exception:
+        return "?"
 
 
 def value_problem(current, value) -> str | None:

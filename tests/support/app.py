@@ -41,6 +41,7 @@ def running_app(
     *,
     text: str | None = None,
     run_loop: bool = True,
+    token: str | None = None,
 ) -> Iterator[PendantApp]:
     """A :class:`~pendant.web.PendantApp` (collision meshes) on a viser server bound to
     127.0.0.1 on a free port; closed and stopped on exit.
@@ -52,6 +53,8 @@ def running_app(
         text: Written to the program file first, when given.
         run_loop: Run the control loop on its own thread; off, a test steps it with
             ``app.controller.tick(dt)`` (deterministic).
+        token: The access token browsers must present (as ``PENDANT_TOKEN`` sets it; on
+            loopback too).
     """
     if text is not None:
         (Path(folder) / program_name).write_text(text, encoding="utf-8")
@@ -65,6 +68,7 @@ def running_app(
             program_name,
             geometry="collision",
             run_loop=run_loop,
+            token=token,
         )
         app.settle()
         yield app
