@@ -174,3 +174,35 @@ def test_a_slider_stream_is_followed_without_backlog(app, client):
     t_last = time.perf_counter()
     wait_until(lambda: abs(math.degrees(app.controller.q[0]) - 10.0) < 1e-6, timeout=5)
     assert time.perf_counter() - t_last < 1.0
+
+
+def test_every_browser_ends_with_the_value_the_server_stores(app, client):
+    """viser stores a browser's value, then sends it to the others; a value set from Python
+    on another thread at that moment sends first and stores last. Here that interleaving is
+    forced (the stored value changed behind viser's back, nothing sent): the browsers are
+    sent the stored value."""
+    port = app.server.get_port()
+    other = RawClient(port, origin=f"http://127.0.0.1:{port}")
+    try:
+        speed = app.status.jog_speed
+        uuid = speed._impl.uuid
+        client.set_value(uuid, 40.0)
+        wait_until(lambda: speed.value == 40.0)
+        speed._impl.value = 70.0  # stored, never sent: what the interleaving leaves
+        for c in (client, other):
+            c.wait_for(
+                lambda m: (
+                    m.get("type") == "GuiUpdateMessage"
+                    and m["uuid"] == uuid
+                    and m["updates"].get("value") == 70.0
+                ),
+                timeout=5,
+            )
+        late = RawClient(port, origin=f"http://127.0.0.1:{port}")  # and a late joiner
+        try:
+            late.wait_for(lambda m: m.get("type") == "ReplayDoneMessage")
+            assert [m["updates"]["value"] for m in late.updates(uuid)][-1] == 70.0
+        finally:
+            late.close()
+    finally:
+        other.close()

@@ -31,7 +31,9 @@ viser has no authentication and checks nothing a browser sends. On top of bindin
   callback can check it: a NaN, a string cast to a number, a forged option or a 10 MB "point
   name" would otherwise reach every browser (and every late joiner), and a callback could
   read another browser's bad value. The callbacks check again (a value set from Python does
-  not come through here).
+  not come through here). Every browser ends with the value the server stores (a value set
+  from Python at the moment a browser's arrives could otherwise leave them apart:
+  :class:`_Settle`).
 * **bounded uploads, each to its own browser**: an upload announcing more than
   :data:`MAX_UPLOAD_BYTES`, no bytes, more than :data:`MAX_UPLOAD_PARTS` parts, or while the
   browser has :data:`MAX_UPLOADS_IN_FLIGHT` others unfinished, is dropped before it is
@@ -436,9 +438,64 @@ def _brief(value) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
+class _Settle:
+    """Every browser ends with the value the server stores.
+
+    viser stores a browser's value, then sends it to the other browsers; a value set from
+    Python on another thread at that moment (the joint sliders follow the robot) sends first
+    and stores last. The two can interleave so that the server keeps one value and the
+    browsers (and late joiners) are left with the other. After a browser's value, the input
+    is checked every :attr:`PERIOD` until :attr:`QUIET` after the last value or repair: when
+    what the browsers were last sent is not what is stored, the stored value is sent again.
+    """
+
+    PERIOD = 0.1  # [s]
+    QUIET = 0.5  # [s]
+
+    def __init__(self, ws, handles):
+        self.ws, self.handles = ws, handles
+        self.buffer = ws._broadcast_buffer
+        self.loop = ws._background_event_loop
+        self.until: dict[str, float] = {}
+
+    def watch(self, uuid: str) -> None:
+        """A browser's value for `uuid` was stored and passed on (on the event loop)."""
+        first = uuid not in self.until
+        self.until[uuid] = self.loop.time() + self.QUIET
+        if first:
+            self.loop.call_later(self.PERIOD, self._check, uuid)
+
+    def _last_sent(self, uuid: str):
+        key = _messages.GuiUpdateMessage(uuid, {"value": None}).redundancy_key()
+        with self.buffer.buffer_lock:
+            message_id = self.buffer.id_from_redundancy_key.get(key)
+            message = self.buffer.message_from_id.get(message_id)
+        return (False, None) if message is None else (True, message.updates.get("value"))
+
+    def _check(self, uuid: str) -> None:
+        handle = self.handles.get(uuid)
+        if handle is None:
+            self.until.pop(uuid, None)
+            return
+        stored = handle._impl.value
+        sent, last = self._last_sent(uuid)
+        if sent and _as_tuple(last) != _as_tuple(stored):
+            self.ws.queue_message(_messages.GuiUpdateMessage(uuid, {"value": stored}))
+            self.until[uuid] = self.loop.time() + self.QUIET  # a write may still be landing
+        if self.loop.time() < self.until[uuid]:
+            self.loop.call_later(self.PERIOD, self._check, uuid)
+        else:
+            del self.until[uuid]
+
+
+def _as_tuple(value):
+    return tuple(value) if isinstance(value, list | tuple) else value
+
+
 def _values_only(server, ws, host, refuse) -> None:
     original = server.gui._handle_gui_updates
     handles = server.gui._gui_input_handle_from_uuid
+    settle = _Settle(ws, handles)
     ws.unregister_handler(_messages.GuiUpdateMessage, original)
 
     async def values_only(client_id, message) -> None:
@@ -473,6 +530,7 @@ def _values_only(server, ws, host, refuse) -> None:
                 clamped = hi
         message.updates = {"value": clamped}
         await original(client_id, message)
+        settle.watch(message.uuid)
         if clamped != value:  # the other browsers were sent the clamped value; and this one
             client = server.get_clients().get(client_id)
             if client is not None:
