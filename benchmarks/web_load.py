@@ -1,24 +1,27 @@
 """The web pendant under load, measured from outside: ``pendant serve`` in its own process,
 browsers played by raw websocket clients (:class:`tests.support.load.Load`, the load of
-``tests/test_web_load.py`` run for longer).
+``tests/test_web_load.py`` made larger).
 
-    python benchmarks/web_load.py [--seconds 30] [--rate 20] [--meshes visual|collision]
+    python benchmarks/web_load.py [--reversals 150] [--rate 20] [--meshes visual|collision]
                                   [--seed 6]
 
 Two runs, each against a fresh server: one well-behaved client alone (the probe: it drags
-the first joint's slider back and forth at the GUI rate, 20 messages a second), then ten at
-once (the probe; three clients dragging the other joints with values in and beyond the
-limits, NaN and wrong types; two holding Cartesian jog buttons; one teaching points with
-valid and invalid names; one running and stopping the program; one sending garbage and
-reconnecting when dropped; one watching).
+the first joint's slider back and forth at the GUI rate, 20 messages a second, reversing once
+the robot has answered the previous reversal), then ten at once (the probe; three clients
+dragging the other joints with values in and beyond the limits, NaN and wrong types; two
+holding Cartesian jog buttons; one teaching points with valid and invalid names; one running
+and stopping the program; one sending garbage and reconnecting when dropped; one watching).
+Each run is a fixed amount of work, not a time: the probe measures --reversals reversals
+(outside program runs); with ten clients, one program run, four teaches and one garbage
+frame per 13 reversals (the test's proportions).
 
 Printed for each run: the jog latency of the probe (from a slider message reversing the drag
 to the first robot pose received that moves the joint the new way; reversals during a
-program run are left out: jogging is refused then) as median / p95 / max, the messages per
-second the clients sent and the frames per second the server sent them, the server's
-resident memory and threads before, after a warm-up and at the end, and how often the
-garbage client was dropped. Bars: p95 under 100 ms with ten clients; memory flat after the
-warm-up.
+program run are left out: jogging is refused then; one unanswered within 2 s counts as 2 s)
+as median / p95 / max, the messages per second the clients sent and the frames per second
+the server sent them, the server's resident memory and threads before, after a warm-up and
+at the end, and how often the garbage client was dropped. Bars: p95 under 100 ms with ten
+clients; memory flat after the warm-up.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ from web_speed import start_server, stop_server  # noqa: E402
 
 from pendant import Robot  # noqa: E402
 from pendant.language import parse_program  # noqa: E402
-from tests.support.load import LOAD_ROLES, Load  # noqa: E402
+from tests.support.load import LOAD_ROLES, Load, Workload  # noqa: E402
 from tests.support.procfs import rss_bytes, thread_count  # noqa: E402
 
 PROGRAM = """\
@@ -57,7 +60,7 @@ def server_memory(pid: int) -> str:
     return f"{rss_bytes(pid) / 2**20:.0f} MiB, {thread_count(pid)} threads"
 
 
-def run(roles, seconds: float, *, meshes: str, seed: int, rate: float, labels: list[str]) -> None:
+def run(roles, work: Workload, *, meshes: str, seed: int, rate: float, labels: list[str]) -> None:
     with tempfile.TemporaryDirectory(prefix="pendant-load-") as d:
         program = Path(d) / "load.pnd"
         program.write_text(PROGRAM, encoding="utf-8")
@@ -78,13 +81,13 @@ def run(roles, seconds: float, *, meshes: str, seed: int, rate: float, labels: l
 
             t = threading.Thread(target=warm_up_mark, daemon=True)
             t.start()
-            report = load.run(seconds)
+            report = load.run(work)
             after = server_memory(proc.pid)
             t.join(timeout=1.0)
             urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=10).read()
             alive = proc.poll() is None
             median, p95, worst, n = report.latency_stats()
-            missed = sum(r.eligible and r.latency == float("inf") for r in report.reversals)
+            missed = report.unanswered()
             program_ok = not parse_program(program.read_text(encoding="utf-8")).errors
         finally:
             load.close()
@@ -94,7 +97,7 @@ def run(roles, seconds: float, *, meshes: str, seed: int, rate: float, labels: l
         f"{name:>10}: jog latency median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
         f"max {worst * 1e3:.0f} ms over {n} reversals ({missed} unanswered); "
         f"{report.messages_per_second():.0f} messages/s from the clients, "
-        f"{report.frames_per_second():.0f} frames/s to them ({seconds:.0f} s)"
+        f"{report.frames_per_second():.0f} frames/s to them ({report.duration:.0f} s)"
     )
     print(
         f"{'':>10}  server: {before} before, {marks.get('warm', '?')} after {WARM_UP:.0f} s, "
@@ -110,7 +113,9 @@ def run(roles, seconds: float, *, meshes: str, seed: int, rate: float, labels: l
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
-    ap.add_argument("--seconds", type=float, default=30.0, help="length of each run [s]")
+    ap.add_argument(
+        "--reversals", type=int, default=150, help="slider reversals the probe measures"
+    )
     ap.add_argument(
         "--rate",
         type=float,
@@ -121,8 +126,16 @@ def main(argv=None) -> int:
     ap.add_argument("--seed", type=int, default=6)
     args = ap.parse_args(argv)
     labels = [f"{n} [deg]" for n in Robot.load("ur5").joint_names]
+    n = args.reversals
+    work = Workload(
+        reversals=n,
+        runs=max(1, n // 13),
+        teaches=4 * max(1, n // 13),
+        garbage_frames=max(1, n // 13),
+        timeout=max(120.0, n * 2.0),
+    )
     for roles in (("probe",), LOAD_ROLES):
-        run(roles, args.seconds, meshes=args.meshes, seed=args.seed, rate=args.rate, labels=labels)
+        run(roles, work, meshes=args.meshes, seed=args.seed, rate=args.rate, labels=labels)
     return 0
 
 

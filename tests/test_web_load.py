@@ -2,10 +2,12 @@
 (:class:`tests.support.wire.RawClient` speaks viser's protocol; the server runs in-process
 so that its state can be sampled).
 
-* Ten clients at once for a bounded time (jogging joints with good and bad values, holding
-  Cartesian jog buttons, teaching, running the program, sending garbage): the server stays
-  responsive, the shared state stays consistent and inside the limits, a client's bad input
-  never reaches another, memory and threads stay bounded.
+* Ten clients at once doing a fixed amount of work (:data:`WORKLOAD`: jogging joints with
+  good and bad values, holding Cartesian jog buttons, teaching, running the program, sending
+  garbage): the server stays responsive, the shared state stays consistent and inside the
+  limits, a client's bad input never reaches another, memory and threads stay bounded. What
+  is counted is fixed (40 measured slider reversals, 3 runs, 16 teaches, 3 garbage frames);
+  a slow or busy machine makes the load last longer, never count less.
 * Forged messages that ``test_web_wire.py`` does not cover: wrong types and huge values (never
   stored nor passed on to other browsers), invalid frames (only that connection is dropped),
   file names with folders or of backups, clicks on disabled or hidden controls and on another
@@ -29,7 +31,7 @@ from pendant.cell.store import MAX_PROGRAM_BYTES
 from pendant.cell.validate import point_name
 from pendant.language import parse_program
 from tests.support.app import connect_clients, running_app, wait_until
-from tests.support.load import INVALID_POINT_NAMES, Load
+from tests.support.load import INVALID_POINT_NAMES, MAX_WAIT, Load, Workload
 from tests.support.procfs import rss_bytes, thread_count
 
 PROGRAM = """\
@@ -40,8 +42,11 @@ PTP a v=30%
 PTP home v=30%
 """
 REFUSAL_TITLES = ("Not done", "Error", "Internal error", "Motion stopped")
-LOAD_SECONDS = 9.0  # [s] the whole file must stay under a minute on a 2-core machine
+WORKLOAD = Workload(reversals=40, runs=3, teaches=16, garbage_frames=3, timeout=120.0)
+"""About 12 s on an idle 2-core machine (the whole file stays under a minute)."""
 WARM_UP = 2.5  # [s] memory and threads are compared from here to the end
+JOG_LATENCY_P95 = 0.5  # [s] an operator notices a slider that lags by half a second
+MAX_SILENCE = 1.5  # [s] a view that stops for longer than this looks frozen
 
 
 @pytest.fixture
@@ -181,7 +186,8 @@ def test_file_names_with_folders_or_of_backups_are_refused_for_open_save_and_upl
     a, b = pair
     root = app.store.root
     a.set_value(a.gui("Teach point")["uuid"], True)  # makes demo.pnd.bak
-    wait_until((root / "demo.pnd.bak").exists)
+    # the save done: the backup made and the temporary file renamed over the program
+    wait_until(lambda: (root / "demo.pnd.bak").exists() and not list(root.glob(".*.tmp")))
     before = sorted(p.name for p in root.parent.rglob("*"))
     upload = a.gui("Upload .pnd")["uuid"]
     new_name = a.gui("File name")["uuid"]
@@ -366,10 +372,13 @@ def test_ten_browsers_jogging_teaching_running_and_sending_garbage_at_once(progr
         try:
             load.connect()
             with Sampler(app, WARM_UP) as sampler:
-                report = load.run(LOAD_SECONDS)
+                report = load.run(WORKLOAD)
                 at_end = sampler.measure()
             c = app.controller
-            wait_until(lambda: c.last_snapshot.activity == "idle" and not c.program_active())
+            # (a jog message still in flight after the STOP may start one more motion)
+            wait_until(
+                lambda: c.last_snapshot.activity == "idle" and not c.program_active(), timeout=60
+            )
             time.sleep(1.0)  # the last GUI updates, the preview replanned after the jog
             late, late_view = load.watch()  # a browser joining now
             check_load(app, ur5, load, report, sampler, at_end, late_view, programs, tmp_path)
@@ -388,7 +397,9 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
     median, p95, worst, n = report.latency_stats()
     print(
         f"\njog latency under load: median {median * 1e3:.0f} ms, p95 {p95 * 1e3:.0f} ms, "
-        f"max {worst * 1e3:.0f} ms ({n} reversals); {report.messages_per_second():.0f} "
+        f"max {worst * 1e3:.0f} ms ({n} reversals, {report.unanswered()} unanswered within "
+        f"{MAX_WAIT:.0f} s, {report.skipped} left out for program runs); load of "
+        f"{report.duration:.1f} s, {report.messages_per_second():.0f} "
         f"messages/s from the clients, {report.frames_per_second():.0f} frames/s to them; "
         f"observer's longest silence {report.max_gap * 1e3:.0f} ms; garbage client dropped "
         f"{report.reconnects} times; RSS {sampler.at_warm_up['rss'] / 2**20:.0f} -> "
@@ -396,9 +407,12 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
         f"{at_end['threads']}; messages buffered for late joiners "
         f"{sampler.at_warm_up['buffered']} -> {at_end['buffered']}"
     )
-    assert n >= 5 and p95 < 0.5
-    assert report.max_gap < 1.5
-    assert report.messages_per_second() > 100 and len(report.runs) >= 2
+    assert n == WORKLOAD.reversals and p95 < JOG_LATENCY_P95
+    assert report.max_gap < MAX_SILENCE
+    # the counted work was done, all of it (the others worked throughout)
+    assert len(report.runs) == WORKLOAD.runs and report.teaches == WORKLOAD.teaches
+    assert report.reconnects == WORKLOAD.garbage_frames
+    assert all(sent > 0 for r, sent in zip(roles, report.sent, strict=True) if r != "observer")
     # the robot never left its limits
     q = np.array(sampler.q)
     assert len(q) > 300 and np.all(np.isfinite(q))
@@ -445,7 +459,6 @@ def check_load(app, ur5, load, report, sampler, at_end, late_view, store, tmp_pa
                 assert p["body"].split(": ", 1)[0] in allowed, (role, p["body"])
     assert not any(isinstance(n.title, str) and n.title.startswith("Internal") for n in app.ui.log)
     # only the garbage client was dropped (each time it sent a frame that is not a message)
-    assert report.reconnects >= 2
     assert all(
         not c.closed.is_set() for r, c in zip(roles, load.clients, strict=True) if r != "garbage"
     )

@@ -1,6 +1,12 @@
 """A load generator: ten raw clients working a pendant at once (see :data:`LOAD_ROLES`), each
 with its role, measuring the jog latency and keeping what each saw small so that a long run
 keeps its memory bounded. Used by ``tests/test_web_load.py`` and ``benchmarks/web_load.py``.
+
+A load is a fixed amount of work (:class:`Workload`), not what fits in some seconds: the probe
+measures a given number of slider reversals, each to its answer; the runner, the teacher and
+the garbage client do a given number of runs, teaches and garbage frames; the other clients
+keep dragging and holding until all of that is done. A slow machine makes the load last
+longer; it never changes what is counted.
 """
 
 from __future__ import annotations
@@ -27,6 +33,8 @@ __all__ = [
     "INVALID_POINT_NAMES",
     "Load",
     "LoadReport",
+    "Workload",
+    "MAX_WAIT",
     "ClientView",
     "Reversal",
     "revolute_delta",
@@ -96,9 +104,30 @@ INVALID_POINT_NAMES = (
     "../../etc/passwd",
 )
 """Point names the teacher tries; each must be refused."""
+MAX_WAIT = 2.0
+"""How long the probe waits for the answer to a reversal before it gives up on it [s] (an
+operator would have let go of the slider long before)."""
 _HOLD_HZ = 20.0  # the jog buttons' hold-callback rate (pendant.web.panels.jog)
+_RUN_MARGIN = (0.1, 0.5)  # [s] around a run, before and after: jogging is refused then
 _NODE_CREATED = ("FrameMessage", "MeshMessage", "GlbMessage")  # the robot's scene nodes
 _MINUS = "\u2212"
+_COUNTED = ("probe", "runner", "teacher", "garbage")  # roles with a count to do
+
+
+@dataclasses.dataclass(frozen=True)
+class Workload:
+    """What the counted roles of a :class:`Load` do before it ends."""
+
+    reversals: int = 40
+    """Slider reversals the probe measures outside program runs."""
+    runs: int = 3
+    """Program runs (Run, then STOP after 0.5 to 1 s) of the runner."""
+    teaches: int = 16
+    """Teach attempts of the teacher (valid names, invalid ones, touch-ups)."""
+    garbage_frames: int = 3
+    """Frames that are not messages sent by the garbage client (each drops it)."""
+    timeout: float = 120.0
+    """The load fails when not done after this long [s]."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -109,11 +138,18 @@ class Reversal:
     """When the reversing slider message was sent [s, perf_counter]."""
     direction: int
     """+1 or -1: the way the joint must now move."""
-    latency: float
-    """From the message to the first robot pose received that moved the joint that way [s];
-    inf when none came before the next reversal."""
-    eligible: bool
-    """No program run overlapped (jogging is refused while a program runs)."""
+    latency: float | None
+    """From the message to the first robot pose received that moved the joint that way
+    [s]; None when none came within :data:`MAX_WAIT`."""
+    end: float
+    """When the probe stopped waiting for it: the answer, else when it gave up [s]."""
+
+
+def overlaps_run(t: float, end: float, runs) -> bool:
+    """Whether [t, end] overlaps a program run (jogging is refused then), with margins;
+    `runs` holds (Run clicked, STOP clicked) times, STOP inf while the run goes on."""
+    before, after = _RUN_MARGIN
+    return any(a - before < end and t < b + after for a, b in runs)
 
 
 @dataclasses.dataclass
@@ -123,15 +159,21 @@ class LoadReport:
     duration: float
     """Length of the load [s]."""
     roles: tuple[str, ...]
+    workload: Workload
     sent: list[int]
     """Messages each client sent."""
     frames: list[int]
     """Websocket frames each client received."""
     reversals: list[Reversal]
+    """The probe's reversals outside program runs, the first :attr:`Workload.reversals`."""
+    skipped: int
+    """Reversals left out: a program run overlapped them."""
     runs: list[tuple[float, float]]
     """(Run clicked, STOP clicked) [s, perf_counter] of each program run."""
     reconnects: int
     """Times the garbage client was dropped by the server and connected again."""
+    teaches: int
+    """Teach attempts the teacher made."""
     taught: list[str]
     """Point names the teacher was told were taught."""
     errors: list[str]
@@ -140,8 +182,12 @@ class LoadReport:
     """Longest time the observer received nothing, during the load [s]."""
 
     def latencies(self) -> list[float]:
-        """Jog latencies of the eligible reversals [s] (inf: no response)."""
-        return [r.latency for r in self.reversals if r.eligible]
+        """Jog latencies of the measured reversals [s]; an unanswered one counts as
+        :data:`MAX_WAIT` (never inf: a percentile stays a number)."""
+        return [MAX_WAIT if r.latency is None else r.latency for r in self.reversals]
+
+    def unanswered(self) -> int:
+        return sum(r.latency is None for r in self.reversals)
 
     def messages_per_second(self) -> float:
         return sum(self.sent) / self.duration
@@ -150,7 +196,7 @@ class LoadReport:
         return sum(self.frames) / self.duration
 
     def latency_stats(self) -> tuple[float, float, float, int]:
-        """(median, p95, max) jog latency [s] and the number of samples."""
+        """(median, p95, max) jog latency [s] (nearest rank) and the number of samples."""
         lat = sorted(self.latencies())
         if not lat:
             return math.nan, math.nan, math.nan, 0
@@ -302,10 +348,15 @@ class Load:
         self.clients: list[RawClient | None] = [None] * len(self.roles)
         self.sent = [0] * len(self.roles)
         self.errors: list[str] = []
-        self._reversals: list[tuple[float, int]] = []
-        self._runs: list[tuple[float, float]] = []
+        self.workload = Workload()
+        self._lock = threading.Lock()
+        self._reversals: list[Reversal] = []
+        self._runs: list[list[float]] = []  # [Run clicked, STOP clicked (inf until then)]
         self._taught: list[str] = []
+        self._teaches = 0
         self._reconnects = 0
+        self._counted: set[int] = set()  # clients whose counted work is not done yet
+        self._first_teach = threading.Event()  # the runner starts once a point was taught
         self._stop = threading.Event()
 
     # ------------------------------------------------------------ clients
@@ -342,70 +393,113 @@ class Load:
         self.sent[k] += 1
         return out
 
+    def _done(self, k: int) -> None:
+        """Client `k` did its counted work; the load ends when every such client has."""
+        with self._lock:
+            self._counted.discard(k)
+            if not self._counted:
+                self._stop.set()
+
     # ------------------------------------------------------------ running
-    def run(self, duration: float) -> LoadReport:
-        """Every client does its role for `duration` [s] (the program is stopped at the end);
-        returns what happened."""
+    def run(self, workload: Workload | None = None) -> LoadReport:
+        """Every client does its role until the counted roles (probe, runner, teacher,
+        garbage) have done `workload`; then the runner presses STOP. Returns what happened."""
+        self.workload = workload = workload or Workload()
         if self.clients[0] is None:
             self.connect()
         t0 = time.perf_counter()
-        deadline = t0 + duration
         for v in self.views:
-            v.window = (t0, deadline)
+            v.window = (t0, math.inf)
         self._stop.clear()
+        self._counted = {k for k, r in enumerate(self.roles) if r in _COUNTED}
+        if "teacher" not in self.roles or workload.teaches == 0:
+            self._first_teach.set()
         threads = [
-            threading.Thread(
-                target=self._role, args=(k, deadline), daemon=True, name=f"load-{k}-{role}"
-            )
+            threading.Thread(target=self._role, args=(k,), daemon=True, name=f"load-{k}-{role}")
             for k, role in enumerate(self.roles)
         ]
         for t in threads:
             t.start()
+        if not self._stop.wait(workload.timeout):
+            with self._lock:
+                left = sorted(self.roles[k] for k in self._counted)
+            self.errors.append(
+                f"the load was not done after {workload.timeout:.0f} s: {', '.join(left)} "
+                f"still working ({self._progress()})"
+            )
+            self._stop.set()
+        t_end = time.perf_counter()
+        for v in self.views:
+            v.window = (t0, t_end)
         for t in threads:
-            t.join(timeout=max(0.0, deadline - time.perf_counter()) + 15.0)
+            t.join(timeout=15.0)
         if any(t.is_alive() for t in threads):
             self.errors.append("a client loop did not end")
-        self._stop.set()
-        reversals = self._latencies(deadline)
+        if "runner" in self.roles:  # then STOP: the last jog targets can be far away
+            k = self.roles.index("runner")
+            self._send(k, RawClient.set_value, self.clients[k].gui("STOP")["uuid"], True)
+        runs = [(a, b) for a, b in self._runs]
+        measured = [r for r in self._reversals if not overlaps_run(r.t, r.end, runs)]
         observer = [v for r, v in zip(self.roles, self.views, strict=True) if r == "observer"]
         return LoadReport(
-            duration=duration,
+            duration=t_end - t0,
             roles=self.roles,
+            workload=workload,
             sent=list(self.sent),
             frames=[0 if c is None else c.frames_received for c in self.clients],
-            reversals=reversals,
-            runs=list(self._runs),
+            reversals=measured[: workload.reversals],
+            skipped=len(self._reversals) - len(measured),
+            runs=runs,
             reconnects=self._reconnects,
+            teaches=self._teaches,
             taught=list(self._taught),
             errors=list(self.errors),
             max_gap=max((v.max_gap for v in observer), default=math.nan),
         )
 
-    def _role(self, k: int, deadline: float) -> None:
+    def _progress(self) -> str:
+        w = self.workload
+        return (
+            f"{self._measured(math.inf)}/{w.reversals} reversals, {len(self._runs)}/{w.runs} "
+            f"runs, {self._teaches}/{w.teaches} teaches, {self._reconnects}/"
+            f"{w.garbage_frames} garbage frames"
+        )
+
+    def _measured(self, before: float) -> int:
+        """Reversals that ended before `before` and that no run overlapped: a run clicked
+        later cannot overlap them (its Run time is recorded before the click)."""
+        with self._lock:
+            runs = [tuple(r) for r in self._runs]
+        return sum(
+            r.end < before and not overlaps_run(r.t, r.end, runs) for r in list(self._reversals)
+        )
+
+    def _role(self, k: int) -> None:
         role = self.roles[k]
         rng = np.random.default_rng(self.seeds[k])
         try:
-            getattr(self, f"_{role}")(k, rng, deadline)
+            getattr(self, f"_{role}")(k, rng)
         except Exception as exc:  # recorded: the test says which client failed
             if not (role == "garbage" and self._stop.is_set()):
                 self.errors.append(f"client {k} ({role}): {type(exc).__name__}: {exc}")
+            self._stop.set()  # a failed client cannot finish its work: end the load now
 
-    def _ticks(self, deadline: float, rate: float) -> Iterator[int]:
-        """0, 1, 2... at `rate` per second until the deadline (bounded in count too)."""
+    def _ticks(self, rate: float) -> Iterator[int]:
+        """0, 1, 2... at `rate` per second until the load stops (bounded in count too)."""
         period = 1.0 / rate
         next_t = time.perf_counter()
-        for n in range(int((deadline - next_t) * rate) + 2):
-            if time.perf_counter() >= deadline or self._stop.is_set():
+        for n in range(int(self.workload.timeout * rate) + 2):
+            if self._stop.is_set():
                 return
             yield n
             next_t += period
-            time.sleep(max(0.0, next_t - time.perf_counter()))
+            self._stop.wait(max(0.0, next_t - time.perf_counter()))
 
-    def _sleep(self, seconds: float, deadline: float) -> None:
-        time.sleep(max(0.0, min(seconds, deadline - time.perf_counter())))
+    def _sleep(self, seconds: float) -> None:
+        self._stop.wait(max(0.0, seconds))
 
     # ------------------------------------------------------------ roles
-    def _probe(self, k, rng, deadline) -> None:
+    def _probe(self, k, rng) -> None:
         c, view = self.clients[k], self.views[k]
         slider = c.gui(self.joint_labels[0])["uuid"]
         with view._lock:
@@ -413,27 +507,48 @@ class Load:
                 raise RuntimeError(f"no pose received for {self.probe_frame}")
             ref_wxyz = view.poses[self.probe_frame][0]
         ref = math.radians(float(view.values[slider]))
-        per_direction = max(2, round(0.4 * self.rate))  # a reversal every 0.4 s
+        per_direction = max(2, round(0.2 * self.rate))  # ticks: at least 0.2 s each way
         direction, target = 1, 0.0
-        for n in self._ticks(deadline, self.rate):
-            if n % per_direction == 0:
+        t_rev, seen, ticks, answer = None, 0, 0, None
+        for _ in self._ticks(self.rate):
+            now = time.perf_counter()
+            if t_rev is not None and answer is None:  # the first pose moving the new way
+                with view._lock:
+                    moves = view.moves[seen:]
+                answer = next(
+                    (tm for tm, dq in moves if tm > t_rev and dq * direction > 1e-7), None
+                )
+                seen += len(moves)
+            ticks += 1
+            waited = t_rev is not None and now - t_rev >= MAX_WAIT
+            if t_rev is None or (answer is not None and ticks >= per_direction) or waited:
+                if t_rev is not None:
+                    latency = None if answer is None else answer - t_rev
+                    end = now if answer is None else answer
+                    with self._lock:
+                        self._reversals.append(Reversal(t_rev, direction, latency, end))
+                    if self._measured(time.perf_counter() - 2 * _RUN_MARGIN[0]) >= (
+                        self.workload.reversals
+                    ):
+                        self._done(k)
+                        return
                 with view._lock:
                     wxyz = view.poses[self.probe_frame][0]
+                    seen = len(view.moves)
                 angle = math.degrees(ref + revolute_delta(ref_wxyz, wxyz, self.probe_axis))
                 direction = -direction if abs(angle) < 45.0 else (-1 if angle > 0 else 1)
                 target = round(angle + 3.0 * direction, 1)
-                self._reversals.append(
-                    (self._send(k, RawClient.set_value, slider, target), direction)
-                )
+                t_rev = self._send(k, RawClient.set_value, slider, target)
+                ticks, answer = 0, None
             else:
                 target = round(target + 0.5 * direction, 1)
                 self._send(k, RawClient.set_value, slider, target)
 
-    def _joints(self, k, rng, deadline) -> None:
+    def _joints(self, k, rng) -> None:
         c = self.clients[k]
         sliders = [c.gui(label) for label in self.joint_labels[1:]]
         wrong = ("abc", "12", None, [1.0], True, {"x": 1})
-        for _ in self._ticks(deadline, self.rate):
+        for _ in self._ticks(self.rate):
             s = sliders[int(rng.integers(len(sliders)))]
             lo, hi = float(s["props"]["min"]), float(s["props"]["max"])
             r = rng.random()
@@ -447,23 +562,27 @@ class Load:
                 value = wrong[int(rng.integers(len(wrong)))]
             self._send(k, RawClient.set_value, s["uuid"], value)
 
-    def _cartesian(self, k, rng, deadline) -> None:
+    def _cartesian(self, k, rng) -> None:
         c = self.clients[k]
         buttons = [c.gui(f"Z {_MINUS}")["uuid"], c.gui("Z +")["uuid"]]
-        while time.perf_counter() < deadline and not self._stop.is_set():
+        while not self._stop.is_set():
             b = buttons[int(rng.integers(2))]
-            held = time.perf_counter() + float(rng.uniform(0.2, 0.6))
-            for _ in self._ticks(min(held, deadline), _HOLD_HZ):
+            held = round(float(rng.uniform(0.2, 0.6)) * _HOLD_HZ)  # ticks: 0.2 to 0.6 s
+            for n in self._ticks(_HOLD_HZ):
+                if n >= held:
+                    break
                 self._send(k, RawClient.hold, b, _HOLD_HZ)
             self._send(k, RawClient.set_value, b, True)  # released: the click
-            self._sleep(float(rng.uniform(0.05, 0.3)), deadline)
+            self._sleep(float(rng.uniform(0.05, 0.3)))
 
-    def _teacher(self, k, rng, deadline) -> None:
+    def _teacher(self, k, rng) -> None:
         c = self.clients[k]
         name, teach = c.gui("Point name")["uuid"], c.gui("Teach point")["uuid"]
         fresh = 0
-        while time.perf_counter() < deadline and not self._stop.is_set():
-            r = rng.random()
+        for attempt in range(self.workload.teaches):
+            if self._stop.is_set():
+                return
+            r = 0.0 if attempt == 0 else rng.random()  # the first: a new point, taught
             if r < 0.45:
                 fresh += 1
                 value = f"t{k}_{fresh}"
@@ -474,6 +593,16 @@ class Load:
             start = len(c.messages)
             self._send(k, RawClient.set_value, name, value)
             self._send(k, RawClient.set_value, teach, True)
+            self._teaches += 1
+            if attempt == 0:  # before any run (the runner waits for it): it must be taught
+                c.wait_for(
+                    lambda m: (
+                        m.get("type") == "NotificationShowMessage"
+                        and m["props"]["title"] == "Point taught"
+                    ),
+                    start=start,
+                )
+                self._first_teach.set()
             if value in ("home", "a"):  # an existing point: this browser is asked to confirm
                 try:
                     c.wait_for(
@@ -495,48 +624,63 @@ class Load:
                         start=start,
                     )
                     self._send(k, RawClient.set_value, button["uuid"], True)
-            self._sleep(float(rng.uniform(0.2, 0.4)), deadline)
+            self._sleep(float(rng.uniform(0.2, 0.4)))
+        time.sleep(0.5)  # the last answers
         for p in c.notifications():
             if p["title"] == "Point taught":
                 self._taught.append(p["body"].split(" ", 1)[0])
+        self._done(k)
 
-    def _runner(self, k, rng, deadline) -> None:
+    def _runner(self, k, rng) -> None:
         c = self.clients[k]
         run, stop = c.gui("Run")["uuid"], c.gui("STOP")["uuid"]
         try:
-            self._sleep(0.5, deadline)
-            while time.perf_counter() < deadline and not self._stop.is_set():
-                t_run = self._send(k, RawClient.set_value, run, True)
-                self._sleep(float(rng.uniform(0.5, 1.0)), deadline)
-                t_stop = self._send(k, RawClient.set_value, stop, True)
-                self._runs.append((t_run, t_stop))
-                self._sleep(float(rng.uniform(1.5, 2.5)), deadline)
+            if not self._first_teach.wait(30.0):
+                raise RuntimeError("the teacher's first point was not taught")
+            self._sleep(0.5)
+            for _ in range(self.workload.runs):
+                if self._stop.is_set():
+                    return
+                window = [time.perf_counter(), math.inf]
+                with self._lock:
+                    self._runs.append(window)  # before the click: see Load._measured
+                self._send(k, RawClient.set_value, run, True)
+                self._sleep(float(rng.uniform(0.5, 1.0)))
+                window[1] = self._send(k, RawClient.set_value, stop, True)
+                self._sleep(float(rng.uniform(1.5, 2.5)))
+            self._done(k)
         finally:
             self._send(k, RawClient.set_value, stop, True)
 
-    def _garbage(self, k, rng, deadline) -> None:
+    def _garbage(self, k, rng) -> None:
         c = self.clients[k]
         next_frame = time.perf_counter() + 1.0
-        while time.perf_counter() < deadline and not self._stop.is_set():
+        frames = 0
+        if self.workload.garbage_frames == 0:
+            self._done(k)
+        while not self._stop.is_set():
             try:
-                if time.perf_counter() >= next_frame:
+                if frames < self.workload.garbage_frames and time.perf_counter() >= next_frame:
                     self._send(
                         k,
                         RawClient.send_bytes,
                         GARBAGE_FRAMES[int(rng.integers(len(GARBAGE_FRAMES)))],
                     )
+                    frames += 1
                     next_frame = time.perf_counter() + float(rng.uniform(1.0, 2.0))
                     if not c.closed.wait(5.0):
                         raise RuntimeError("the server kept a connection that sent garbage")
                 else:
                     self._garbage_message(k, c, rng)
-                    self._sleep(float(rng.uniform(0.01, 0.05)), deadline)
+                    self._sleep(float(rng.uniform(0.01, 0.05)))
                     continue
             except ConnectionClosed:
                 pass
             c.close()
             c = self._connect(k)
             self._reconnects += 1
+            if frames == self.workload.garbage_frames:
+                self._done(k)  # then garbage messages (not frames) until the load ends
 
     def _garbage_message(self, k, c: RawClient, rng) -> None:
         view = self.views[k]
@@ -591,17 +735,5 @@ class Load:
         else:  # a step group hidden while a program runs, with a forged value
             send(RawClient.set_value, c.gui(f"J2 {_MINUS}/+")["uuid"], "++")
 
-    def _observer(self, k, rng, deadline) -> None:
-        self._sleep(deadline - time.perf_counter(), deadline)
-
-    # ------------------------------------------------------------ results
-    def _latencies(self, deadline: float) -> list[Reversal]:
-        moves = list(self.views[self.roles.index("probe")].moves) if "probe" in self.roles else []
-        revs = sorted(self._reversals)
-        out = []
-        for i, (t, d) in enumerate(revs):
-            end = revs[i + 1][0] if i + 1 < len(revs) else deadline + 0.4
-            hit = next((tm for tm, dq in moves if t < tm < end and dq * d > 1e-7), None)
-            eligible = not any(a - 0.1 < end and t < b + 0.5 for a, b in self._runs)
-            out.append(Reversal(t, d, math.inf if hit is None else hit - t, eligible))
-        return out
+    def _observer(self, k, rng) -> None:
+        self._stop.wait(self.workload.timeout)
