@@ -10,6 +10,7 @@ import time
 import numpy as np
 import pytest
 from viser import _messages
+from websockets.exceptions import InvalidStatus
 
 from tests.support.app import connect_clients, wait_until
 from tests.support.wire import RawClient, notifications
@@ -75,11 +76,12 @@ def test_the_share_tunnel_cannot_be_started_from_a_browser(app, client):
 
 
 def test_pages_from_other_origins_are_refused(app):
+    """At the handshake (403), before the connection exists: see test_web_handshake.py."""
     port = app.server.get_port()
-    evil = RawClient(port, origin="http://evil.example")
-    assert evil.closed.wait(5)
-    null = RawClient(port, origin="null")
-    assert null.closed.wait(5)
+    for origin in ("http://evil.example", "null", f"http://localhost:{port + 1}"):
+        with pytest.raises(InvalidStatus) as refused:
+            RawClient(port, origin=origin)
+        assert refused.value.response.status_code == 403, origin
     # the browser's own page (Origin = Host), and a client that is not a browser (no Origin)
     for ok in (RawClient(port, origin=f"http://127.0.0.1:{port}"), RawClient(port)):
         time.sleep(0.3)
@@ -172,3 +174,35 @@ def test_a_slider_stream_is_followed_without_backlog(app, client):
     t_last = time.perf_counter()
     wait_until(lambda: abs(math.degrees(app.controller.q[0]) - 10.0) < 1e-6, timeout=5)
     assert time.perf_counter() - t_last < 1.0
+
+
+def test_every_browser_ends_with_the_value_the_server_stores(app, client):
+    """viser stores a browser's value, then sends it to the others; a value set from Python
+    on another thread at that moment sends first and stores last. Here that interleaving is
+    forced (the stored value changed behind viser's back, nothing sent): the browsers are
+    sent the stored value."""
+    port = app.server.get_port()
+    other = RawClient(port, origin=f"http://127.0.0.1:{port}")
+    try:
+        speed = app.status.jog_speed
+        uuid = speed._impl.uuid
+        client.set_value(uuid, 40.0)
+        wait_until(lambda: speed.value == 40.0)
+        speed._impl.value = 70.0  # stored, never sent: what the interleaving leaves
+        for c in (client, other):
+            c.wait_for(
+                lambda m: (
+                    m.get("type") == "GuiUpdateMessage"
+                    and m["uuid"] == uuid
+                    and m["updates"].get("value") == 70.0
+                ),
+                timeout=5,
+            )
+        late = RawClient(port, origin=f"http://127.0.0.1:{port}")  # and a late joiner
+        try:
+            late.wait_for(lambda m: m.get("type") == "ReplayDoneMessage")
+            assert [m["updates"]["value"] for m in late.updates(uuid)][-1] == 70.0
+        finally:
+            late.close()
+    finally:
+        other.close()
