@@ -33,6 +33,10 @@ CODES: dict[str, str] = {
     "tolerance",
     "tcp-speed": f"the TCP would exceed {T1_SPEED_LIMIT * 1e3:.0f} mm/s in manual reduced-speed "
     "mode (T1)",
+    "cycle-time": "the program would run longer than the longest cycle time planned (24 h): "
+    "planning stops at the statement that passes it",
+    "plan-limit": "the program needs more planning than one program may have (inverse "
+    "kinematics solutions, PTP path checks, or errors before it): planning stops there",
 }
 """Every finding code, with what it means. Codes are stable: tools may match on them."""
 

@@ -183,7 +183,10 @@ def test_run_writes_the_trajectory_as_csv_in_si(files, capsys, tmp_path):
     robot = Robot.load("ur5")
     assert header == ["t", "line", *robot.joint_names, "tcp_x", "tcp_y", "tcp_z"]
     t, line, q, tcp = data[:, 0], data[:, 1], data[:, 2:8], data[:, 8:11]
-    np.testing.assert_allclose(np.diff(t), 0.004, atol=1e-6)  # the 250 Hz control rate
+    moving = line[:-1] < 6
+    np.testing.assert_allclose(np.diff(t)[moving], 0.004, atol=1e-6)  # the 250 Hz control rate
+    # the WAIT 0.2s at the end holds still: its first row, then the end
+    assert np.sum(line == 6) == 2 and t[-1] - t[-2] == pytest.approx(0.2, abs=4e-3)
     assert t[0] == 0.0 and set(line) == {4, 5, 6}
     assert np.all(np.diff(line) >= 0)
     np.testing.assert_allclose(q[0], robot.home, atol=1e-9)  # radians
@@ -207,8 +210,13 @@ def test_run_rate_option(files, capsys, tmp_path):
     from pendant.check import check_program
 
     cycle = check_program(files["clean"]).cycle_time_s
-    assert np.diff(data[:, 0])[:-1] == pytest.approx(0.02)
-    assert data[-1, 0] == pytest.approx(cycle) and len(data) == math.ceil(cycle / 0.02 - 1e-9) + 1
+    t, line = data[:, 0], data[:, 1]
+    moving = line[:-1] < 6
+    assert np.diff(t)[moving] == pytest.approx(0.02)
+    np.testing.assert_allclose(t[:-1] / 0.02, np.round(t[:-1] / 0.02), atol=1e-6)  # 50 Hz
+    # the WAIT 0.2s at the end holds still: its first row and the end, not all ten
+    assert np.sum(line == 6) == 2
+    assert t[-1] == pytest.approx(cycle) and len(t) == math.ceil(cycle / 0.02 - 1e-9) + 1 - 9
     assert run(capsys, files["clean"], "--headless", "--rate", 0)[0] == 2
 
 

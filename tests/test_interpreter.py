@@ -262,9 +262,12 @@ def test_the_samples_follow_the_plan(ur5):
     plan = it.start()
     dt = 0.004  # the control period: the samples themselves
     q = np.array(run(it, dt=dt))
-    traj = plan.trajectory
-    assert len(q) == len(traj) - 1
-    np.testing.assert_allclose(q, traj.q[1:], atol=1e-9)
+    traj = plan.trajectory  # one sample per control period; the WAIT's two ends
+    times = (np.arange(len(q)) + 1) * dt
+    assert len(q) == round(plan.cycle_time / dt)
+    k = np.searchsorted(times, traj.t[1:] - 1e-9)
+    np.testing.assert_allclose(times[k], traj.t[1:], atol=1e-9)
+    np.testing.assert_allclose(q[k], traj.q[1:], atol=1e-9)
 
 
 def test_step_executes_exactly_one_instruction(ur5):

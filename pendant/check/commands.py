@@ -18,7 +18,7 @@ from ..execution import Interpreter, plan_program
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 from ..kinematics import Robot
 from ..language import Program, load_program
-from ..motion import MotionOptions, Trajectory
+from ..motion import MotionOptions
 from .reports import ProgramReport, format_finding
 
 __all__ = [
@@ -28,6 +28,7 @@ __all__ = [
     "check_program",
     "check_programs",
     "run_program",
+    "MAX_RATE",
 ]
 
 DEFAULT_ROBOT = "ur5"
@@ -110,13 +111,18 @@ def check_program(
     program, robot, unusable = open_program(path, robot_spec)
     if unusable is not None:
         return unusable
-    plan = plan_program(program, robot, options=MotionOptions(reduced_speed=reduced_speed))
+    # statement by statement, each motion's samples dropped once checked: memory grows
+    # with the program's text, not with its cycle time
+    plan = plan_program(
+        program, robot, options=MotionOptions(reduced_speed=reduced_speed), keep_samples=False
+    )
     planned = bool(plan.segments) or not program.statements
+    stopped = bool(plan.segments) and not plan.complete  # at a planning limit
     return ProgramReport(
         str(path),
         robot_spec_of(program, robot_spec),
         plan.findings,
-        cycle_time_s=plan.cycle_time if planned else None,
+        cycle_time_s=plan.cycle_time if planned and not stopped else None,
     )
 
 
@@ -157,6 +163,14 @@ def check_programs(
 
 
 # ---------------------------------------------------------------- pendant run --headless
+MAX_RATE = 1000.0
+"""Largest ``pendant run --rate`` [Hz]: 1 kHz, four times the 250 Hz control rate (finer
+rows only interpolate between control periods)."""
+
+PLOT_SAMPLES = 20_000
+"""Most samples ``pendant run --plot`` draws (the figure is 990 pixels wide)."""
+
+
 def run_program(
     path: str,
     robot_spec: str | None = None,
@@ -169,11 +183,17 @@ def run_program(
 ) -> int:
     """Execute the program at `path` from the robot's home on a simulated clock (the
     interpreter the web pendant drives), stopping before a statement with an error; write
-    the samples as CSV (every control period, or at `rate` [Hz]) and a joint-velocity plot.
-    Findings and progress go to `log` (default stderr). Returns the exit status."""
+    the samples as CSV (every control period, or at `rate` [Hz], at most :data:`MAX_RATE`;
+    a WAIT gives the rows of its first and last sample) and a joint-velocity plot. Rows are
+    written as they come. Findings and progress go to `log` (default stderr). Returns the
+    exit status."""
     log = log or sys.stderr
-    if rate is not None and not (rate > 0 and math.isfinite(rate)):
-        print(f"pendant run: error: --rate must be a positive number of Hz, got {rate}", file=log)
+    if rate is not None and not (0 < rate <= MAX_RATE):
+        print(
+            f"pendant run: error: --rate must be a positive number of Hz, at most "
+            f"{MAX_RATE:g}, got {rate}",
+            file=log,
+        )
         return EXIT_UNUSABLE
     program, robot, unusable = open_program(path, robot_spec)
     if unusable is not None:
@@ -194,22 +214,40 @@ def run_program(
     it.subscribe(show)
     plan = it.start()
     dt = 1.0 / rate if rate else it.options.dt
-    rows = [(it.time, it.current_line or 0, it.q)]
-    while it.state in ("running", "stepping"):
-        q = it.advance(dt)
-        rows.append((it.time, it.current_line or 0, q))
+    rows = _CsvRows(csv_path, plan.robot) if csv_path else None
+    failure = None
     try:
-        if csv_path:
-            _write_csv(csv_path, plan.robot, rows)
-            print(f"pendant run: wrote {len(rows)} samples to {csv_path}", file=log)
+        if rows:
+            rows.add(it.time, it.current_line or 0, it.q)
+        while it.state in ("running", "stepping"):
+            # a WAIT holds still: of its rows, only the first and the last are written
+            seg = it.segment
+            if seg is not None and seg.kind == "WAIT":
+                # rows still to come inside it; the last is kept unless the end row follows
+                inside = math.ceil((seg.duration - it.segment_time) / dt - 1e-9) - 1
+                skip = inside if seg is plan.segments[-1] else inside - 1
+                if skip >= 1:
+                    it.advance(skip * dt)
+            q = it.advance(dt)
+            if rows:
+                rows.add(it.time, it.current_line or 0, q)
+        if rows:
+            rows.close()
+            print(f"pendant run: wrote {rows.count} samples to {csv_path}", file=log)
+    except OSError as exc:
+        failure = exc
+        rows.discard()
+    try:
+        if failure is not None:
+            raise failure
         if plot_path:
             from ..plots import plot_trajectory
 
-            done = [s.trajectory for s in plan.segments if s.start_time <= it.time + 1e-9]
-            if done:
+            done = plan.sampled(PLOT_SAMPLES, until=it.time)
+            if done is not None:
                 plot_trajectory(
                     plan.robot,
-                    Trajectory.concatenate(done),
+                    done,
                     plot_path,
                     title=f"{program.name} on {robot.name}: joint velocities",
                 )
@@ -224,14 +262,56 @@ def run_program(
     return EXIT_OK if plan.ok and it.state == "done" else EXIT_FINDINGS
 
 
-def _write_csv(path: str, robot: Robot, rows) -> None:
-    """t [s], line, joints [rad or m], TCP position [m]: one row per sample."""
-    import csv
+class _CsvRows:
+    """t [s], line, joints [rad or m], TCP position [m]: one row per sample, written to
+    `path` in blocks of :attr:`BLOCK` rows as they come (the TCP of a block by one batched
+    forward kinematics), so that memory does not grow with the run. The file is opened at
+    the first row; an OSError is raised by :meth:`add` or :meth:`close`."""
 
-    Q = np.array([r[2] for r in rows])
-    P = robot.fk_positions(Q)
-    with open(path, "w", newline="", encoding="utf-8") as f:
-        w = csv.writer(f)
-        w.writerow(["t", "line", *robot.joint_names, "tcp_x", "tcp_y", "tcp_z"])
-        for (t, line, q), p in zip(rows, P, strict=True):
+    BLOCK = 4096
+
+    def __init__(self, path: str, robot: Robot):
+        self.path = path
+        self.robot = robot
+        self.count = 0
+        self._pending: list[tuple[float, int, np.ndarray]] = []
+        self._file = None
+        self._writer = None
+
+    def add(self, t: float, line: int, q: np.ndarray) -> None:
+        self._pending.append((t, line, q))
+        self.count += 1
+        if len(self._pending) >= self.BLOCK:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._file is None:
+            import csv
+
+            self._file = open(self.path, "w", newline="", encoding="utf-8")  # noqa: SIM115
+            self._writer = csv.writer(self._file)
+            self._writer.writerow(["t", "line", *self.robot.joint_names, "tcp_x", "tcp_y", "tcp_z"])
+        if not self._pending:
+            return
+        P = self.robot.fk_positions(np.array([r[2] for r in self._pending]))
+        w = self._writer
+        for (t, line, q), p in zip(self._pending, P, strict=True):
             w.writerow([f"{t:.6f}", line, *(f"{v:.9f}" for v in q), *(f"{v:.9f}" for v in p)])
+        self._pending.clear()
+
+    def close(self) -> None:
+        """Write what is left and close the file."""
+        try:
+            self._flush()
+        finally:
+            self.discard()
+
+    def discard(self) -> None:
+        """Close the file (after an error), whatever is left unwritten."""
+        f, self._file = self._file, None
+        self._pending.clear()
+        if f is not None:
+            try:
+                f.close()
+            except OSError:
+                pass

@@ -5,13 +5,14 @@ injected clock and emits events). Headless."""
 from __future__ import annotations
 
 from .interpreter import Event, EventKind, Interpreter, State
-from .planner import ProgramPlan, Segment, plan_program, tool_of
+from .planner import PlanningLimits, ProgramPlan, Segment, plan_program, tool_of
 from .resolve import joint_values, resolve_position, resolve_target
 
 __all__ = [
     "Event",
     "EventKind",
     "Interpreter",
+    "PlanningLimits",
     "ProgramPlan",
     "Segment",
     "State",

@@ -19,7 +19,7 @@ from ..findings import Finding
 from ..kinematics import Robot
 from ..language.syntax import Program
 from ..motion import MotionOptions
-from .planner import ProgramPlan, plan_program
+from .planner import ProgramPlan, Segment, plan_program
 
 __all__ = ["Event", "EventKind", "Interpreter", "State"]
 
@@ -112,6 +112,20 @@ class Interpreter:
             if self._play is None or not self._play.plan.segments:
                 return None
             return self._play.plan.segments[self._play.seg].line
+
+    @property
+    def segment(self) -> Segment | None:
+        """The segment being executed (or last executed), or None."""
+        with self._lock:
+            if self._play is None or not self._play.plan.segments:
+                return None
+            return self._play.plan.segments[self._play.seg]
+
+    @property
+    def segment_time(self) -> float:
+        """Time within :attr:`segment` [s]."""
+        with self._lock:
+            return 0.0 if self._play is None else self._play.t_seg
 
     @property
     def time(self) -> float:
@@ -219,11 +233,11 @@ class Interpreter:
         play = self._play
         play.entered = True
         seg = play.plan.segments[play.seg]
-        for f in seg.trajectory.findings:
+        for f in seg.findings:
             self._emit(Event("finding", seg.line, seg.start_time + (f.time or 0.0), f, f.message))
         if not seg.ok:
             self._state = "error"
-            first = seg.trajectory.errors[0]
+            first = seg.motion.errors[0]
             self._emit(
                 Event(
                     "error",
@@ -251,16 +265,16 @@ class Interpreter:
             remaining = dt * self._override
             while True:
                 seg = play.plan.segments[play.seg]
-                traj = seg.trajectory
-                if play.t_seg + remaining < traj.duration:
+                duration = seg.duration
+                if play.t_seg + remaining < duration:
                     play.t_seg += remaining
-                    self._q = traj.at(play.t_seg)
+                    self._q = seg.at(play.t_seg)
                     return self._q.copy()
-                remaining -= traj.duration - play.t_seg
-                self._q = traj.q[-1].copy()
+                remaining -= duration - play.t_seg
+                self._q = np.array(seg.q_end, dtype=float)
                 self._emit(Event("line-finished", seg.line, seg.end_time))
                 if play.seg + 1 >= len(play.plan.segments):
-                    play.t_seg = traj.duration
+                    play.t_seg = duration
                     self._state = "done"
                     self._emit(
                         Event(

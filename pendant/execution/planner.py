@@ -4,13 +4,19 @@ collected, the cycle time known before anything moves.
 Pure: :func:`plan_program` reads the program and the robot and returns a value. The
 program's TOOL selects the TCP by :meth:`~pendant.kinematics.Robot.with_tool` (the robot
 given is never changed), so any number of plans may be made at once on one robot.
+
+Bounded: a segment is stored as what it is (a WAIT as two samples, a PTP as its endpoints
+and profile, a LIN or CIRC as at most :data:`~pendant.motion.MAX_MOTION_SAMPLES` samples),
+and planning stops at the :class:`PlanningLimits` (cycle time, inverse kinematics, PTP
+checks, errors) with a finding, so that the memory and time of a plan grow with the
+program's text, not with its cycle time.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -24,14 +30,60 @@ from ..errors import (
 from ..findings import Finding
 from ..kinematics import Robot, Tool
 from ..language.syntax import Motion, Program, Wait
-from ..motion import MotionOptions, Trajectory, plan_circ, plan_lin, plan_ptp
+from ..motion import (
+    MotionOptions,
+    MotionSummary,
+    PtpTrajectory,
+    Trajectory,
+    circ_motion,
+    lin_motion,
+    ptp_trajectory,
+)
 from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
 from .resolve import resolve_target
 
-__all__ = ["Segment", "ProgramPlan", "plan_program", "tool_of", "STATEMENT_PLANNERS"]
+__all__ = [
+    "Segment",
+    "ProgramPlan",
+    "PlanningLimits",
+    "plan_program",
+    "tool_of",
+    "STATEMENT_PLANNERS",
+]
 
 Statement = Motion | Wait
+Stored = Trajectory | PtpTrajectory | MotionSummary
+"""How a segment keeps its motion: samples, a PTP's profile, or (checked) a summary."""
+
+
+@dataclass(frozen=True)
+class PlanningLimits:
+    """How much planning one program may take; the statement that would exceed a limit gets
+    an error finding and planning stops there (the plan is then not :attr:`complete`).
+
+    The numbers keep ``pendant check`` of any program up to 1 MB of text within a minute and
+    500 MB on two cores, for every robot (inverse kinematics costs 7 us a sample in closed
+    form, 80 us numerically), while every program that is meant to run is far inside them.
+    """
+
+    cycle_time: float = 86_400.0
+    """Longest program [s] (24 h, WAITs included): code 'cycle-time'."""
+    ik_samples: int = 300_000
+    """Most inverse kinematics solutions: one per LIN or CIRC sample (20 min of Cartesian
+    motion at the 4 ms control period), two per pose target of a motion: 'plan-limit'."""
+    ptp_samples: int = 4_000_000
+    """Most configurations at which PTP paths are checked (about 40 a radian of joint motion
+    near a singularity, a few far from one): 'plan-limit'."""
+    errors: int = 100
+    """Planning stops after this many error findings (a target out of reach costs up to
+    0.15 s of numeric inverse kinematics): 'plan-limit'."""
+
+    def __post_init__(self):
+        if not (
+            self.cycle_time > 0 and self.ik_samples > 0 and self.ptp_samples > 0 and self.errors > 0
+        ):
+            raise ValueError(f"invalid planning limits {self}")
 
 
 @dataclass(frozen=True)
@@ -41,18 +93,46 @@ class Segment:
     line: int
     kind: str
     """'PTP', 'LIN', 'CIRC' or 'WAIT'."""
-    trajectory: Trajectory
-    """Samples of this statement, times from its own start, findings attributed to its line."""
+    motion: Stored
+    """The statement's motion as stored: a :class:`~pendant.motion.Trajectory` (LIN, CIRC,
+    a WAIT's two samples), a :class:`~pendant.motion.PtpTrajectory`, or a
+    :class:`~pendant.motion.MotionSummary` (planned without samples); times from its own
+    start, findings attributed to its line."""
     start_time: float
     """Time from the start of the program [s]."""
 
     @property
+    def trajectory(self) -> Trajectory:
+        """The samples of this statement, one per control period (a PTP is sampled now)."""
+        if isinstance(self.motion, MotionSummary):
+            raise ValueError(f"line {self.line}: planned without samples (keep_samples=False)")
+        return self.motion.sampled()
+
+    @property
+    def findings(self) -> tuple[Finding, ...]:
+        return self.motion.findings
+
+    @property
     def ok(self) -> bool:
-        return self.trajectory.ok
+        return self.motion.ok
+
+    @property
+    def duration(self) -> float:
+        """[s]"""
+        return self.motion.duration
 
     @property
     def end_time(self) -> float:
-        return self.start_time + self.trajectory.duration
+        return self.start_time + self.motion.duration
+
+    @property
+    def q_end(self) -> np.ndarray:
+        """(n,) joint values where it ends [rad or m]."""
+        return self.motion.q_end
+
+    def at(self, t: float) -> np.ndarray:
+        """(n,) joint values at time `t` from the segment's start [s]."""
+        return self.motion.at(t)
 
 
 @dataclass(frozen=True)
@@ -67,6 +147,9 @@ class ProgramPlan:
     """Parse errors, resolution errors and motion findings, sorted by line."""
     q_start: np.ndarray
     """Configuration the plan starts from [rad or m]."""
+    complete: bool = True
+    """False when planning stopped at a :class:`PlanningLimits` limit (the segments end at
+    the statement that reached it) or did not start (parse errors)."""
 
     @property
     def robot_name(self) -> str:
@@ -84,10 +167,44 @@ class ProgramPlan:
 
     @property
     def trajectory(self) -> Trajectory | None:
-        """All segments one after the other, or None when there are none."""
+        """All segments one after the other, every sample (a PTP sampled at every control
+        period: for display use :meth:`sampled`), or None when there are none."""
         if not self.segments:
             return None
         return Trajectory.concatenate([s.trajectory for s in self.segments])
+
+    def sampled(self, max_samples: int, *, until: float | None = None) -> Trajectory | None:
+        """The segments one after the other (up to program time `until` [s], as
+        :meth:`Trajectory.until`) in about `max_samples` samples: every sample when they
+        have no more; else each segment gets a share in proportion to its duration, and one
+        whose share is under two samples is drawn as where it ends (at rest: every motion
+        ends at rest). None when there are none."""
+        if not self.segments:
+            return None
+        segs = self.segments
+        if sum(s.motion.sample_count for s in segs) <= max_samples:
+            traj = Trajectory.concatenate([s.motion.sampled() for s in segs])
+            return traj if until is None else traj.until(until)
+        if until is not None:
+            segs = segs[:1] + tuple(s for s in segs[1:] if s.start_time <= until + 1e-9)
+        span = sum(s.duration for s in segs) or 1.0
+        parts: list[Trajectory] = []
+        ends: list[Segment] = []  # segments drawn by their ends, waiting to be drawn at once
+        q_before = self.q_start
+        for seg in segs:
+            share = int(max_samples * seg.duration / span)
+            if share < 2:
+                ends.append(seg)
+                continue
+            if ends:
+                parts.append(_rest_points(self.robot, q_before, ends, max_samples / span))
+                ends = []
+            parts.append(seg.motion.sampled(share))
+            q_before = seg.q_end
+        if ends:
+            parts.append(_rest_points(self.robot, q_before, ends, max_samples / span))
+        traj = Trajectory.concatenate(parts)
+        return traj if until is None else traj.until(until)
 
     def segment_at(self, t: float) -> int:
         """Index of the segment playing at program time `t` [s]."""
@@ -95,6 +212,33 @@ class ProgramPlan:
             if t < s.end_time:
                 return i
         return len(self.segments) - 1
+
+
+def _rest_points(robot: Robot, q_before: np.ndarray, segs: list[Segment], rate: float):
+    """Segments drawn as the configurations they end in (after `q_before`), at their end
+    times, at most `rate` [1/s] of them (evenly chosen, the last always), with all their
+    findings: one batched forward kinematics for all of them."""
+    t0 = segs[0].start_time
+    findings = tuple(f.at(time_offset=s.start_time - t0) for s in segs for f in s.findings)
+    most = max(1, int(rate * (segs[-1].end_time - t0)))
+    if len(segs) > most:
+        pick = np.unique(np.linspace(len(segs) - 1, 0, most).round().astype(int))
+        segs = [segs[i] for i in pick]
+    q = np.array([q_before, *(s.q_end for s in segs)], dtype=float)
+    tcp, sigma = sample_kinematics(robot, q)
+    zeros = np.zeros_like(q)
+    return Trajectory(
+        t=np.array([0.0, *(s.end_time - t0 for s in segs)]),
+        q=q,
+        qd=zeros,
+        qdd=zeros.copy(),
+        tcp=tcp,
+        sigma_min=sigma,
+        line=np.array([segs[0].line, *(s.line for s in segs)], dtype=int),
+        findings=findings,
+        segment_starts=tuple(range(len(segs))),
+        kinds=tuple(s.kind for s in segs),
+    )
 
 
 def tool_of(program: Program, robot: Robot) -> tuple[Robot, Finding | None]:
@@ -125,6 +269,8 @@ def plan_program(
     q_start=None,
     options: MotionOptions | None = None,
     start_line: int | None = None,
+    limits: PlanningLimits | None = None,
+    keep_samples: bool = True,
 ) -> ProgramPlan:
     """Plan every statement of `program` for `robot`, from `q_start` (default: the robot's
     home), collecting every finding. Starting at `start_line` plans from the first executable
@@ -136,10 +282,16 @@ def plan_program(
     goes on from the configuration that statement was meant to reach, so that one bad line
     does not hide the findings of the others. A statement that cannot be planned at all (an
     unreachable or invalid target) still gets a segment: one sample at rest, carrying its
-    error, so that execution stops there.
+    error, so that execution stops there. So does the statement at which planning reaches
+    one of the `limits` (default :class:`PlanningLimits`); planning stops there.
 
     A program with parse errors (or a TOOL the robot does not have) is not planned: the plan
     has no segments and its findings are those errors.
+
+    Args:
+        keep_samples: False keeps of each segment only its duration, end and findings
+            (:class:`~pendant.motion.MotionSummary`): what ``pendant check`` needs, in
+            memory that does not grow with the motion; such a plan cannot be played.
     """
     opt = options or MotionOptions()
     findings: list[Finding] = list(program.errors)
@@ -151,20 +303,131 @@ def plan_program(
     if any(f.severity == "error" for f in findings):
         # parse errors: the statements we have may not be what the author meant; a wrong
         # TOOL: every pose would be off
-        return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0)
+        return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
+    budget = _Budget(limits or PlanningLimits())
     segments: list[Segment] = []
-    t = 0.0
+    complete = True
     for st in program.statements:
         if start_line is not None and st.line < start_line:
             continue
         try:
-            seg, q = STATEMENT_PLANNERS[_kind(st)](robot, program, st, q, opt)
+            budget.check_errors(st)
+            seg, q = STATEMENT_PLANNERS[_kind(st)](robot, program, st, q, opt, budget)
+            budget.check_time(st, seg.duration)
         except ResolveError as exc:
             seg = _failed(robot, q, st, exc.finding)
+        except _LimitReached as exc:
+            seg, complete = _failed(robot, q, st, exc.finding), False
         findings += seg.findings
-        segments.append(Segment(st.line, seg.kinds[0] if seg.kinds else "WAIT", seg, t))
-        t += seg.duration
-    return ProgramPlan(program, robot, tuple(segments), tuple(_sorted(findings)), q0)
+        budget.errors += sum(f.severity == "error" for f in seg.findings)
+        stored = seg if keep_samples else seg.summary()
+        segments.append(Segment(st.line, _kind(st), stored, budget.time))
+        budget.time += seg.duration
+        if not complete:
+            break
+    return ProgramPlan(
+        program, robot, tuple(segments), tuple(_sorted(findings)), q0, complete=complete
+    )
+
+
+_MEMO_ENTRIES = 1024  # motions remembered by one plan
+_MEMO_SAMPLES = 20_000  # ... and their samples at most (LIN and CIRC: 80 s of motion)
+
+
+class _LimitReached(Exception):
+    """Planning reached one of its limits at a statement (carries the finding)."""
+
+    def __init__(self, finding: Finding):
+        self.finding = finding
+
+
+@dataclass
+class _Budget:
+    """What one plan has used of its :class:`PlanningLimits`."""
+
+    limits: PlanningLimits
+    time: float = 0.0
+    """Program time planned before the current statement [s]."""
+    ik: int = 0
+    ptp: int = 0
+    errors: int = 0
+    memo: dict = field(default_factory=dict)
+    """Motions and IK solutions already planned in this plan, by everything they depend on:
+    a program repeats its moves (a cycle written out, PTP a / PTP b), and the same inputs
+    give the same motion. Hits cost no budget: they do no work."""
+    memo_samples: int = 0
+
+    def recall(self, key):
+        return self.memo.get(key)
+
+    def remember(self, key, value, samples: int = 0):
+        if len(self.memo) >= _MEMO_ENTRIES or self.memo_samples + samples > _MEMO_SAMPLES:
+            self.memo.clear()
+            self.memo_samples = 0
+        if samples <= _MEMO_SAMPLES:
+            self.memo[key] = value
+            self.memo_samples += samples
+        return value
+
+    def check_time(self, st: Statement, duration: float) -> None:
+        limit = self.limits.cycle_time
+        if self.time + duration > limit:
+            raise _LimitReached(
+                Finding(
+                    "cycle-time",
+                    "error",
+                    f"{_kind(st)} would end the program at {_hours(self.time + duration)}, over "
+                    f"the longest cycle time planned, {_hours(limit)}: planning stops here",
+                    line=st.line,
+                    col=st.col,
+                    time=0.0,
+                    data={"end": self.time + duration, "limit": limit},
+                )
+            )
+
+    def use_ik(self, st: Statement, samples: int, what: str) -> None:
+        limit = self.limits.ik_samples
+        if self.ik + samples > limit:
+            raise _LimitReached(
+                _plan_limit(
+                    st,
+                    f"{what} needs {samples} inverse kinematics solutions, and {self.ik} came "
+                    f"before it: a program may have {limit} (LIN and CIRC samples, two per "
+                    "pose target): planning stops here; split the program",
+                )
+            )
+        self.ik += samples
+
+    def check_ptp(self, st: Statement) -> None:
+        limit = self.limits.ptp_samples
+        if self.ptp >= limit:
+            raise _LimitReached(
+                _plan_limit(
+                    st,
+                    f"the PTP paths before this line were checked at {self.ptp} configurations, "
+                    f"the most a program may have ({limit}): planning stops here; split the "
+                    "program",
+                )
+            )
+
+    def check_errors(self, st: Statement) -> None:
+        if self.errors >= self.limits.errors:
+            raise _LimitReached(
+                _plan_limit(
+                    st,
+                    f"planning stopped after {self.errors} errors before this line: fix "
+                    "those first",
+                )
+            )
+
+
+def _plan_limit(st: Statement, message: str) -> Finding:
+    return Finding("plan-limit", "error", message, line=st.line, col=st.col, time=0.0)
+
+
+def _hours(seconds: float) -> str:
+    """'86400.216 s (24.0 h)'."""
+    return f"{seconds:.3f} s" + (f" ({seconds / 3600:.1f} h)" if seconds >= 3600 else "")
 
 
 # ---------------------------------------------------------------- one planner per statement
@@ -172,58 +435,86 @@ def _kind(st: Statement) -> str:
     return st.kind if isinstance(st, Motion) else "WAIT"
 
 
-def _plan_wait(robot: Robot, program: Program, st: Wait, q, opt) -> tuple[Trajectory, np.ndarray]:
-    return _still(robot, q, st.seconds, opt.dt).with_line(st.line), q
+def _plan_wait(
+    robot: Robot, program: Program, st: Wait, q, opt, budget
+) -> tuple[Stored, np.ndarray]:
+    return _still(robot, q, st.seconds).with_line(st.line), q
 
 
-def _plan_ptp(robot: Robot, program: Program, st: Motion, q, opt):
+def _plan_ptp(robot: Robot, program: Program, st: Motion, q, opt, budget):
     line, col = st.line, st.col
     kind, value = resolve_target(robot, program, st.targets[0], q, line)
     if kind == "X":
-        try:
-            value = robot.ik(value, q)
-        except UnreachableError as exc:
+        solved = _ik(robot, value, q, st, budget, "the PTP target")
+        if isinstance(solved, UnreachableError):
             raise ResolveError(
                 Finding(
                     "unreachable",
                     "error",
-                    f"PTP target out of reach: {exc}",
+                    f"PTP target out of reach: {solved}",
                     line=line,
                     col=st.targets[0].col,
                 )
-            ) from None
-    traj = plan_ptp(
-        robot, q, value, velocity=st.param("v"), acceleration=st.param("a"), options=opt
-    )
-    return _at(traj, line, col), value
+            )
+        value = solved
+    v, a = st.param("v"), st.param("a")
+    key = ("PTP", q.tobytes(), value.tobytes(), v, a)
+    ptp = budget.recall(key)
+    if ptp is None:
+        budget.check_ptp(st)
+        ptp = ptp_trajectory(robot, q, value, velocity=v, acceleration=a, options=opt)
+        budget.ptp += ptp.checked_samples
+        budget.remember(key, ptp)
+    return _at(ptp, line, col), value
 
 
-def _plan_path(robot: Robot, program: Program, st: Motion, q, opt):
+def _ik(robot: Robot, T: np.ndarray, q: np.ndarray, st, budget, what: str):
+    """The IK solution nearest `q` for pose `T`, or the UnreachableError (remembered)."""
+    key = ("IK", T.tobytes(), q.tobytes())
+    solved = budget.recall(key)
+    if solved is None:
+        budget.use_ik(st, 2, what)
+        try:
+            solved = robot.ik(T, q)
+        except UnreachableError as exc:
+            solved = exc
+        budget.remember(key, solved)
+    return solved
+
+
+def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     """LIN and CIRC: the TCP on a path through targets given as poses or taught joints."""
     line, col = st.line, st.col
     targets = [resolve_target(robot, program, t, q, line) for t in st.targets]
     poses = [robot.fk(v) if k == "J" else v for k, v in targets]
-    try:
-        if st.kind == "LIN":
-            traj = plan_lin(
-                robot, q, poses[0], speed=st.param("v"), acceleration=st.param("a"), options=opt
-            )
-        else:
-            angle = st.params["angle"].value if "angle" in st.params else None
-            traj = plan_circ(
-                robot,
-                q,
-                poses[0],
-                poses[1],
-                speed=st.param("v"),
-                acceleration=st.param("a"),
-                angle=angle,
-                options=opt,
-            )
-    except CircleDegenerateError as exc:
-        raise ResolveError(
-            Finding("circle-degenerate", "error", str(exc), line=line, col=st.targets[0].col)
-        ) from None
+    angle = st.params["angle"].value if "angle" in st.params else None
+    v, a = st.param("v"), st.param("a")
+    key = (st.kind, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
+    traj = budget.recall(key)
+    if traj is None:
+        try:
+            if st.kind == "LIN":
+                motion = lin_motion(robot, q, poses[0], speed=v, acceleration=a, options=opt)
+            else:
+                motion = circ_motion(
+                    robot,
+                    q,
+                    poses[0],
+                    poses[1],
+                    speed=v,
+                    acceleration=a,
+                    angle=angle,
+                    options=opt,
+                )
+        except CircleDegenerateError as exc:
+            raise ResolveError(
+                Finding("circle-degenerate", "error", str(exc), line=line, col=st.targets[0].col)
+            ) from None
+        # the cheap limits first: the duration and the samples are known before any IK
+        budget.check_time(st, motion.duration)
+        budget.use_ik(st, motion.sample_count, st.kind)
+        traj = motion.trajectory()
+        budget.remember(key, traj, len(traj))
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
     q_next = traj.q[-1] if len(traj) else q
@@ -239,9 +530,12 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt):
             q_next = end_value
         else:
             try:
-                q_next = robot.ik(end_value, q)
+                solved = _ik(robot, end_value, q, st, budget, "the target")
             except PendantError:
-                q_next = traj.q[-1] if len(traj) else q
+                solved = None
+            if solved is None or isinstance(solved, PendantError):
+                solved = traj.q[-1] if len(traj) else q
+            q_next = solved
     return traj, q_next
 
 
@@ -251,8 +545,9 @@ STATEMENT_PLANNERS: dict[str, Callable] = {
     "LIN": _plan_path,
     "CIRC": _plan_path,
 }
-"""Statement kind -> its planner: (robot, program, statement, q, options) ->
-(trajectory attributed to the line, configuration to continue from)."""
+"""Statement kind -> its planner: (robot, program, statement, q, options, budget) ->
+(motion attributed to the line, configuration to continue from). The budget counts what
+the plan has used of its :class:`PlanningLimits`."""
 
 
 def _configuration_change(robot, st: Motion, q_end, q_taught, duration) -> Finding | None:
@@ -284,12 +579,10 @@ def _configuration_change(robot, st: Motion, q_end, q_taught, duration) -> Findi
 
 
 # ---------------------------------------------------------------- helpers
-def _still(robot: Robot, q, duration: float, dt: float) -> Trajectory:
-    """The robot at rest at `q` for `duration` [s], sampled every `dt`."""
-    n = max(1, math.ceil(duration / dt - 1e-9)) if duration > 0 else 0
-    t = np.arange(n + 1) * dt
-    if n:
-        t[-1] = duration
+def _still(robot: Robot, q, duration: float) -> Trajectory:
+    """The robot at rest at `q` for `duration` [s]: a dwell is two samples, its start and
+    its end (one when it lasts no time); playback holds `q` between them."""
+    t = np.array([0.0, duration]) if duration > 0 else np.zeros(1)
     qq = np.tile(q, (len(t), 1))
     tcp, sigma = sample_kinematics(robot, qq[:1])
     return Trajectory(
@@ -306,14 +599,16 @@ def _still(robot: Robot, q, duration: float, dt: float) -> Trajectory:
 
 def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     """The segment of a statement that cannot be planned: at rest where the robot is."""
-    rest = _still(robot, q, 0.0, 1.0)
+    rest = _still(robot, q, 0.0)
     return replace(rest, findings=(finding,), kinds=(_kind(st),)).with_line(st.line)
 
 
-def _at(traj: Trajectory, line: int, col: int) -> Trajectory:
+def _at(traj: Trajectory | PtpTrajectory, line: int, col: int):
     """`traj` attributed to `line`, its findings without a column placed at `col`."""
-    t = traj.with_line(line)
-    return replace(t, findings=tuple(f.at(col=col) if f.col is None else f for f in t.findings))
+    findings = tuple(f.at(line=line, col=col if f.col is None else None) for f in traj.findings)
+    if isinstance(traj, PtpTrajectory):
+        return replace(traj, line=line, findings=findings)
+    return replace(traj, line=np.full(len(traj.t), line, dtype=int), findings=findings)
 
 
 def _sorted(findings):

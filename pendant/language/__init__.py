@@ -16,14 +16,16 @@ The language (one statement a line, keywords case-insensitive, ``#`` starts a co
     CIRC p2 p3 v=100mm/s angle=360deg          # or a given swept angle (KUKA's CA)
     WAIT 0.5s                                  # dwell (s or ms)
 
-Defaults for omitted parameters are in :data:`DEFAULTS`. Errors are collected for the whole
+Defaults for omitted parameters are in :data:`DEFAULTS`, the range of every value in
+:data:`LIMITS`. Errors are collected for the whole
 file, each with its line and column, never raised one by one. Lines end in LF, CRLF or CR
 (kept as they are when a program is edited); a UTF-8 byte-order mark is ignored.
 
 =================  ==========================================================================
 module             holds
 =================  ==========================================================================
-``syntax``         the syntax tree (:class:`Program` and its statements), :data:`DEFAULTS`
+``syntax``         the syntax tree (:class:`Program` and its statements), :data:`DEFAULTS`,
+                   :data:`LIMITS`
 ``names``          the one rule for point and frame names, the keywords and reserved words
 ``lexer``          tokens with columns, the units a number may carry
 ``parser``         :func:`parse_program`, :func:`load_program`: one parser per statement
@@ -45,7 +47,9 @@ from .names import KEYWORDS, NAME_PATTERN, RESERVED_WORDS, check_name, is_reserv
 from .parser import load_program, parse_program
 from .syntax import (
     DEFAULTS,
+    LIMITS,
     FrameDef,
+    Limit,
     Motion,
     Param,
     PointDef,
@@ -59,6 +63,8 @@ from .syntax import (
 
 __all__ = [
     "DEFAULTS",
+    "LIMITS",
+    "Limit",
     "Position",
     "PointDef",
     "FrameDef",

@@ -19,6 +19,7 @@ from ..findings import Finding
 from .lexer import QUANTITY_NAMES, Quantity, Token, tokenize, unit
 from .names import KEYWORDS, NAME_PATTERN, is_reserved
 from .syntax import (
+    LIMITS,
     FrameDef,
     Motion,
     Param,
@@ -243,6 +244,14 @@ def _param(cur: Cursor, kind: str) -> Param:
         raise _error("unit", f"{pname}={v.text}{v.unit} must be in (0, 100]%", cur.line, v.col)
     if want in ("speed", "accel") and not value > 0:
         raise _error("unit", f"{pname}={v.text}{v.unit} must be positive", cur.line, v.col)
+    limit = LIMITS[kind].get(pname)
+    if limit is not None and not (limit.low <= value <= limit.high):
+        raise _error(
+            "unit",
+            f"{pname}={v.text}{v.unit} is out of range: {kind} {pname} is {limit.text}",
+            cur.line,
+            v.col,
+        )
     return Param(pname, value, v.unit, v.col)
 
 
@@ -424,6 +433,10 @@ def _wait(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
     seconds = float(t.text) * u.factor
     if not (0 <= seconds < math.inf):
         message = f"WAIT {t.text}{t.unit}: the duration must be a finite time >= 0"
+        raise _error("unit", message, cur.line, t.col)
+    limit = LIMITS["WAIT"]["time"]
+    if seconds > limit.high:
+        message = f"WAIT {t.text}{t.unit} is out of range: a WAIT is {limit.text}"
         raise _error("unit", message, cur.line, t.col)
     out.statements.append(Wait(seconds, cur.line, keyword.col))
     _end_of_statement(cur, "WAIT")

@@ -14,6 +14,8 @@ from .text import split_lines
 
 __all__ = [
     "DEFAULTS",
+    "LIMITS",
+    "Limit",
     "Position",
     "PointDef",
     "FrameDef",
@@ -35,6 +37,39 @@ DEFAULTS: dict[str, dict[str, float]] = {
 }
 """Parameter values used when a motion omits them, in SI: [m/s], [m/s^2]; PTP v and a as
 fractions of the axis limits."""
+
+
+@dataclass(frozen=True)
+class Limit:
+    """The range a written value must lie in (in SI), and how a message writes its bounds."""
+
+    low: float
+    """Smallest value allowed (inclusive) [SI]."""
+    high: float
+    """Largest value allowed (inclusive) [SI]."""
+    text: str
+    """The range as the program writes it, for messages (``'1 to 100 %'``)."""
+
+
+LIMITS: dict[str, dict[str, Limit]] = {
+    # KUKA's PTP inline forms take 1 to 100 % of the axis velocity and acceleration
+    "PTP": {"v": Limit(0.01, 1.0, "1 to 100 %"), "a": Limit(0.01, 1.0, "1 to 100 %")},
+    # 0.1 mm/s: slower than any dispensing or sealing process; a 2 m LIN at it takes 5.6 h
+    "LIN": {
+        "v": Limit(1e-4, math.inf, "at least 0.1 mm/s"),
+        "a": Limit(1e-3, math.inf, "at least 1 mm/s2"),
+    },
+    "CIRC": {
+        "v": Limit(1e-4, math.inf, "at least 0.1 mm/s"),
+        "a": Limit(1e-3, math.inf, "at least 1 mm/s2"),
+        "angle": Limit(-20 * math.pi, 20 * math.pi, "at most 3600 deg (ten turns) either way"),
+    },
+    # a dwell longer than a day is a typo (WAIT 1e9s is 31 years)
+    "WAIT": {"time": Limit(0.0, 86_400.0, "0 to 86400 s (24 h)")},
+}
+"""The values a program may write, in SI (:class:`Limit`): PTP v and a as fractions of the
+axis limits, LIN and CIRC v [m/s], a [m/s^2], CIRC angle [rad], WAIT [s]. A value outside
+its limit is a 'unit' error at its line and column."""
 
 
 @dataclass(frozen=True)

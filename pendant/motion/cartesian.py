@@ -21,11 +21,14 @@ from .checks import (
 )
 from .profile import Trapezoid
 from .protocol import Kinematics
-from .trajectory import MotionOptions, Trajectory
+from .trajectory import MotionOptions, Trajectory, sample_spacing
 
 __all__ = [
     "plan_lin",
     "plan_circ",
+    "lin_motion",
+    "circ_motion",
+    "CartesianMotion",
     "CircleDegenerateError",
     "LinePath",
     "ArcPath",
@@ -175,6 +178,53 @@ def circle_through(
 
 
 # ---------------------------------------------------------------- planning
+@dataclass(frozen=True, eq=False)
+class CartesianMotion:
+    """A LIN or CIRC before its inverse kinematics: the path, the orientation and the one
+    profile both follow, so that its duration and number of samples are known before any
+    sample is solved. :meth:`trajectory` solves and checks it."""
+
+    robot: Kinematics
+    """The robot (with its tool)."""
+    kind: str
+    """'LIN' or 'CIRC'."""
+    q_start: np.ndarray
+    """(n,) start [rad or m]."""
+    T_start: np.ndarray
+    """(4, 4) TCP pose at the start, base frame [m]."""
+    T_target: np.ndarray
+    """(4, 4) TCP pose at the end, base frame [m]."""
+    path: LinePath | ArcPath
+    """The TCP's path [m]."""
+    rotation: np.ndarray
+    """(3,) the turn from the start orientation to the target's, log(R0^T R1) [rad] (zero
+    when the orientation is not controlled)."""
+    profile: Trapezoid | None
+    """s(t) over distance 1, stretched to ``steps * dt``; None when already there."""
+    steps: int
+    """Control periods it lasts."""
+    options: MotionOptions
+    findings: tuple[Finding, ...] = ()
+    """What was found before solving (the speed limited in T1)."""
+
+    @property
+    def duration(self) -> float:
+        """[s]"""
+        return self.steps * self.options.dt
+
+    @property
+    def sample_count(self) -> int:
+        """Samples :meth:`trajectory` solves: one per control period, at most
+        ``options.max_samples``."""
+        if self.profile is None:
+            return 1
+        return sample_spacing(self.steps, self.options)[0] + 1
+
+    def trajectory(self) -> Trajectory:
+        """Inverse kinematics at every sample, the joint rates and every check."""
+        return _solve(self)
+
+
 def plan_lin(
     robot: Kinematics,
     q_start,
@@ -191,14 +241,37 @@ def plan_lin(
     The TCP follows the straight line at `speed` [m/s] with `acceleration` [m/s^2]
     (trapezoidal along the path); the orientation turns by slerp from start to target (it stays
     constant when both are equal, as in the chapter). Arms with fewer than six axes follow the
-    line with their TCP position only.
+    line with their TCP position only. Sampled every control period, or at most
+    ``options.max_samples`` times over a slower motion.
     """
+    return lin_motion(
+        robot,
+        q_start,
+        T_target,
+        speed=speed,
+        acceleration=acceleration,
+        frame=frame,
+        options=options,
+    ).trajectory()
+
+
+def lin_motion(
+    robot: Kinematics,
+    q_start,
+    T_target,
+    *,
+    speed: float,
+    acceleration: float,
+    frame: np.ndarray | None = None,
+    options: MotionOptions | None = None,
+) -> CartesianMotion:
+    """The LIN of :func:`plan_lin`, before its inverse kinematics (:class:`CartesianMotion`)."""
     opt = options or MotionOptions()
     q0 = robot.check_q(q_start, "q_start")
     T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
     path = LinePath(T0[:3, 3].copy(), T1[:3, 3].copy())
-    return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="LIN")
+    return _timed(robot, q0, T0, T1, path, speed, acceleration, opt, kind="LIN")
 
 
 def plan_circ(
@@ -215,8 +288,38 @@ def plan_circ(
 ) -> Trajectory:
     """CIRC from `q_start` through the position of `T_aux` to `T_target` (4x4, in the base
     frame or in the user frame ``frame`` = T_base_user), or sweeping `angle` [rad] (2 pi: a
-    full circle). Orientation by slerp from start to target over the arc; speed profile as
-    LIN.
+    full circle). Orientation by slerp from start to target over the arc; speed profile and
+    sampling as LIN.
+
+    Raises:
+        CircleDegenerateError: collinear or coincident points.
+    """
+    return circ_motion(
+        robot,
+        q_start,
+        T_aux,
+        T_target,
+        speed=speed,
+        acceleration=acceleration,
+        angle=angle,
+        frame=frame,
+        options=options,
+    ).trajectory()
+
+
+def circ_motion(
+    robot: Kinematics,
+    q_start,
+    T_aux,
+    T_target,
+    *,
+    speed: float,
+    acceleration: float,
+    angle: float | None = None,
+    frame: np.ndarray | None = None,
+    options: MotionOptions | None = None,
+) -> CartesianMotion:
+    """The CIRC of :func:`plan_circ`, before its inverse kinematics.
 
     Raises:
         CircleDegenerateError: collinear or coincident points.
@@ -227,7 +330,7 @@ def plan_circ(
     T1 = _in_base(robot, T_target, frame, "T_target")
     T0 = robot.fk(q0)
     path = circle_through(T0[:3, 3], Ta[:3, 3], T1[:3, 3], angle=angle)
-    return _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, kind="CIRC")
+    return _timed(robot, q0, T0, T1, path, speed, acceleration, opt, kind="CIRC")
 
 
 def _in_base(robot, T, frame, argument) -> np.ndarray:
@@ -237,7 +340,9 @@ def _in_base(robot, T, frame, argument) -> np.ndarray:
     return check_transform(frame, "frame") @ T
 
 
-def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Trajectory:
+def _timed(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> CartesianMotion:
+    """The motion's profile: one for position and orientation, so that both finish
+    together, stretched to whole control periods."""
     for name, value in (("speed", speed), ("acceleration", acceleration)):
         if not (math.isfinite(value) and value > 0):
             raise InvalidInputError(f"must be positive, got {value}", argument=name)
@@ -258,13 +363,31 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
     w = log_so3(R0.T @ R1) if robot.full_pose else np.zeros(3)
     theta = float(np.linalg.norm(w))
     L = path.length
-    # one normalised profile for position and orientation: both finish together
     v_lim = [speed / L] if L > 1e-12 else []
     a_lim = [acceleration / L] if L > 1e-12 else []
     if theta > 1e-12:
         v_lim.append(opt.orientation_speed / theta)
         a_lim.append(opt.orientation_acceleration / theta)
-    if not v_lim:  # already there
+    profile, n_steps = None, 0
+    if v_lim:  # else already there
+        profile = Trapezoid(1.0, min(v_lim), min(a_lim))
+        n_steps = max(1, math.ceil(profile.natural_duration / opt.dt - 1e-9))
+        profile = profile.stretched_to(n_steps * opt.dt)
+    return CartesianMotion(robot, kind, q0, T0, T1, path, w, profile, n_steps, opt, tuple(findings))
+
+
+def _solve(m: CartesianMotion) -> Trajectory:
+    robot, opt, kind, path, q0, T0, T1 = (
+        m.robot,
+        m.options,
+        m.kind,
+        m.path,
+        m.q_start,
+        m.T_start,
+        m.T_target,
+    )
+    findings = list(m.findings)
+    if m.profile is None:  # already there
         return _result(
             robot,
             np.zeros(1),
@@ -273,15 +396,18 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
             T0[None],
             findings,
             opt,
+            opt.dt,
             kind,
             path,
             0.0,
         )
-    profile = Trapezoid(1.0, min(v_lim), min(a_lim))
-    n_steps = max(1, math.ceil(profile.natural_duration / opt.dt - 1e-9))
-    profile = profile.stretched_to(n_steps * opt.dt)
-    t = np.arange(n_steps + 1) * opt.dt
-    s, sd, _ = profile.sample(t)
+    w = m.rotation
+    theta = float(np.linalg.norm(w))
+    R0, R1 = T0[:3, :3], T1[:3, :3]
+    # one sample per control period, or fewer, evenly spaced, over a very slow motion
+    intervals, h = sample_spacing(m.steps, opt)
+    t = np.arange(intervals + 1) * h
+    s, sd, _ = m.profile.sample(t)
     s[-1] = 1.0
     N = len(t)
     targets = np.zeros((N, 4, 4))
@@ -312,7 +438,7 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
         if regular.any():
             qd[regular] = np.linalg.solve(J[regular], v_task[regular][..., None])[..., 0]
         if (~regular).any():  # exactly singular samples: finite differences instead
-            fd = np.gradient(q, opt.dt, axis=0) if len(q) > 1 else np.zeros_like(q)
+            fd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
             qd[~regular] = fd[~regular]
     else:
         qd = np.einsum("kij,kj->ki", np.linalg.pinv(J), v_task)
@@ -320,7 +446,7 @@ def _plan_path(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Tr
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
     dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance)
-    return _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, sigma=sigma)
+    return _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma)
 
 
 def _deviation(robot, q, path, p, tolerance) -> float:
@@ -364,13 +490,15 @@ def _ik_failure_finding(robot, res, time, kind) -> Finding:
     )
 
 
-def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None) -> Trajectory:
+def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=None):
+    """The trajectory of samples `h` [s] apart, with every check."""
     if sigma is None:
         tcp, sigma = sample_kinematics(robot, q)
-    qdd = np.gradient(qd, opt.dt, axis=0) if len(t) > 1 else np.zeros_like(qd)
+    qdd = np.gradient(qd, h, axis=0) if len(t) > 1 else np.zeros_like(qd)
     findings = list(findings)
     if len(t):
-        findings += limit_rate_findings(robot, t, q, qd, qdd, opt.dt)
+        findings += limit_rate_findings(robot, t, q, qd, qdd, h)
+        # a branch change is a jump of 0.2 rad, however far apart the samples of a slow motion
         findings += jump_findings(robot, t, q, opt)
         findings += singularity_findings(robot, t, q, sigma, opt, severity="error", what=kind)
     if dev > opt.path_tolerance:
@@ -385,7 +513,7 @@ def _result(robot, t, q, qd, tcp, findings, opt, kind, path, dev, *, sigma=None)
             )
         )
     if opt.reduced_speed and len(t) > 1:
-        speed = np.linalg.norm(np.diff(tcp[:, :3, 3], axis=0), axis=1) / opt.dt
+        speed = np.linalg.norm(np.diff(tcp[:, :3, 3], axis=0), axis=1) / h
         k = int(np.argmax(speed))
         if speed[k] > opt.reduced_speed_limit * 1.001 and not any(
             f.code == "tcp-speed" for f in findings

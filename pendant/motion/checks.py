@@ -14,6 +14,8 @@ __all__ = [
     "sample_kinematics",
     "sigma_min_of",
     "singularity_findings",
+    "singularity_finding",
+    "true_runs",
     "limit_rate_findings",
     "jump_findings",
     "joint_limit_finding",
@@ -38,7 +40,7 @@ def sample_kinematics(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return tcp, sigma_min_of(J)
 
 
-def _runs(mask: np.ndarray):
+def true_runs(mask: np.ndarray):
     """(start, stop) index pairs of the runs of True in a boolean array."""
     if not mask.any():
         return []
@@ -49,33 +51,41 @@ def _runs(mask: np.ndarray):
 def singularity_findings(robot, t, q, sigma, opt, *, severity="warning", what="motion"):
     """One finding per stretch of samples with sigma_min under the threshold."""
     out = []
-    for a, b in _runs(sigma < opt.singularity_threshold):
+    for a, b in true_runs(sigma < opt.singularity_threshold):
         k = a + int(np.argmin(sigma[a:b]))
-        s = robot.singularity(q[k])
-        named = s.kind in ("wrist", "elbow", "shoulder")
-        article = "an" if s.kind[:1] in ("a", "e", "i", "o", "u") else "a"
-        kind = (
-            f"{article} {s.kind} singularity"
-            if named
-            else f"a singularity (the TCP cannot move {s.kind})"
-        )
         out.append(
-            Finding(
-                "singularity",
-                severity,
-                f"{what} passes near {kind}: sigma_min {s.sigma_min:.4f} < "
-                f"{opt.singularity_threshold:g} for {t[b - 1] - t[a]:.3f} s",
-                time=float(t[k]),
-                data={
-                    "kind": s.kind,
-                    "sigma_min": s.sigma_min,
-                    "start": float(t[a]),
-                    "end": float(t[b - 1]),
-                    "lost_direction": s.lost_direction.tolist(),
-                },
+            singularity_finding(
+                robot, q[k], float(t[k]), float(t[a]), float(t[b - 1]), opt, severity, what
             )
         )
     return out
+
+
+def singularity_finding(robot, q_worst, time, start, end, opt, severity="warning", what="motion"):
+    """'singularity': the stretch from `start` to `end` [s] is under the threshold, worst at
+    `q_worst` (at `time`)."""
+    s = robot.singularity(q_worst)
+    named = s.kind in ("wrist", "elbow", "shoulder")
+    article = "an" if s.kind[:1] in ("a", "e", "i", "o", "u") else "a"
+    kind = (
+        f"{article} {s.kind} singularity"
+        if named
+        else f"a singularity (the TCP cannot move {s.kind})"
+    )
+    return Finding(
+        "singularity",
+        severity,
+        f"{what} passes near {kind}: sigma_min {s.sigma_min:.4f} < "
+        f"{opt.singularity_threshold:g} for {end - start:.3f} s",
+        time=time,
+        data={
+            "kind": s.kind,
+            "sigma_min": s.sigma_min,
+            "start": start,
+            "end": end,
+            "lost_direction": s.lost_direction.tolist(),
+        },
+    )
 
 
 def joint_limit_finding(robot, i: int, value: float, *, time: float | None = None) -> Finding:

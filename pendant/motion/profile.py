@@ -30,11 +30,16 @@ class Trapezoid:
     def __post_init__(self):
         if not (self.distance >= 0 and self.v_max > 0 and self.a_max > 0 and self.stretch >= 1):
             raise ValueError(f"invalid trapezoid {self}")
+        # the derived values, once: a PTP's playback asks for them at every control period
+        v = min(self.v_max, math.sqrt(self.distance * self.a_max))
+        natural = 0.0 if self.distance == 0 else self.distance / v + v / self.a_max
+        object.__setattr__(self, "_cruise", v)
+        object.__setattr__(self, "_natural", natural)
 
     @property
     def cruise_speed(self) -> float:
         """Peak speed actually reached (before stretching)."""
-        return min(self.v_max, math.sqrt(self.distance * self.a_max))
+        return self._cruise
 
     @property
     def accel_time(self) -> float:
@@ -44,10 +49,7 @@ class Trapezoid:
     @property
     def natural_duration(self) -> float:
         """Shortest duration under the limits [s]."""
-        if self.distance == 0:
-            return 0.0
-        v = self.cruise_speed
-        return self.distance / v + v / self.a_max
+        return self._natural
 
     @property
     def duration(self) -> float:
@@ -65,6 +67,38 @@ class Trapezoid:
         if nat == 0:
             return self
         return Trapezoid(self.distance, self.v_max, self.a_max, max(1.0, duration / nat))
+
+    def position(self, t: float) -> float:
+        """Position at one time `t` [s] (clamped to [0, duration]): :meth:`sample`'s first
+        value, computed the same way for a single float, without arrays."""
+        if self.distance == 0:
+            return 0.0
+        T = self._natural
+        tau = min(max(t * (1.0 / self.stretch), 0.0), T)
+        v, a = self._cruise, self.a_max
+        ta = v / a
+        if tau < ta:
+            return 0.5 * a * (tau * tau)
+        if tau <= T - ta:
+            return 0.5 * a * ta**2 + v * (tau - ta)
+        return self.distance - 0.5 * a * ((T - tau) * (T - tau))
+
+    def time_at(self, position: float) -> float:
+        """When the motion reaches `position` (clamped to [0, distance]) [s]: the inverse of
+        :meth:`position`."""
+        if self.distance == 0:
+            return 0.0
+        x = min(max(position, 0.0), self.distance)
+        v, a, T = self._cruise, self.a_max, self._natural
+        ta = v / a
+        ramp = 0.5 * a * ta**2
+        if x < ramp:
+            tau = math.sqrt(2.0 * x / a)
+        elif x <= self.distance - ramp:
+            tau = ta + (x - ramp) / v
+        else:
+            tau = T - math.sqrt(max(0.0, 2.0 * (self.distance - x) / a))
+        return tau * self.stretch
 
     def sample(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, velocity and acceleration at times `t` [s] (clamped to [0, duration])."""

@@ -10,10 +10,23 @@ import numpy as np
 from ..findings import Finding
 from ..units import T1_SPEED_LIMIT
 
-__all__ = ["Trajectory", "MotionOptions", "DEFAULT_DT"]
+__all__ = [
+    "Trajectory",
+    "MotionSummary",
+    "MotionOptions",
+    "DEFAULT_DT",
+    "MAX_MOTION_SAMPLES",
+    "sample_spacing",
+]
 
 DEFAULT_DT = 0.004
 """Control (interpolation) period [s], as on most industrial controllers."""
+
+MAX_MOTION_SAMPLES = 32_768
+"""Most samples of one motion: 131 s at the 4 ms control period (the example programs' longest
+motion lasts 20 s). A longer motion is sampled every duration / 32 767 instead (a 2 m LIN at
+0.1 mm/s: every 0.61 s, 61 um of path), so that its memory (75 MB while it is solved) and
+planning time do not grow with its duration; every check still applies to every sample."""
 
 
 @dataclass(frozen=True)
@@ -38,10 +51,27 @@ class MotionOptions:
     """Largest TCP angular speed of LIN/CIRC motions [rad/s] (180 deg/s)."""
     orientation_acceleration: float = 2 * np.pi
     """Largest TCP angular acceleration of LIN/CIRC motions [rad/s^2] (360 deg/s^2)."""
+    max_samples: int = MAX_MOTION_SAMPLES
+    """Most samples of one motion (see :data:`MAX_MOTION_SAMPLES`)."""
 
     def __post_init__(self):
-        if not (self.dt > 0 and self.path_tolerance > 0 and self.singularity_threshold >= 0):
+        if not (
+            self.dt > 0
+            and self.path_tolerance > 0
+            and self.singularity_threshold >= 0
+            and self.max_samples >= 2
+        ):
             raise ValueError(f"invalid motion options {self}")
+
+
+def sample_spacing(steps: int, options: MotionOptions) -> tuple[int, float]:
+    """(intervals, period [s]) of a motion lasting `steps` control periods: one sample every
+    control period, or `options.max_samples` - 1 intervals of steps * dt / (max_samples - 1)
+    each when that is fewer (the duration is the same)."""
+    most = options.max_samples - 1
+    if steps <= most:
+        return steps, options.dt
+    return most, steps * options.dt / most
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,6 +113,51 @@ class Trajectory:
     def duration(self) -> float:
         """Time of the last sample [s]."""
         return float(self.t[-1]) if len(self.t) else 0.0
+
+    @property
+    def sample_count(self) -> int:
+        """Number of samples (:meth:`sampled` returns this many at most)."""
+        return len(self.t)
+
+    @property
+    def q_end(self) -> np.ndarray:
+        """(n,) joint values at the end [rad or m] (a read-only view)."""
+        q = self.q[-1]
+        q.flags.writeable = False
+        return q
+
+    def sampled(self, max_samples: int | None = None) -> Trajectory:
+        """The trajectory itself, or at most `max_samples` (>= 2) of its samples, evenly
+        spread, the first and the last always among them."""
+        n = len(self.t)
+        if max_samples is None or n <= max_samples:
+            return self
+        k = np.unique(np.linspace(0, n - 1, max(2, max_samples)).round().astype(int))
+        return self._take(k)
+
+    def summary(self) -> MotionSummary:
+        """What remains of it once checked: duration, end configuration, findings."""
+        return MotionSummary(
+            duration=self.duration,
+            q_end=self.q[-1].copy(),
+            findings=self.findings,
+            kinds=self.kinds,
+        )
+
+    def _take(self, k: np.ndarray) -> Trajectory:
+        """The samples at indices `k` (sorted, first and last included)."""
+        starts = np.searchsorted(k, np.asarray(self.segment_starts))
+        return replace(
+            self,
+            t=self.t[k],
+            q=self.q[k],
+            qd=self.qd[k],
+            qdd=self.qdd[k],
+            tcp=self.tcp[k],
+            sigma_min=self.sigma_min[k],
+            line=self.line[k],
+            segment_starts=tuple(int(i) for i in starts),
+        )
 
     @property
     def tcp_position(self) -> np.ndarray:
@@ -128,7 +203,10 @@ class Trajectory:
         t0, t1 = self.t[k], self.t[k + 1]
         w = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
         w = min(max(w, 0.0), 1.0)
-        return (1 - w) * self.q[k] + w * self.q[k + 1]
+        qa, qb = self.q[k], self.q[k + 1]
+        if w == 0.0 or np.array_equal(qa, qb):  # at a sample, or standing still: exactly
+            return qa.copy()
+        return (1 - w) * qa + w * qb
 
     def until(self, t_end: float) -> Trajectory:
         """The samples up to time `t_end` [s] (at least two when there are), with the
@@ -187,3 +265,33 @@ class Trajectory:
             segment_starts=tuple(starts),
             kinds=tuple(kinds),
         )
+
+
+@dataclass(frozen=True, eq=False)
+class MotionSummary:
+    """A motion once checked, without its samples: what ``pendant check`` keeps of each
+    statement (its duration, where it ends and what was found), so that its memory does not
+    grow with the motion. It cannot be played."""
+
+    duration: float
+    """[s]"""
+    q_end: np.ndarray
+    """(n,) joint values at the end [rad or m]."""
+    findings: tuple[Finding, ...] = ()
+    kinds: tuple[str, ...] = ()
+    """Motion type ('PTP', 'LIN', 'CIRC', 'WAIT')."""
+
+    sample_count = 0
+    """A summary has no samples."""
+
+    @property
+    def errors(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "error")
+
+    @property
+    def ok(self) -> bool:
+        """True when no finding is an error."""
+        return not self.errors
+
+    def summary(self) -> MotionSummary:
+        return self

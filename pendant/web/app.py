@@ -54,6 +54,9 @@ DEFAULT_PROGRAM = "demo_ur5.pnd"
 """Program opened by ``pendant serve`` without arguments (from ``programs/``)."""
 _GUI_PERIOD = 0.1  # [s] joint sliders, readout, gizmo: at most 10 updates a second
 _PREVIEW_DELAY = 0.6  # [s] after a jog ends, replan the preview from the new configuration
+# most samples of a plan the path preview and the plots are drawn from: every sample of a
+# program of up to 400 s of motion (the scene and the plots thin them further)
+_PREVIEW_SAMPLES = 100_000
 
 
 class PendantApp:
@@ -293,7 +296,7 @@ class PendantApp:
             return None
         plan = c.plan_preview()
         self.preview = plan
-        traj = plan.trajectory
+        traj = plan.sampled(_PREVIEW_SAMPLES)
         if traj is not None:
             self.scene.set_path(
                 traj.tcp_position, traj.sigma_min, warning=c.warning_sigma, danger=c.danger_sigma
@@ -343,10 +346,13 @@ class PendantApp:
 
     def plot_last_run(self, outcome: str = "") -> Trajectory | None:
         plan = self.controller.last_plan
-        traj = plan.trajectory if plan is not None else None
+        traj = (
+            plan.sampled(_PREVIEW_SAMPLES, until=self.controller.program_time)
+            if plan is not None
+            else None
+        )
         if traj is None:
             return None
-        traj = traj.until(self.controller.program_time)
         self.plots.show(traj, name=self.document.name, outcome=outcome)
         return traj
 
