@@ -72,7 +72,7 @@ def points_head(robot: str, points: list[np.ndarray]) -> list[str]:
 
 
 def programs() -> dict[str, tuple[str, str]]:
-    """name -> (what, program text)."""
+    """name -> (what, program text); a name ending in ``--t1`` is checked with ``--t1``."""
     rng = random.Random(10)
     ur5 = taught_points("ur5", 2000, 1)
     few = ur5[:20]
@@ -93,6 +93,7 @@ def programs() -> dict[str, tuple[str, str]]:
         "PTPs between 2000 taught points in random order",
         fill(points_head("ur5", ur5), lambda k: f"PTP p{rng.randrange(len(ur5))}"),
     )
+    out["ptp-random --t1"] = ("the same, as in T1 (each PTP slowed)", out["ptp-random"][1])
     out["ptp-slow"] = (
         "PTPs at v=1% between 20 points",
         fill(points_head("ur5", few), lambda k: f"PTP p{rng.randrange(len(few))} v=1%"),
@@ -138,16 +139,17 @@ def programs() -> dict[str, tuple[str, str]]:
             ),
         ),
     )
+    out["panda-ptp-x --t1"] = ("the same, as in T1", out["panda-ptp-x"][1])
     return out
 
 
-def measure(path: Path) -> dict:
+def measure(path: Path, *args: str) -> dict:
     """Check `path` in a fresh process: wall and CPU time [s], peak RSS [MB] of that process
     (``os.wait4``: its own resource usage), and its report."""
     t0 = time.perf_counter()
     with open(os.devnull, "wb") as null, tempfile.TemporaryFile() as out:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "pendant", "check", str(path), "--format", "json"],
+            [sys.executable, "-m", "pendant", "check", str(path), "--format", "json", *args],
             cwd=ROOT,
             stdout=out,
             stderr=null,
@@ -181,14 +183,14 @@ def main(argv=None) -> int:
     names = args.only or list(progs)
     tmp = Path(tempfile.mkdtemp(prefix="pendant-bounds-"))
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}\n")
-    row = "{:<15}{:>9}{:>9}{:>8}{:>9}  {}"
+    row = "{:<18}{:>7}{:>8}{:>7}{:>8}  {}"
     print(row.format("program", "KB", "wall s", "CPU s", "RSS MB", "result"))
     ok = True
     for name in names:
         what, text = progs[name]
-        path = tmp / f"{name.replace('/', '_')}.pnd"
+        path = tmp / f"{name.split()[0].replace('/', '_')}.pnd"
         path.write_text(text)
-        m = measure(path)
+        m = measure(path, *name.split()[1:])
         rep = m["report"]
         codes = Counter(f["code"] for f in rep.get("findings", []))
         cycle = rep.get("cycle_time_s")
@@ -207,7 +209,7 @@ def main(argv=None) -> int:
                 result + ("" if passed else "  FAIL"),
             )
         )
-        print(f"{'':15}{what}")
+        print(f"{'':18}{what}")
     print(
         f"\nbar: every program <= {TIME_BAR:.0f} s and <= {MEMORY_BAR:.0f} MB: "
         f"{'PASS' if ok else 'FAIL'}"

@@ -232,6 +232,26 @@ def test_repeated_motions_are_planned_once(ur5):
     assert plan.cycle_time == pytest.approx(sum(s.duration for s in plan.segments))
 
 
+def test_planning_without_samples_finds_the_same(ur5):
+    """What ``pendant check`` keeps (summaries) says what the full plan says, for every
+    example and broken program."""
+    from pendant.check.commands import open_program
+
+    paths = sorted((ROOT / "programs").glob("*.pnd")) + sorted(
+        (ROOT / "tests/broken").glob("*.pnd")
+    )
+    for path in paths:
+        program, robot, unusable = open_program(path)
+        if unusable is not None:
+            continue
+        full = plan_program(program, robot)
+        slim = plan_program(program, robot, keep_samples=False)
+        assert slim.findings == full.findings, path.name
+        assert slim.cycle_time == full.cycle_time and slim.complete == full.complete
+        for a, b in zip(slim.segments, full.segments, strict=True):
+            np.testing.assert_array_equal(a.q_end, b.q_end)
+
+
 def test_the_check_report_has_no_cycle_time_when_planning_stopped(tmp_path):
     from pendant.check import check_program
 

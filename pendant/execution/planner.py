@@ -73,8 +73,9 @@ class PlanningLimits:
     """Most inverse kinematics solutions: one per LIN or CIRC sample (20 min of Cartesian
     motion at the 4 ms control period), two per pose target of a motion: 'plan-limit'."""
     ptp_samples: int = 4_000_000
-    """Most configurations at which PTP paths are checked (about 40 a radian of joint motion
-    near a singularity, a few far from one): 'plan-limit'."""
+    """Most configurations at which PTP paths are checked for singularities (ten a radian of
+    joint motion away from them, more near them; 4 us each; a TCP position for the T1 speed,
+    1 us, counts a quarter): 'plan-limit'."""
     errors: int = 100
     """Planning stops after this many error findings (a target out of reach costs up to
     0.15 s of numeric inverse kinematics): 'plan-limit'."""

@@ -39,11 +39,14 @@ _GRID = 0.1
 """First spacing of the singularity check along a PTP [rad or m of joint motion, l1]."""
 
 SIGMA_SLOPE = 2.0
-"""Assumed bound of |d sigma_min / dq| per unit of joint motion (l1 norm, rad and m), as a
-multiple of the robot's :attr:`~Kinematics.curvature_bound` M. sigma_min changes at most as
-fast as the Jacobian (Weyl), whose columns turn with lever arms no longer than M; measured on
-every shipped robot, the steepest slope is 0.85 M (UR3; UR5 0.66 M), so 2 M leaves a factor of
-2.35. A pair of samples that contradicts it is refined anyway."""
+"""Assumed bound of |d sigma_min / d q_i| (rad or m), as a multiple of the robot's
+:attr:`~Kinematics.curvature_bound` M, by which the PTP check decides the control periods
+between two samples. The proven bound (Weyl: sigma_min changes no faster than the Jacobian,
+whose derivatives are lever arms no longer than M, giving sqrt(n (M^2 + 1))) is 3 to 5 M and
+would cost as many samples as checking every period. Measured on 5000 random configurations
+of each shipped robot, the steepest is 0.85 M (UR3; UR5 0.66 M, panda 0.26 M), so 2 M leaves
+a factor of 2.35; two samples that differ by more than it allows are refined anyway, and
+``tests/test_bounds.py`` compares the check with checking every period."""
 
 
 def ptp_profile(robot: Kinematics, dq: np.ndarray, velocity: float, acceleration: float):
@@ -103,7 +106,8 @@ class PtpTrajectory:
     line: int = 0
     """Program line (0 when not from a program)."""
     checked_samples: int = 0
-    """Configurations at which its checks evaluated the kinematics."""
+    """Configurations at which its checks evaluated the kinematics (Jacobian and singular
+    values; a TCP position alone, for the T1 speed, counts a quarter)."""
 
     kinds = ("PTP",)
     segment_starts = (0,)
@@ -258,12 +262,15 @@ def ptp_trajectory(
         return _checked(robot, q0, q0, Trapezoid(0.0, 1.0, 1.0), 0, opt, tuple(findings))
     dq = q1 - q0
     profile, steps = _timed(robot, dq, velocity, acceleration, opt)
-    note = ()
+    note, positions = (), 0
     if opt.reduced_speed:
-        profile, steps, note = _limit_tcp_speed(
+        profile, steps, note, positions = _limit_tcp_speed(
             robot, q0, q1, dq, profile, steps, velocity, acceleration, opt
         )
-    return _checked(robot, q0, q1, profile, steps, opt, (), note)
+    ptp = _checked(robot, q0, q1, profile, steps, opt, (), note)
+    if positions:  # a TCP position costs about a quarter of a singularity check
+        ptp = replace(ptp, checked_samples=ptp.checked_samples + positions // 4)
+    return ptp
 
 
 def _timed(robot, dq, velocity, acceleration, opt) -> tuple[Trapezoid, int]:
@@ -470,22 +477,24 @@ def _above_worst(sig: np.ndarray, lower: np.ndarray, threshold: float) -> np.nda
 
 def _limit_tcp_speed(robot, q0, q1, dq, profile, steps, velocity, acceleration, opt):
     """In T1 a PTP is slowed until the TCP stays under the reduced-speed limit. Returns its
-    profile, control periods and the 'tcp-speed' warning (none when it is slow enough)."""
+    profile, control periods, the 'tcp-speed' warning (none when it is slow enough) and the
+    number of TCP positions computed."""
     # |p_dot| <= M sum |q_dot_i| (every column of the position Jacobian is a lever arm <= M):
     # when that bound is under the limit, no sampled speed can exceed it
     peak_sdot = profile.cruise_speed / profile.stretch
     if robot.curvature_bound * float(np.sum(np.abs(dq))) * peak_sdot <= opt.reduced_speed_limit:
-        return profile, steps, ()
-    peak = _peak_tcp_speed(robot, q0, q1, profile, steps, opt)
+        return profile, steps, (), 0
+    peak, computed = _peak_tcp_speed(robot, q0, q1, profile, steps, opt)
     if peak <= opt.reduced_speed_limit:
-        return profile, steps, ()
+        return profile, steps, (), computed
     # time scaling by f divides every TCP speed by f; aim 2 % under the limit, since the
     # peak is measured between samples, and re-check (rounding to control periods moves it)
     factor, slower_peak = 1.0, peak
     for _ in range(5):
         factor *= slower_peak / (0.98 * opt.reduced_speed_limit)
         profile, steps = _timed(robot, dq, velocity / factor, acceleration / factor**2, opt)
-        slower_peak = _peak_tcp_speed(robot, q0, q1, profile, steps, opt)
+        slower_peak, more = _peak_tcp_speed(robot, q0, q1, profile, steps, opt)
+        computed += more
         if slower_peak <= 0.98 * opt.reduced_speed_limit:
             break
     note = Finding(
@@ -496,18 +505,23 @@ def _limit_tcp_speed(robot, q0, q1, dq, profile, steps, velocity, acceleration, 
         time=0.0,
         data={"peak_speed": peak, "factor": factor},
     )
-    return profile, steps, (note,)
+    return profile, steps, (note,), computed
 
 
-def _peak_tcp_speed(robot, q0, q1, profile, steps, opt) -> float:
+def _peak_tcp_speed(robot, q0, q1, profile, steps, opt) -> tuple[float, int]:
     """Largest TCP speed of the samples [m/s], by finite differences of their positions (as
-    :attr:`Trajectory.tcp_speed`; at most ``opt.max_samples`` of them over a slow PTP)."""
+    :attr:`Trajectory.tcp_speed` of :meth:`PtpTrajectory.sampled`; at most
+    ``opt.max_samples`` of them over a slow PTP), and the number of positions computed.
+
+    Every sample is computed: a bound on the path's speed between samples (its second
+    derivative is at most M (sum |dq_i|)^2) decides too few of them near the flat top of a
+    cruise to pay for itself."""
     intervals, _ = sample_spacing(steps, opt)
     if intervals == steps:
         k = np.arange(steps + 1)
     else:
         k = np.unique(np.linspace(0, steps, intervals + 1).round().astype(int))
     if len(k) < 2:
-        return 0.0
+        return 0.0, 0
     p = robot.fk_positions(_q_at_steps(q0, q1, profile, steps, opt.dt, k))
-    return float(np.max(np.linalg.norm(np.gradient(p, k * opt.dt, axis=0), axis=1)))
+    return float(np.max(np.linalg.norm(np.gradient(p, k * opt.dt, axis=0), axis=1))), len(k)

@@ -76,7 +76,8 @@ def sample_spacing(steps: int, options: MotionOptions) -> tuple[int, float]:
 
 @dataclass(frozen=True, eq=False)
 class Trajectory:
-    """A time-parameterised joint trajectory, one sample per control period.
+    """A time-parameterised joint trajectory, one sample per control period (fewer, evenly
+    spread, over a motion longer than :data:`MAX_MOTION_SAMPLES` periods; a dwell's two ends).
 
     N samples of an n-axis robot. Positions and velocities are exact at the samples (PTP: the
     profile; LIN/CIRC: IK and ``J^+`` of the path twist, eq. 3.12); accelerations are finite
@@ -137,12 +138,8 @@ class Trajectory:
 
     def summary(self) -> MotionSummary:
         """What remains of it once checked: duration, end configuration, findings."""
-        return MotionSummary(
-            duration=self.duration,
-            q_end=self.q[-1].copy(),
-            findings=self.findings,
-            kinds=self.kinds,
-        )
+        q_end = self.q[-1].copy() if len(self.t) else np.full(self.q.shape[1], np.nan)
+        return MotionSummary(self.duration, q_end, self.findings, self.kinds)
 
     def _take(self, k: np.ndarray) -> Trajectory:
         """The samples at indices `k` (sorted, first and last included)."""
@@ -204,7 +201,7 @@ class Trajectory:
         w = 0.0 if t1 <= t0 else (t - t0) / (t1 - t0)
         w = min(max(w, 0.0), 1.0)
         qa, qb = self.q[k], self.q[k + 1]
-        if w == 0.0 or np.array_equal(qa, qb):  # at a sample, or standing still: exactly
+        if w == 0.0 or self.kinds == ("WAIT",):  # at a sample, or a dwell: exactly
             return qa.copy()
         return (1 - w) * qa + w * qb
 
@@ -276,7 +273,7 @@ class MotionSummary:
     duration: float
     """[s]"""
     q_end: np.ndarray
-    """(n,) joint values at the end [rad or m]."""
+    """(n,) joint values at the end [rad or m] (NaN for a motion without samples)."""
     findings: tuple[Finding, ...] = ()
     kinds: tuple[str, ...] = ()
     """Motion type ('PTP', 'LIN', 'CIRC', 'WAIT')."""
