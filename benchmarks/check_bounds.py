@@ -181,7 +181,11 @@ def main(argv=None) -> int:
             print(f"{name:16s} {len(text.encode()):>9d} bytes  {what}")
         return 0
     names = args.only or list(progs)
-    tmp = Path(tempfile.mkdtemp(prefix="pendant-bounds-"))
+    with tempfile.TemporaryDirectory(prefix="pendant-bounds-") as folder:
+        return _run(progs, names, Path(folder))
+
+
+def _run(progs, names, tmp: Path) -> int:
     print(f"machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}\n")
     row = "{:<18}{:>7}{:>8}{:>7}{:>8}  {}"
     print(row.format("program", "KB", "wall s", "CPU s", "RSS MB", "result"))
