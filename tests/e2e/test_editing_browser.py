@@ -126,10 +126,19 @@ def test_a_draft_goes_to_its_own_file_after_another_program_was_opened(page, ser
     assert _file(server, "other.pnd") == OTHER
     _see(page, "the open program is other.pnd")
     other.set_value(other.gui("Program file")["uuid"], "demo.pnd")
-    _see(page, "up to date")
+    _editor_shows(page, "demo.pnd", "up to date")  # not only "up to date": other.pnd was too
 
 
-def test_overlapping_edits_show_both_texts_and_write_nothing(page, server, other, shots=None):
+def _editor_shows(page, name: str, state: str) -> None:
+    """Wait until the editor's status line names `name` and `state` (the editor follows the
+    open program once the server has taken in a switch)."""
+    status = page.locator("#pendant-editor-status")
+    pattern = re.compile(rf"{re.escape(name)} version \d+ · {re.escape(state)}")
+    status.filter(has_text=pattern).wait_for(timeout=TIMEOUT)
+
+
+def test_overlapping_edits_show_both_texts_and_write_nothing(page, server, other):
+    _editor_shows(page, "demo.pnd", "up to date")
     current = _file(server)
     _type(page, other, current.replace("POINT a = J(10,", "POINT a = J(25,"))
     server.program.write_text(current.replace("POINT a = J(10,", "POINT a = J(30,"))
