@@ -33,7 +33,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     exit_codes = (
         "exit status: 0 no error (warnings allowed), 1 an error finding, 2 unusable "
-        "input (a missing, non-regular, over 1 MiB or non-UTF-8 file, a syntax error, an "
+        "input (a missing, non-regular, over 2 MiB or non-UTF-8 file, a syntax error, an "
         "unknown robot, a check that failed) or an output that cannot be written"
     )
     run = sub.add_parser(

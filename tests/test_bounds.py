@@ -373,3 +373,18 @@ def test_the_web_preview_of_a_day_long_wait_stays_small(app):
     assert plan is not None and plan.ok
     assert plan.cycle_time == pytest.approx(86_000.0, abs=1)
     assert peak < 50e6
+
+
+def test_the_issues_200_000_ptp_lines_are_checked_in_time_and_memory(tmp_path):
+    """The issue's case: 200 000 PTP lines (1.2 MB) gave no result in 60 s. Now a result,
+    within the bar for programs of their size (60 s, 500 MB)."""
+    lines = ["ROBOT ur5", "POINT a = J(0, -90, 90, -90, -90, 0)"]
+    lines += ["POINT b = J(30, -80, 80, -90, -90, 30)"]
+    lines += ["PTP a" if k % 2 else "PTP b" for k in range(200_000)]
+    path = tmp_path / "many.pnd"
+    path.write_text("\n".join(lines) + "\n")
+    assert path.stat().st_size > 1_000_000
+    wall, rss, out = _check_in_a_process(path)
+    assert ": ok: " in out and "Traceback" not in out, out[-2000:]
+    assert rss < 500, rss
+    assert wall < 60, wall

@@ -37,9 +37,11 @@ __all__ = [
 DEFAULT_ROBOT = "ur5"
 """Robot used when neither the program (ROBOT) nor the command line (--robot) names one."""
 
-MAX_PROGRAM_FILE_BYTES = 1024 * 1024
-"""Largest program file ``pendant check`` and ``pendant run`` read [bytes]: 1 MiB, so any
-program of up to 1 MB of text is checked. (The web pendant's own limit is
+MAX_PROGRAM_FILE_BYTES = 2 * 1024 * 1024
+"""Largest program file ``pendant check`` and ``pendant run`` read [bytes]: 2 MiB. Any
+program of up to 1 MB of text is checked within 60 s and 500 MB (``benchmarks/
+check_bounds.py``); up to 2 MiB, 200 000 motion lines, too, measured at 7 s and 330 MB in
+the worst shapes (tiny PTP or WAIT lines). (The web pendant's own limit is
 :data:`pendant.cell.MAX_PROGRAM_BYTES`.)"""
 
 
