@@ -24,7 +24,7 @@ from .checks import (
 )
 from .profile import Trapezoid
 from .protocol import Kinematics
-from .trajectory import MotionOptions, MotionSummary, Trajectory, sample_spacing
+from .trajectory import MotionOptions, MotionSummary, Trajectory, WithFindings, sample_spacing
 
 __all__ = [
     "plan_ptp",
@@ -82,7 +82,7 @@ def ptp_profile(robot: Kinematics, dq: np.ndarray, velocity: float, acceleration
 
 
 @dataclass(frozen=True, eq=False)
-class PtpTrajectory:
+class PtpTrajectory(WithFindings):
     """A synchronized PTP, stored as its endpoints and profile: q(t) = q_start + s(t) dq.
 
     It reads like a :class:`Trajectory` of one sample per control period (``at``, ``duration``,
@@ -130,15 +130,6 @@ class PtpTrajectory:
     def q_end(self) -> np.ndarray:
         """(n,) joint values at the end [rad or m]."""
         return self.q_target
-
-    @property
-    def errors(self) -> tuple[Finding, ...]:
-        return tuple(f for f in self.findings if f.severity == "error")
-
-    @property
-    def ok(self) -> bool:
-        """True when no finding is an error."""
-        return not self.errors
 
     def with_line(self, line: int) -> PtpTrajectory:
         """The PTP with its findings attributed to program `line`."""

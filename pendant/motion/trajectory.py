@@ -74,8 +74,24 @@ def sample_spacing(steps: int, options: MotionOptions) -> tuple[int, float]:
     return most, steps * options.dt / most
 
 
+class WithFindings:
+    """What a motion found, read the same way for every kind of motion: its error findings
+    and whether there are none. Mixed into the dataclasses that have a ``findings`` field."""
+
+    findings: tuple[Finding, ...]
+
+    @property
+    def errors(self) -> tuple[Finding, ...]:
+        return tuple(f for f in self.findings if f.severity == "error")
+
+    @property
+    def ok(self) -> bool:
+        """True when no finding is an error."""
+        return not self.errors
+
+
 @dataclass(frozen=True, eq=False)
-class Trajectory:
+class Trajectory(WithFindings):
     """A time-parameterised joint trajectory, one sample per control period (fewer, evenly
     spread, over a motion longer than :data:`MAX_MOTION_SAMPLES` periods; a dwell's two ends).
 
@@ -168,15 +184,6 @@ class Trajectory:
             return np.zeros(len(self.t))
         return np.linalg.norm(np.gradient(self.tcp_position, self.t, axis=0), axis=1)
 
-    @property
-    def errors(self) -> tuple[Finding, ...]:
-        return tuple(f for f in self.findings if f.severity == "error")
-
-    @property
-    def ok(self) -> bool:
-        """True when no finding is an error."""
-        return not self.errors
-
     def with_line(self, line: int) -> Trajectory:
         """The trajectory with every sample and finding attributed to program `line`."""
         return replace(
@@ -265,7 +272,7 @@ class Trajectory:
 
 
 @dataclass(frozen=True, eq=False)
-class MotionSummary:
+class MotionSummary(WithFindings):
     """A motion once checked, without its samples: what ``pendant check`` keeps of each
     statement (its duration, where it ends and what was found), so that its memory does not
     grow with the motion. It cannot be played."""
@@ -280,15 +287,6 @@ class MotionSummary:
 
     sample_count = 0
     """A summary has no samples."""
-
-    @property
-    def errors(self) -> tuple[Finding, ...]:
-        return tuple(f for f in self.findings if f.severity == "error")
-
-    @property
-    def ok(self) -> bool:
-        """True when no finding is an error."""
-        return not self.errors
 
     def summary(self) -> MotionSummary:
         return self
