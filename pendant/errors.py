@@ -78,15 +78,20 @@ class UnknownFrameError(PendantError, KeyError):
 
     Attributes:
         frame: The name asked for.
-        available: The frame names the model has.
+        available: The frame names the model has (or those that would be valid).
+        reason: Why the frame cannot be used when it exists (e.g. it is on another branch
+            of a tree-shaped robot), or None: it does not exist.
     """
 
-    def __init__(self, frame: str, available: Iterable[str]):
+    def __init__(self, frame: str, available: Iterable[str], *, reason: str | None = None):
         self.frame = frame
         self.available = tuple(available)
+        self.reason = reason
         super().__init__(frame)
 
     def __str__(self) -> str:
+        if self.reason is not None:
+            return self.reason
         return f"Frame {self.frame!r} does not exist. Available frames: {', '.join(self.available)}"
 
 

@@ -5,10 +5,14 @@ A robot *name* is a folder ``robots/NAME/`` holding a ``robot.toml``::
     description = "..."
     urdf = "arm.urdf"                     # relative to the folder, or
                                           # "example-robot-data:robots/.../ur5_robot.urdf"
-    tcp_frame = "tool0"                   # optional; default tool0 or the last link
+    tcp_frame = "tool0"                   # optional; default tool0, else (tree-shaped robots)
+                                          # the tip of the longest arm
     home = [0, -90, 90, -90, -90, 0]      # optional; [deg] revolute, [mm] prismatic
     [locked_joints]                       # optional; joints held fixed [rad or m]
     [acceleration_limits]                 # [rad/s^2 or m/s^2]: default = ..., or per joint name
+    [velocity_limits]                     # optional; [deg/s or mm/s]: default = ..., or per
+                                          # joint name; replace the URDF's (needed when it
+                                          # gives 0 or none)
 
 More folders of robots can be added with the ``PENDANT_ROBOT_PATH`` environment variable
 (``os.pathsep``-separated). ``package://PKG/...`` URIs in a URDF are resolved against the
@@ -61,6 +65,10 @@ class RobotSpec:
     """Joints held fixed, name -> value [rad or m]."""
     acceleration_limits: dict[str, float] = field(default_factory=dict)
     """'default' and/or joint name -> limit [rad/s^2 or m/s^2]."""
+    velocity_limits: dict[str, float] = field(default_factory=dict)
+    """'default' and/or joint name -> limit as written [deg/s or mm/s], replacing the URDF's."""
+    toml_path: Path | None = None
+    """The robot.toml it was read from, or None (a URDF loaded by path)."""
 
 
 def robots_dirs() -> list[Path]:
@@ -157,6 +165,8 @@ def _read_robot_toml(toml: Path) -> RobotSpec:
         home_deg_mm=tuple(float(v) for v in home) if home is not None else None,
         locked_joints=floats("locked_joints"),
         acceleration_limits=floats("acceleration_limits"),
+        velocity_limits=floats("velocity_limits"),
+        toml_path=toml,
     )
 
 

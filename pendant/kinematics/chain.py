@@ -16,13 +16,32 @@ import pinocchio as pin
 
 from .tool import Tool
 
-__all__ = ["Chain", "TCP_FRAME"]
+__all__ = ["Chain", "TCP_FRAME", "frame_id"]
 
 TCP_FRAME = "pendant_tcp"
 """Name of the frame added to a chain's model for the TCP."""
 
 _LWA = pin.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.LOCAL
+
+
+_FRAME_PREFERENCE = (
+    pin.FrameType.OP_FRAME,
+    pin.FrameType.BODY,
+    pin.FrameType.FIXED_JOINT,
+    pin.FrameType.JOINT,
+    pin.FrameType.SENSOR,
+)
+
+
+def frame_id(model: pin.Model, name: str) -> int:
+    """Index of the frame `name` of `model`. A link and a joint may share a name (URDFs do
+    that): the link's frame is taken then (an added frame first, then a link, a fixed joint,
+    a moving joint). Raises KeyError when there is none."""
+    for kind in _FRAME_PREFERENCE:
+        if model.existFrame(name, kind):
+            return model.getFrameId(name, kind)
+    raise KeyError(name)
 
 
 class _Scratch(threading.local):
@@ -43,7 +62,7 @@ class Chain:
 
     def __init__(self, model: pin.Model, tool: Tool):
         model = pin.Model(model)
-        parent_id = model.getFrameId(tool.frame)
+        parent_id = frame_id(model, tool.frame)
         parent = model.frames[parent_id]
         T = tool.T_frame_tcp
         placement = parent.placement * pin.SE3(np.array(T[:3, :3]), np.array(T[:3, 3]))
@@ -52,7 +71,7 @@ class Chain:
         )
         self.model = model
         """The chain's own Pinocchio model (never modified after this constructor)."""
-        self.frame_id = model.getFrameId(TCP_FRAME)
+        self.frame_id = frame_id(model, TCP_FRAME)
         """Index of the TCP frame in :attr:`model`."""
         self.dof = model.nq
         self._scratch = _Scratch(model)

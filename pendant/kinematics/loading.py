@@ -1,9 +1,18 @@
 """Loading a robot: its name or path resolved by the catalog, its URDF checked, the
 Pinocchio model built (locked and mimic joints held fixed), and everything that does not
-depend on the tool gathered in one immutable :class:`RobotDefinition`."""
+depend on the tool gathered in one immutable :class:`RobotDefinition`.
+
+A tree-shaped robot (two arms on a torso, an arm on a legged or wheeled base, a humanoid) is
+reduced to one chain: the joints from the root to the TCP frame. Every other joint is held
+fixed (at 0, or the nearest value within its limits), so the planner sees exactly the arm.
+The TCP frame is the one asked for (``tcp_frame``, the robot.toml's), else ``tool0``, else the
+tip of the longest chain that is not a hand or a gripper (ties broken by joint name); which
+chain was chosen is said in :attr:`RobotDefinition.notes`.
+"""
 
 from __future__ import annotations
 
+import re
 import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -14,10 +23,10 @@ import pinocchio as pin
 from ..errors import RobotLoadError, UnknownFrameError
 from ..units import from_deg_mm
 from .catalog import RobotSpec, resolve_package_uri, resolve_robot
-from .chain import Chain
+from .chain import Chain, frame_id
 from .joints import Joints
 from .tool import Tool
-from .urdf import read_urdf
+from .urdf import UrdfInfo, read_urdf
 
 __all__ = ["RobotDefinition", "load_definition"]
 
@@ -43,6 +52,17 @@ class RobotDefinition:
     """Every frame of the model (links, joints, fixed frames)."""
     default_tool: Tool
     """The TCP the robot was loaded with."""
+    spec: RobotSpec | None = None
+    """What the robot was loaded from (to load another chain of the same robot)."""
+    notes: tuple[str, ...] = ()
+    """What loading decided that a user should know (the chain chosen on a tree-shaped
+    robot, a floating base held fixed), one sentence each."""
+    chain_frames: frozenset[str] | None = None
+    """Tree-shaped robots: the frames a TCP may be on (those of the chosen chain, before it
+    and after it); None: every frame (a serial robot)."""
+    chain_description: str = ""
+    """Tree-shaped robots: the chosen chain in words, e.g. 'base → j1 → … → j7 → tip (7
+    joints)'."""
     industrial_6r: bool = False
     """A 6R arm whose axes 2 and 3 are parallel (the industrial geometry, UR included): its
     singularities are named wrist, elbow and shoulder."""
@@ -58,10 +78,14 @@ class RobotDefinition:
 
 
 def load_definition(
-    spec: str | Path, *, tcp_frame: str | None = None, tool: np.ndarray | None = None
+    spec: str | Path | RobotSpec,
+    *,
+    tcp_frame: str | None = None,
+    tool: np.ndarray | None = None,
 ) -> RobotDefinition:
-    """Resolve `spec` (a robot name, a folder with a ``robot.toml``, or a URDF path), check
-    its URDF and build its model.
+    """Resolve `spec` (a robot name, a folder with a ``robot.toml``, a URDF path, or a
+    resolved :class:`RobotSpec`), check its URDF and build its model. On a tree-shaped
+    robot, `tcp_frame` also chooses the chain (see the module's docstring).
 
     Raises:
         RobotLoadError: unknown name (listing the available ones), missing or malformed
@@ -69,7 +93,14 @@ def load_definition(
         UnknownFrameError: `tcp_frame` is not a frame of the model.
         InvalidInputError: `tool` is not a 4x4 transform.
     """
-    return _from_spec(resolve_robot(spec), tcp_frame=tcp_frame, tool=tool)
+    rs = spec if isinstance(spec, RobotSpec) else resolve_robot(spec)
+    return _from_spec(rs, tcp_frame=tcp_frame, tool=tool)
+
+
+_HAND = re.compile(r"finger|gripper|hand|thumb|palm|wheel|caster", re.IGNORECASE)
+"""Joint names of hands, grippers and wheels: not counted for the default chain."""
+_TIP = re.compile(r"tcp|tool|grasp|end_effector|ee_link|flange", re.IGNORECASE)
+"""Frame names preferred as the TCP at the tip of the default chain."""
 
 
 def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
@@ -85,13 +116,62 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
     for j in info.joints:
         if j.mimic is not None and j.name not in locked:
             locked[j.name] = 0.0  # mimic joints follow another joint: hold them
-    if locked:
-        unknown = [n for n in locked if not model.existJointName(n)]
-        if unknown:
-            raise RobotLoadError(
-                f"{rs.urdf_path}: locked joints {unknown} are not joints of the model",
-                spec=rs.name,
+    unknown = [n for n in locked if not model.existJointName(n)]
+    if unknown:
+        raise RobotLoadError(
+            f"{rs.urdf_path}: locked joints {unknown} are not joints of the model",
+            spec=rs.name,
+        )
+    unknown = [n for n in rs.velocity_limits if n != "default" and n not in kinds]
+    if unknown:
+        raise RobotLoadError(
+            f"{rs.name}: [velocity_limits] names {unknown}, which are not moving joints of "
+            f"{rs.urdf_path.name}",
+            spec=rs.name,
+        )
+    notes = []
+    if info.fixed_bases:
+        notes.append(
+            f"joint(s) {', '.join(info.fixed_bases)} (floating or planar) held fixed: the base "
+            "is fixed at the origin"
+        )
+    frame = tcp_frame or rs.tcp_frame
+    if frame is not None and not model.existFrame(frame):
+        raise UnknownFrameError(frame, [f.name for f in model.frames])
+    moving = [jid for jid in range(1, model.njoints) if model.names[jid] not in locked]
+    if not moving:
+        raise RobotLoadError(f"{rs.urdf_path}: every joint is locked: nothing moves", spec=rs.name)
+    tree = not set(moving) <= set(max((model.supports[j] for j in moving), key=len))
+    if frame is None:
+        if model.existFrame("tool0"):
+            frame = "tool0"
+        elif tree:
+            frame = _default_tip(model, moving)
+        else:
+            frame = model.frames[len(model.frames) - 1].name
+    chain_frames, chain_description = None, ""
+    if tree:
+        chain = _chain_to(model, frame, moving)
+        if not chain:
+            raise UnknownFrameError(
+                frame,
+                [f.name for f in model.frames],
+                reason=f"frame {frame!r} is not moved by any joint of {rs.name}: a TCP must be",
             )
+        chain_frames = _frames_along(model, chain, moving)
+        chain_description = _describe(model, info, chain, frame)
+        for jid in moving:
+            if jid not in chain:
+                iq = model.joints[jid].idx_q
+                lo, hi = model.lowerPositionLimit[iq], model.upperPositionLimit[iq]
+                locked[model.names[jid]] = float(np.clip(0.0, lo, hi))
+        notes.append(
+            f"tree-shaped robot: using the chain {chain_description}; the other "
+            f"{len(moving) - len(chain)} joints are held fixed; choose another chain with "
+            "--tcp FRAME or TOOL FRAME"
+        )
+    _check_limits_of_moving_joints(rs, info, {n for n in kinds if n not in locked})
+    if locked:
         q_ref = pin.neutral(model)
         ids = []
         for n, v in locked.items():
@@ -115,6 +195,17 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
     )
     if np.any(acc <= 0):
         raise RobotLoadError(f"{rs.name}: acceleration limits must be positive", spec=rs.name)
+    velocity = np.array(model.velocityLimit, dtype=float)
+    for i, n in enumerate(names):
+        given = rs.velocity_limits.get(n, rs.velocity_limits.get("default"))
+        if given is not None:
+            if given <= 0:
+                raise RobotLoadError(
+                    f"{rs.name}: [velocity_limits] {n} must be positive [deg/s or mm/s], "
+                    f"got {given:g}",
+                    spec=rs.name,
+                )
+            velocity[i] = float(from_deg_mm([given], [revolute[i]])[0])
     lower = np.array(model.lowerPositionLimit, dtype=float)
     upper = np.array(model.upperPositionLimit, dtype=float)
     if rs.home_deg_mm is not None:
@@ -132,13 +223,10 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
         kinds=joint_kinds,
         lower=lower,
         upper=upper,
-        velocity=np.array(model.velocityLimit, dtype=float),
+        velocity=velocity,
         acceleration=acc,
         home=home,
     )
-    frame = tcp_frame or rs.tcp_frame
-    if frame is None:
-        frame = "tool0" if model.existFrame("tool0") else model.frames[len(model.frames) - 1].name
     frame_names = tuple(f.name for f in model.frames)
     definition = RobotDefinition(
         name=rs.name,
@@ -150,8 +238,109 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
         model=model,
         frame_names=frame_names,
         default_tool=_tool(frame, tool, frame_names),
+        spec=rs,
+        notes=tuple(notes),
+        chain_frames=chain_frames,
+        chain_description=chain_description,
     )
     return _with_geometry(definition)
+
+
+def _default_tip(model: pin.Model, moving: list[int]) -> str:
+    """The TCP frame of a tree-shaped robot when none is asked for: the tip of the chain with
+    the most moving joints from the root, not counting chains through a hand, a gripper or a
+    wheel (ties: the first joint name); at the tip, a frame named like a tool (tcp, tool,
+    grasp, end_effector, ...), else the one farthest down the fixed joints (ties: by name)."""
+    moving_set = set(moving)
+
+    def depth(jid: int, *, any_name: bool) -> int:
+        support = [j for j in model.supports[jid] if j in moving_set]
+        if not any_name and any(_HAND.search(model.names[j]) for j in support):
+            return -1
+        return len(support)
+
+    arms = [j for j in moving if depth(j, any_name=False) > 0]
+    any_name = not arms  # a robot of hands only: its longest chain all the same
+    tip = min(arms or moving, key=lambda j: (-depth(j, any_name=any_name), model.names[j]))
+
+    def hops(fid: int) -> int:
+        n = 0
+        while model.frames[fid].type != pin.FrameType.JOINT and n < len(model.frames):
+            fid = model.frames[fid].parentFrame
+            n += 1
+        return n
+
+    frames = [
+        fid
+        for fid, f in enumerate(model.frames)
+        if f.parentJoint == tip and f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
+    ]
+    if not frames:  # Pinocchio gives every link a body frame; never empty in practice
+        return model.names[tip]
+    best = min(
+        frames,
+        key=lambda f: (not _TIP.search(model.frames[f].name), -hops(f), model.frames[f].name),
+    )
+    return model.frames[best].name
+
+
+def _chain_to(model: pin.Model, frame: str, moving: list[int]) -> list[int]:
+    """The moving joints from the root to `frame`, root first."""
+    moving_set = set(moving)
+    parent = model.frames[frame_id(model, frame)].parentJoint
+    return [j for j in model.supports[parent] if j in moving_set]
+
+
+def _frames_along(model: pin.Model, chain: list[int], moving: list[int]) -> frozenset[str]:
+    """The frames whose moving joints from the root are the start of `chain` or `chain`
+    followed by more (joints past the tip, held fixed): the frames a TCP may be on."""
+    moving_set = set(moving)
+    n = len(chain)
+    out = set()
+    for f in model.frames:
+        path = [j for j in model.supports[f.parentJoint] if j in moving_set]
+        if path == chain[: len(path)] or path[:n] == chain:
+            out.add(f.name)
+    return frozenset(out)
+
+
+def _describe(model: pin.Model, info: UrdfInfo, chain: list[int], frame: str) -> str:
+    """'root → j1 → j2 → … → j7 → frame (7 joints)'."""
+    names = [model.names[j] for j in chain]
+    shown = names if len(names) <= 4 else [names[0], names[1], "…", names[-1]]
+    return f"{' → '.join([info.root_link, *shown, frame])} ({len(names)} joints)"
+
+
+def _check_limits_of_moving_joints(rs: RobotSpec, info: UrdfInfo, moving: set[str]) -> None:
+    """Refuse the robot if a joint it moves has unusable limits in the URDF (and none from
+    the robot.toml), saying what to do."""
+    for j in info.joints:
+        problem = info.limit_problems.get(j.name)
+        if j.name not in moving or problem is None:
+            continue
+        kind, message = problem
+        where = f"{rs.urdf_path}: {message}"
+        if kind == "velocity":
+            if j.name in rs.velocity_limits or "default" in rs.velocity_limits:
+                continue
+            unit = "mm/s" if j.type == "prismatic" else "deg/s"
+            if rs.toml_path is not None:
+                todo = f"add it to {rs.toml_path}: [velocity_limits] {j.name} = ... [{unit}]"
+            else:
+                todo = (
+                    "put the URDF in a folder with a robot.toml giving velocity limits "
+                    f'(urdf = "{rs.urdf_path.name}", then [velocity_limits] {j.name} = ... '
+                    f"[{unit}], or default = ...) and load that folder"
+                )
+            raise RobotLoadError(
+                f"{where}: a joint that moves needs a positive velocity limit; {todo}",
+                spec=rs.name,
+            )
+        raise RobotLoadError(
+            f"{where}; fix the URDF, or hold the joint fixed with [locked_joints] "
+            f"{j.name} = ... in a robot.toml",
+            spec=rs.name,
+        )
 
 
 def _tool(frame: str, offset, frame_names) -> Tool:

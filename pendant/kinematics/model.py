@@ -20,7 +20,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
-from .chain import Chain
+from .catalog import RobotSpec
+from .chain import Chain, frame_id
 from .checks import check_q, check_transform, check_twist
 from .differential import damped_solve, rate_limited
 from .ik import IkPathResult, IkSolver, make_solver
@@ -57,9 +58,26 @@ class Robot:
     def __init__(self, definition: RobotDefinition, tool: Tool):
         if tool.frame not in definition.frame_names:
             raise UnknownFrameError(tool.frame, definition.frame_names)
+        along = definition.chain_frames
+        if along is not None and tool.frame not in along:
+            raise UnknownFrameError(
+                tool.frame,
+                sorted(along),
+                reason=f"frame {tool.frame!r} is on another branch of {definition.name} than "
+                f"the chain it was loaded with ({definition.chain_description}); load the "
+                f"robot with that frame as its TCP (tcp_frame={tool.frame!r}; pendant "
+                f"--tcp {tool.frame}, or TOOL {tool.frame} in a program without --tcp)",
+            )
         chain = Chain(definition.model, tool)
         joints = definition.joints
         task_rows = _find_task_rows(chain, joints)
+        if not task_rows:
+            raise UnknownFrameError(
+                tool.frame,
+                definition.frame_names,
+                reason=f"frame {tool.frame!r} of {definition.name} is not moved by any of its "
+                f"joints ({', '.join(joints.names)}): a TCP must be",
+            )
         init = object.__setattr__
         init(self, "_definition", definition)
         init(self, "_joints", joints)
@@ -82,7 +100,7 @@ class Robot:
     @classmethod
     def load(
         cls,
-        spec: str | Path,
+        spec: str | Path | RobotSpec,
         *,
         tcp_frame: str | None = None,
         tool: np.ndarray | None = None,
@@ -127,12 +145,35 @@ class Robot:
                 robot = d.views.setdefault(tool, robot)
         return robot
 
+    def with_chain_to(self, frame: str) -> Robot:
+        """This robot, or, when `frame` is a frame of a tree-shaped robot on another branch
+        than its chain, the same robot loaded with the chain to `frame` (and `frame` as its
+        TCP). A frame the robot does not have gives this robot (:meth:`with_tool` says
+        what is wrong with it)."""
+        d = self._definition
+        if d.chain_frames is None or frame in d.chain_frames or frame not in d.frame_names:
+            return self
+        if d.spec is None:
+            return self
+        return Robot.load(d.spec, tcp_frame=frame)
+
     def with_tcp(self, frame: str | None = None, *, tool: np.ndarray | None = None) -> Robot:
         """:meth:`with_tool` for a frame name (default: the current TCP frame) and a 4x4
         offset [m] from it (default: none)."""
         return self.with_tool(Tool(frame or self._tool.frame, np.eye(4) if tool is None else tool))
 
     # ------------------------------------------------------------------ properties
+    @property
+    def notes(self) -> tuple[str, ...]:
+        """What loading decided that a user should know, one sentence each: the chain chosen
+        on a tree-shaped robot, a floating base held fixed. Empty for most robots."""
+        return self._definition.notes
+
+    @property
+    def chain_frames(self) -> frozenset[str] | None:
+        """Tree-shaped robots: the frames a TCP may be on (the chain's); None: any frame."""
+        return self._definition.chain_frames
+
     @property
     def name(self) -> str:
         """Robot name."""
@@ -343,7 +384,7 @@ class Robot:
         q = self.check_q(q)
         if frame not in self._definition.frame_names:
             raise UnknownFrameError(frame, self._definition.frame_names)
-        return self._chain.frame_pose(q, self._chain.model.getFrameId(frame))
+        return self._chain.frame_pose(q, frame_id(self._chain.model, frame))
 
     def jacobian(self, q) -> np.ndarray:
         """Geometric Jacobian at the TCP, 6 x n: rows (vx, vy, vz, wx, wy, wz) in the base
@@ -553,7 +594,8 @@ class Robot:
 
 def _find_task_rows(chain: Chain, joints: Joints) -> tuple[int, ...]:
     """The rows of the Jacobian that some joint moves (at 16 random configurations); below
-    six axes, only position rows."""
+    six axes, only position rows (or, when no joint moves the TCP point, as many rotation
+    rows as there are joints). None: the TCP is fixed to the base."""
     rng = np.random.default_rng(0)
     lo = np.where(np.isfinite(joints.lower), joints.lower, -math.pi)
     hi = np.where(np.isfinite(joints.upper), joints.upper, math.pi)
@@ -563,5 +605,6 @@ def _find_task_rows(chain: Chain, joints: Joints) -> tuple[int, ...]:
         peak = np.maximum(peak, np.abs(J).max(axis=1))
     moving = [i for i in range(6) if peak[i] > 1e-9]
     if joints.dof < 6:
-        moving = [i for i in moving if i < 3]
+        # a TCP on the axis of its only joints turns without travelling: its rotation rows
+        moving = [i for i in moving if i < 3] or moving[: joints.dof]
     return tuple(moving)

@@ -3,7 +3,14 @@
 Pinocchio's URDF parser trusts its input: missing limits become zeros or infinities, a loop or a
 second root is an opaque C++ exception. This module checks the file first and reports what is
 wrong, naming the file and the joint or link. It also makes every joint one we can teach with:
-``continuous`` joints become revolute joints limited to +-360 deg, as on real controllers.
+``continuous`` joints become revolute joints limited to +-360 deg, as on real controllers, and
+``floating`` and ``planar`` joints (a free-flying or mobile base) become fixed joints: the base
+is held at the joint's origin.
+
+A moving joint whose limits are unusable (no ``<limit>``, no or a zero velocity limit, no or an
+inverted position range) is not refused here: it may be a joint off the arm (a caster wheel, a
+finger), which loading holds fixed. Its problem is recorded in :attr:`UrdfInfo.limit_problems`
+and the loader refuses the robot only if the joint is one it would move.
 """
 
 from __future__ import annotations
@@ -52,6 +59,13 @@ class UrdfInfo:
     """Moving joints, in file order."""
     mesh_uris: tuple[str, ...]
     """Every visual mesh filename, as written."""
+    limit_problems: dict[str, tuple[str, str]]
+    """Joint name -> (kind, message) for joints whose limits cannot be used as written; kind
+    is 'velocity' (a missing or non-positive velocity limit) or 'position'. Such a joint
+    is given placeholder limits in :attr:`xml` (so that the model builds) and must be held
+    fixed or given limits by a ``robot.toml``."""
+    fixed_bases: tuple[str, ...] = ()
+    """Names of the floating and planar joints made fixed (the base held at their origin)."""
 
 
 def _fail(path: Path, message: str) -> RobotLoadError:
@@ -92,6 +106,8 @@ def read_urdf(path: Path) -> UrdfInfo:
     link_set = set(links)
 
     joints: list[UrdfJoint] = []
+    problems: dict[str, tuple[str, str]] = {}
+    fixed_bases: list[str] = []
     child_of: dict[str, str] = {}
     names: set[str] = set()
     for el in root.findall("joint"):
@@ -117,10 +133,18 @@ def read_urdf(path: Path) -> UrdfInfo:
             )
         child_of[child] = name
         if jtype in ("floating", "planar"):
-            raise _fail(path, f"{where} is {jtype}; a teach pendant needs a fixed-base arm")
+            # a free-flying or mobile base: a teach pendant moves the arm on a fixed base
+            el.set("type", "fixed")
+            for tag in ("limit", "axis", "mimic"):
+                for sub in el.findall(tag):
+                    el.remove(sub)
+            fixed_bases.append(name)
+            continue
         if jtype not in _MOVING:
             continue
-        _check_limits(path, el, where, jtype)
+        problem = _check_limits(path, el, where, jtype)
+        if problem is not None:
+            problems[name] = problem
         axis = el.find("axis")
         if axis is not None:
             try:
@@ -177,23 +201,27 @@ def read_urdf(path: Path) -> UrdfInfo:
         links=tuple(links),
         joints=tuple(joints),
         mesh_uris=meshes,
+        limit_problems=problems,
+        fixed_bases=tuple(fixed_bases),
     )
 
 
-def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> None:
+def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> tuple[str, str] | None:
+    """Check the <limit> of a moving joint. Numbers that are not numbers (or not finite) are
+    refused at once; missing or unusable limits are returned as (kind, message), with
+    placeholder limits written into `el` so that the model can be built."""
     lim = el.find("limit")
     if lim is None:
-        raise _fail(
-            path,
+        lim = ET.SubElement(el, "limit", lower="0", upper="0", velocity="0")
+        return (
+            "position" if jtype != "continuous" else "velocity",
             f"{where} ({jtype}) has no <limit>: position and velocity limits are "
             "needed to move it safely",
         )
 
-    def number(attr: str, required: bool) -> float | None:
+    def number(attr: str) -> float | None:
         text = lim.get(attr)
         if text is None:
-            if required:
-                raise _fail(path, f"{where}: <limit> has no {attr!r}")
             return None
         try:
             value = float(text)
@@ -203,15 +231,26 @@ def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> None:
             raise _fail(path, f"{where}: limit {attr}={text!r} is not finite")
         return value
 
-    velocity = number("velocity", required=True)
-    if velocity <= 0:
-        raise _fail(path, f"{where}: velocity limit must be positive, got {velocity}")
-    if jtype == "continuous":
-        return
-    lower, upper = number("lower", required=True), number("upper", required=True)
-    if not lower < upper:
-        raise _fail(
-            path,
-            f"{where}: lower limit {lower} is not below upper limit {upper} "
-            "(inverted or empty range)",
-        )
+    problem = None
+    velocity = number("velocity")
+    lower, upper = number("lower"), number("upper")
+    if jtype != "continuous":
+        if lower is None or upper is None:
+            missing = "lower" if lower is None else "upper"
+            problem = ("position", f"{where}: <limit> has no {missing!r}")
+            lim.set("lower", "0")
+            lim.set("upper", "0")
+        elif not lower < upper:
+            problem = (
+                "position",
+                f"{where}: lower limit {lower} is not below upper limit {upper} "
+                "(inverted or empty range)",
+            )
+            lim.set("upper", repr(lower))
+    if problem is None and velocity is None:
+        problem = ("velocity", f"{where}: <limit> has no 'velocity'")
+    elif problem is None and velocity <= 0:
+        problem = ("velocity", f"{where} has velocity limit {velocity:g} in the URDF")
+    if velocity is None or velocity <= 0:
+        lim.set("velocity", "0")
+    return problem
