@@ -23,6 +23,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve = sub.add_parser("serve", help="open the teach pendant in a browser")
     serve.add_argument("program", nargs="?", help="program file (.pnd) to load")
     serve.add_argument("--robot", help="robot name or URDF path (default: ur5)")
+    _add_tcp(serve)
     serve.add_argument("--host", default="127.0.0.1", help="interface to bind (default 127.0.0.1)")
     serve.add_argument(
         "--port",
@@ -55,6 +56,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument(
         "--robot", metavar="SPEC", help="robot name or URDF path (overrides the program's ROBOT)"
     )
+    _add_tcp(run)
     run.add_argument(
         "--csv",
         metavar="OUT",
@@ -87,6 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     check.add_argument(
         "--robot", metavar="SPEC", help="robot name or URDF path (overrides the program's ROBOT)"
     )
+    _add_tcp(check)
     check.add_argument(
         "--format",
         choices=["text", "json", "junit"],
@@ -102,6 +105,16 @@ def build_parser() -> argparse.ArgumentParser:
     robots = sub.add_parser("robots", help="list the robots pendant can load")
     robots.add_argument("--verbose", "-v", action="store_true", help="also load each one")
     return parser
+
+
+def _add_tcp(command: argparse.ArgumentParser) -> None:
+    command.add_argument(
+        "--tcp",
+        metavar="FRAME",
+        help="TCP frame; on a tree-shaped robot (two arms, an arm on a base) it also chooses "
+        "the arm: the chain from the root to FRAME (default: the robot's own, tool0, else the "
+        "longest arm's tip)",
+    )
 
 
 def _port(text: str) -> int:
@@ -140,7 +153,7 @@ def _cmd_check(args) -> int:
     from .check import FORMATS, check_programs, exit_code
     from .findings import EXIT_UNUSABLE
 
-    reports = check_programs(args.programs, args.robot, reduced_speed=args.t1)
+    reports = check_programs(args.programs, args.robot, reduced_speed=args.t1, tcp_frame=args.tcp)
     try:
         _write_stdout(FORMATS[args.format](reports))
     except BrokenPipeError:
@@ -200,6 +213,7 @@ def _cmd_run(args) -> int:
         rate=args.rate,
         plot_path=args.plot,
         reduced_speed=args.t1,
+        tcp_frame=args.tcp,
     )
 
 

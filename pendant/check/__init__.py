@@ -10,6 +10,7 @@ from .commands import (
     DEFAULT_ROBOT,
     check_program,
     check_programs,
+    load_robot,
     open_program,
     robot_spec_of,
     run_program,
@@ -28,6 +29,7 @@ from .reports import (
 __all__ = [
     "DEFAULT_ROBOT",
     "FORMATS",
+    "load_robot",
     "ProgramReport",
     "check_program",
     "check_programs",

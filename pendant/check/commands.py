@@ -14,8 +14,8 @@ from typing import TextIO
 
 import numpy as np
 
-from ..errors import PendantError
-from ..execution import Interpreter, plan_program
+from ..errors import PendantError, UnknownFrameError
+from ..execution import Interpreter, frame_problem, plan_program
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 from ..kinematics import Robot
 from ..language import Program, parse_program
@@ -27,6 +27,7 @@ __all__ = [
     "DEFAULT_ROBOT",
     "MAX_PROGRAM_FILE_BYTES",
     "robot_spec_of",
+    "load_robot",
     "open_program",
     "check_program",
     "check_programs",
@@ -61,8 +62,27 @@ def robot_spec_of(program: Program, robot_spec: str | None = None) -> str:
     return spec
 
 
-def open_program(path: str | os.PathLike, robot_spec: str | None = None):
-    """Load the program at `path` and the robot it is for (see :func:`robot_spec_of`).
+def load_robot(spec: str, program: Program | None = None, *, tcp_frame: str | None = None):
+    """The robot `spec` for `program`. On a tree-shaped robot the chain is chosen here, at
+    load time: the one to `tcp_frame` (the command line's --tcp) if given, else the one to
+    the frame of the program's TOOL statement when that frame is on another branch than the
+    default chain, else the default chain (:attr:`Robot.notes` says which).
+
+    Raises:
+        RobotLoadError: the robot cannot be loaded (see :meth:`Robot.load`).
+        UnknownFrameError: `tcp_frame` is not a frame of the robot.
+    """
+    robot = Robot.load(spec, tcp_frame=tcp_frame)
+    if tcp_frame is None and program is not None and program.tool is not None:
+        robot = robot.with_chain_to(program.tool.frame)
+    return robot
+
+
+def open_program(
+    path: str | os.PathLike, robot_spec: str | None = None, *, tcp_frame: str | None = None
+):
+    """Load the program at `path` and the robot it is for (see :func:`robot_spec_of`),
+    with the chain of :func:`load_robot` (`tcp_frame`: the command line's --tcp).
 
     Only a regular file of at most :data:`MAX_PROGRAM_FILE_BYTES` is read (a FIFO or a
     device is not even opened for reading: it could block or never end).
@@ -95,36 +115,60 @@ def open_program(path: str | os.PathLike, robot_spec: str | None = None):
         return None, None, _unreadable(p, robot_spec, exc, unusable="unreadable")
     spec = robot_spec_of(program, robot_spec)
     try:
-        robot = Robot.load(spec)
+        robot = Robot.load(spec, tcp_frame=tcp_frame)
+    except UnknownFrameError as exc:
+        if tcp_frame is None:  # the robot.toml's tcp_frame: the robot is broken
+            return _unknown_robot(p, program, robot_spec, spec, exc)
+        f = Finding("unknown-frame", "error", f"--tcp {tcp_frame}: {frame_problem(exc)}")
+        return program, None, ProgramReport(p, spec, (f,), unusable="unknown frame")
     except PendantError as exc:
-        here = program.robot is not None and not robot_spec
-        line, col = (program.robot.line, program.robot.col) if here else (1, 1)
-        where = "ROBOT" if here else "--robot"
-        f = Finding("unknown-robot", "error", f"{where} {spec}: {exc}", line=line, col=col)
-        return (
-            program,
-            None,
-            ProgramReport(
-                p, spec, tuple(sorted([*program.errors, f], key=_key)), unusable="unknown robot"
-            ),
-        )
+        return _unknown_robot(p, program, robot_spec, spec, exc)
+    if tcp_frame is None and program.tool is not None:
+        try:
+            robot = robot.with_chain_to(program.tool.frame)
+        except PendantError as exc:  # the chain to that frame cannot be moved
+            tool = program.tool
+            f = Finding(
+                "unknown-frame", "error", f"TOOL {tool.frame}: {exc}", line=tool.line, col=tool.col
+            )
+            return program, None, ProgramReport(p, spec, (f,), unusable="unknown frame")
     if any(f.code == "syntax" for f in program.errors):
         return program, None, ProgramReport(p, spec, program.errors, unusable="syntax error")
     return program, robot, None
 
 
+def _unknown_robot(p, program, robot_spec, spec, exc):
+    """The report of a program whose robot cannot be loaded."""
+    here = program.robot is not None and not robot_spec
+    line, col = (program.robot.line, program.robot.col) if here else (1, 1)
+    where = "ROBOT" if here else "--robot"
+    f = Finding("unknown-robot", "error", f"{where} {spec}: {exc}", line=line, col=col)
+    return (
+        program,
+        None,
+        ProgramReport(
+            p, spec, tuple(sorted([*program.errors, f], key=_key)), unusable="unknown robot"
+        ),
+    )
+
+
 def check_program(
-    path: str | os.PathLike, robot_spec: str | None = None, *, reduced_speed: bool = False
+    path: str | os.PathLike,
+    robot_spec: str | None = None,
+    *,
+    reduced_speed: bool = False,
+    tcp_frame: str | None = None,
 ) -> ProgramReport:
     """Parse and plan the program at `path` completely, for `robot_spec` (overriding the
     program's ROBOT statement; default :data:`DEFAULT_ROBOT`). With `reduced_speed`, plan
     as in manual reduced-speed mode T1 (TCP at most 250 mm/s: faster motions are slowed and
-    reported as 'tcp-speed' warnings). Never raises for bad input.
+    reported as 'tcp-speed' warnings). `tcp_frame` (--tcp) chooses the TCP frame, and the
+    chain of a tree-shaped robot (:func:`load_robot`). Never raises for bad input.
 
     Unusable input (a missing or non-UTF-8 file, a syntax error, an unknown robot) gives a
     report with `unusable` set; a program with other parse errors (units, arity, unknown
     points) is reported with those errors and not planned."""
-    program, robot, unusable = open_program(path, robot_spec)
+    program, robot, unusable = open_program(path, robot_spec, tcp_frame=tcp_frame)
     if unusable is not None:
         return unusable
     # statement by statement, each motion's samples dropped once checked: memory grows
@@ -139,6 +183,7 @@ def check_program(
         robot_spec_of(program, robot_spec),
         plan.findings,
         cycle_time_s=plan.cycle_time if planned and not stopped else None,
+        notes=robot.notes,
     )
 
 
@@ -165,9 +210,9 @@ def _key(f: Finding):
 def _check_one(args) -> ProgramReport:
     """:func:`check_program` that never raises: if something unexpected goes wrong (a bug,
     a MemoryError), the report of that program says so and the others are not affected."""
-    path, robot_spec, reduced_speed = args
+    path, robot_spec, reduced_speed, tcp_frame = args
     try:
-        return check_program(path, robot_spec, reduced_speed=reduced_speed)
+        return check_program(path, robot_spec, reduced_speed=reduced_speed, tcp_frame=tcp_frame)
     except Exception as exc:
         return _failed(path, robot_spec, _internal_error(exc))
 
@@ -193,14 +238,19 @@ def _failed(path: str, robot_spec, message: str, *, unusable: str = "internal er
 
 
 def check_programs(
-    paths, robot_spec: str | None = None, *, jobs: int | None = None, reduced_speed: bool = False
+    paths,
+    robot_spec: str | None = None,
+    *,
+    jobs: int | None = None,
+    reduced_speed: bool = False,
+    tcp_frame: str | None = None,
 ) -> list[ProgramReport]:
     """Check several programs (see :func:`check_program`), in parallel processes when there
     are several: `jobs` of them (default: one per core). Reports come in the order of
     `paths`, one for each, always: a program whose check fails unexpectedly gets a report
     saying so ('internal error'), and so does one whose worker process dies (it is checked
     again alone, in a process of its own, so that the others are unaffected)."""
-    tasks = [(str(p), robot_spec, reduced_speed) for p in paths]
+    tasks = [(str(p), robot_spec, reduced_speed, tcp_frame) for p in paths]
     jobs = jobs or os.cpu_count() or 1
     if len(tasks) <= 1 or jobs <= 1:
         return [_check_one(t) for t in tasks]
@@ -261,14 +311,16 @@ def run_program(
     rate: float | None = None,
     plot_path: str | None = None,
     reduced_speed: bool = False,
+    tcp_frame: str | None = None,
     log: TextIO | None = None,
 ) -> int:
     """Execute the program at `path` from the robot's home on a simulated clock (the
     interpreter the web pendant drives), stopping before a statement with an error; write
     the samples as CSV (every control period, or at `rate` [Hz], at most :data:`MAX_RATE`;
     a WAIT gives the rows of its first and last sample) and a joint-velocity plot. Rows are
-    written as they come. Findings and progress go to `log` (default stderr). Returns the
-    exit status."""
+    written as they come. Findings and progress go to `log` (default stderr). `tcp_frame`
+    (--tcp) chooses the TCP frame and the chain of a tree-shaped robot. Returns the exit
+    status."""
     log = log or sys.stderr
     if rate is not None and not (0 < rate <= MAX_RATE):
         print(
@@ -277,11 +329,13 @@ def run_program(
             file=log,
         )
         return EXIT_UNUSABLE
-    program, robot, unusable = open_program(path, robot_spec)
+    program, robot, unusable = open_program(path, robot_spec, tcp_frame=tcp_frame)
     if unusable is not None:
         for f in unusable.findings:
             print(format_finding(path, f), file=log)
         return EXIT_UNUSABLE
+    for note in robot.notes:
+        print(f"pendant run: note: {note}", file=log)
     it = Interpreter(robot, program, options=MotionOptions(reduced_speed=reduced_speed))
 
     def show(event):

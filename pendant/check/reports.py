@@ -37,6 +37,10 @@ class ProgramReport:
     unusable: str | None = None
     """Why the program could not be checked at all (missing file, unknown robot, syntax),
     or None."""
+    notes: tuple[str, ...] = ()
+    """What loading the robot decided that the user should know (the chain chosen on a
+    tree-shaped robot): a ``FILE: note: ...`` line each in the text format, "notes" in
+    JSON."""
     data: dict = field(default_factory=dict, compare=False)
     """Room for more details (unused by the formats)."""
 
@@ -66,6 +70,7 @@ def format_finding(path: str, f: Finding) -> str:
 def format_text(reports) -> str:
     out = []
     for r in reports:
+        out += [f"{r.path}: note: {n}" for n in r.notes]
         for f in r.findings:
             out.append(format_finding(r.path, f))
         errors = sum(f.severity == "error" for f in r.findings)
@@ -86,6 +91,7 @@ def format_json(reports) -> str:
                 "robot": r.robot,
                 "cycle_time_s": None if r.cycle_time_s is None else round(r.cycle_time_s, 6),
                 "unusable": r.unusable,
+                "notes": list(r.notes),
                 "findings": [
                     {
                         "line": f.line,

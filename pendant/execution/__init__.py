@@ -5,7 +5,7 @@ injected clock and emits events). Headless."""
 from __future__ import annotations
 
 from .interpreter import Event, EventKind, Interpreter, State
-from .planner import PlanningLimits, ProgramPlan, Segment, plan_program, tool_of
+from .planner import PlanningLimits, ProgramPlan, Segment, frame_problem, plan_program, tool_of
 from .resolve import joint_values, resolve_position, resolve_target
 
 __all__ = [
@@ -16,6 +16,7 @@ __all__ = [
     "ProgramPlan",
     "Segment",
     "State",
+    "frame_problem",
     "joint_values",
     "plan_program",
     "resolve_position",

@@ -49,6 +49,7 @@ __all__ = [
     "PlanningLimits",
     "plan_program",
     "tool_of",
+    "frame_problem",
     "STATEMENT_PLANNERS",
 ]
 
@@ -242,6 +243,16 @@ def _rest_points(robot: Robot, q_before: np.ndarray, segs: list[Segment], rate: 
     )
 
 
+def frame_problem(exc: UnknownFrameError, *, shown: int = 40) -> str:
+    """What is wrong with the frame of `exc`, in words: why it cannot be the TCP, or that
+    the robot has no such frame, with (the first `shown` of) the frames it has."""
+    if exc.reason is not None:
+        return exc.reason
+    names = sorted(set(exc.available))
+    more = f" and {len(names) - shown} more" if len(names) > shown else ""
+    return f"the robot has no such frame; frames: {', '.join(names[:shown])}{more}"
+
+
 def tool_of(program: Program, robot: Robot) -> tuple[Robot, Finding | None]:
     """The robot with the program's tool (its TOOL statement, or the robot's own TCP when it
     has none), or the robot unchanged and an 'unknown-frame' finding."""
@@ -257,7 +268,7 @@ def tool_of(program: Program, robot: Robot) -> tuple[Robot, Finding | None]:
         return robot, Finding(
             "unknown-frame",
             "error",
-            f"TOOL {st.frame}: the robot has no such frame; frames: {', '.join(exc.available)}",
+            f"TOOL {st.frame}: {frame_problem(exc)}",
             line=st.line,
             col=st.col,
         )

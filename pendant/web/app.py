@@ -451,7 +451,7 @@ def choose_program(program: str | None, *, cwd: Path | None = None) -> tuple[Pat
 
 
 def serve_main(args) -> int:
-    """``pendant serve [PROGRAM] [--robot SPEC] [--host 127.0.0.1] [--port 8080]``.
+    """``pendant serve [PROGRAM] [--robot SPEC] [--tcp FRAME] [--host 127.0.0.1] [--port 8080]``.
 
     The environment variable ``PENDANT_MESHES=collision`` draws the robot with its collision
     meshes (the browser tests use it: software rendering is slow with the visual meshes).
@@ -459,7 +459,7 @@ def serve_main(args) -> int:
     one; it is printed once, in the URL, and never again.
     """
     t0 = time.perf_counter()
-    from ..check import DEFAULT_ROBOT
+    from ..check import DEFAULT_ROBOT, load_robot
 
     host = args.host or "127.0.0.1"
     token = access_token(host)
@@ -469,15 +469,16 @@ def serve_main(args) -> int:
     folder, name = choose_program(args.program)
     store = ProgramStore(folder)
     spec = args.robot
+    prog = None
+    try:
+        prog = ProgramDocument(store, name, robot_name=DEFAULT_ROBOT).program
+    except Refused:
+        pass
     if spec is None:
-        spec = DEFAULT_ROBOT
-        try:
-            prog = ProgramDocument(store, name, robot_name=DEFAULT_ROBOT).program
-            if prog.robot is not None:
-                spec = prog.robot.spec
-        except Refused:
-            pass
-    robot = Robot.load(spec)
+        spec = DEFAULT_ROBOT if prog is None or prog.robot is None else prog.robot.spec
+    robot = load_robot(spec, prog, tcp_frame=getattr(args, "tcp", None))
+    for line in robot.notes:  # the chain chosen on a tree-shaped robot
+        print(f"pendant: note: {line}", file=sys.stderr, flush=True)
     robot.check_meshes()  # a missing mesh, or /etc/passwd as one: a clear error, no server
     geometry = os.environ.get("PENDANT_MESHES", "visual")
     if geometry not in ("visual", "collision"):
