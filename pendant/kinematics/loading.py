@@ -328,9 +328,9 @@ def _check_limits_of_moving_joints(rs: RobotSpec, info: UrdfInfo, moving: set[st
                 todo = f"add it to {rs.toml_path}: [velocity_limits] {j.name} = ... [{unit}]"
             else:
                 todo = (
-                    "put the URDF in a folder with a robot.toml giving velocity limits "
-                    f'(urdf = "{rs.urdf_path.name}", then [velocity_limits] {j.name} = ... '
-                    f"[{unit}], or default = ...) and load that folder"
+                    "write a robot.toml in a folder of its own giving velocity limits "
+                    f'(urdf = "{rs.urdf_path}", then [velocity_limits] {j.name} = ... '
+                    f"[{unit}], or default = ...) and load that folder instead"
                 )
             raise RobotLoadError(
                 f"{where}: a joint that moves needs a positive velocity limit; {todo}",
