@@ -5,8 +5,8 @@ A robot *name* is a folder ``robots/NAME/`` holding a ``robot.toml``::
     description = "..."
     urdf = "arm.urdf"                     # relative to the folder, or
                                           # "example-robot-data:robots/.../ur5_robot.urdf"
-    tcp_frame = "tool0"                   # optional; default tool0, else (tree-shaped robots)
-                                          # the tip of the longest arm
+    tcp_frame = "tool0"                   # optional; default tool0, else the last link (on
+                                          # a tree-shaped robot, the tip of its longest arm)
     home = [0, -90, 90, -90, -90, 0]      # optional; [deg] revolute, [mm] prismatic
     [locked_joints]                       # optional; joints held fixed [rad or m]
     [acceleration_limits]                 # [rad/s^2 or m/s^2]: default = ..., or per joint name
