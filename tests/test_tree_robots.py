@@ -197,6 +197,29 @@ def test_an_unknown_frame_is_a_finding(capsys, tmp_path):
     assert "Traceback" not in out
 
 
+def test_the_command_exits_0_and_names_the_chain(tmp_path):
+    import subprocess
+    import sys
+
+    p = write(tmp_path, "p.pnd", f"ROBOT {TALOS}\n{WAIT_ONLY}")
+    done = subprocess.run(
+        [sys.executable, "-m", "pendant", "check", str(p)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert "using the chain base_link → torso_1_joint" in done.stdout
+    assert "Traceback" not in done.stderr
+
+
+def test_tcp_is_an_option_of_check_run_and_serve():
+    parser = cli.build_parser()
+    for command in (["check", "p.pnd"], ["run", "p.pnd"], ["serve"]):
+        assert parser.parse_args([*command, "--tcp", "right_gripper"]).tcp == "right_gripper"
+
+
 def test_run_on_a_tree_writes_the_chain(tmp_path, capsys):
     p = write(tmp_path, "p.pnd", "TOOL right_gripper\n" + SHORT_PTP[BAXTER])
     out_csv = tmp_path / "out.csv"
@@ -245,8 +268,11 @@ TWO = """<robot name="two"><link name="base"/><link name="l1"/><link name="l2"/>
         (ONE.format(kind="revolute", axis="0 0 1"), "PTP J(30)\nPTP J(-30) v=20%"),
         (ONE.format(kind="prismatic", axis="1 0 0"), "PTP J(200)\nPTP J(-100)"),
         (TWO, "PTP J(30, 100)\nPTP J(-30, 0)"),
+        # the TCP on the axis of the only joint: it turns without travelling (no position
+        # row moves; this was the IndexError of pendant serve)
+        (ONE.format(kind="revolute", axis="1 0 0"), "PTP J(30)\nPTP J(-30) v=20%"),
     ],
-    ids=["1R", "1P", "RP"],
+    ids=["1R", "1P", "RP", "1R-on-axis"],
 )
 def test_one_and_two_joint_arms_check_run_and_open_in_the_pendant(tmp_path, capsys, urdf, motion):
     u = write(tmp_path, "arm.urdf", urdf)
