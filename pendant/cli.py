@@ -79,11 +79,32 @@ def build_parser() -> argparse.ArgumentParser:
         "check",
         help="parse and plan programs, report findings",
         description="Parse and plan each program completely, headless, and "
-        "report every finding. Several programs are checked in parallel, "
-        "one process per core.",
-        epilog=exit_codes,
+        "report every finding. A folder is searched recursively for *.pnd files "
+        "(sorted; hidden folders skipped). Several programs are checked in "
+        "parallel, one process per core (--jobs).",
+        epilog=exit_codes + "; 5 no program to check (an empty folder; not an empty --shard)",
     )
-    check.add_argument("programs", nargs="+", metavar="PROGRAM", help="program files (.pnd)")
+    check.add_argument(
+        "programs",
+        nargs="+",
+        metavar="PATH",
+        help="program files (.pnd, any name) and folders (every *.pnd in them and below)",
+    )
+    check.add_argument(
+        "--jobs",
+        "-j",
+        type=_jobs,
+        metavar="N",
+        help="check in N processes (default: one per core; 1: in this process)",
+    )
+    check.add_argument(
+        "--shard",
+        type=_shard,
+        metavar="K/N",
+        help="check only shard K of N (1 <= K <= N): a program's shard is a hash of its path "
+        "relative to the folder given (or of the file's path as given), so adding a program "
+        "never moves the others; an empty shard is not an error",
+    )
     check.add_argument(
         "--robot", metavar="SPEC", help="robot name or URDF path (overrides the program's ROBOT)"
     )
@@ -115,6 +136,27 @@ def _port(text: str) -> int:
     return port
 
 
+def _jobs(text: str) -> int:
+    """A ``--jobs`` value: a whole number of processes, at least 1."""
+    try:
+        jobs = int(text)
+    except ValueError:
+        jobs = 0
+    if jobs < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of processes (1 or more)")
+    return jobs
+
+
+def _shard(text: str) -> tuple[int, int]:
+    """A ``--shard`` value: K/N."""
+    from .check.selection import parse_shard
+
+    try:
+        return parse_shard(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
 def _version() -> str:
     from . import __version__
 
@@ -138,9 +180,29 @@ def _cmd_robots(args) -> int:
 
 def _cmd_check(args) -> int:
     from .check import FORMATS, check_programs, exit_code
-    from .findings import EXIT_UNUSABLE
+    from .check.progress import TerminalProgress
+    from .check.selection import collect_programs, shard_of
+    from .findings import EXIT_NO_PROGRAMS, EXIT_UNUSABLE
 
-    reports = check_programs(args.programs, args.robot, reduced_speed=args.t1)
+    selected = collect_programs(args.programs)
+    for folder in selected.empty_folders:
+        _note(f"no programs (*.pnd) in {folder}")
+    if not selected.paths:
+        _error("no programs to check")
+        return EXIT_NO_PROGRAMS
+    paths = selected.paths
+    if args.shard is not None:
+        k, n = args.shard
+        paths = [p for p, key in zip(paths, selected.keys, strict=True) if shard_of(key, n) == k]
+        if not paths:
+            _note(f"shard {k}/{n} has none of the {len(selected.paths)} programs: nothing to check")
+    progress = TerminalProgress(sys.stderr)
+    try:
+        reports = check_programs(
+            paths, args.robot, jobs=args.jobs, reduced_speed=args.t1, progress=progress
+        )
+    finally:
+        progress.clear()
     try:
         _write_stdout(FORMATS[args.format](reports))
     except BrokenPipeError:
@@ -171,6 +233,14 @@ def _error(message: str) -> None:
     """``pendant: error: MESSAGE`` on stderr, best effort (stderr may be unwritable too)."""
     try:
         print(f"pendant: error: {message}", file=sys.stderr, flush=True)
+    except OSError:
+        pass
+
+
+def _note(message: str) -> None:
+    """``pendant check: MESSAGE`` on stderr, best effort."""
+    try:
+        print(f"pendant check: {message}", file=sys.stderr, flush=True)
     except OSError:
         pass
 

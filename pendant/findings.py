@@ -8,7 +8,15 @@ from typing import Any, Literal
 
 from .units import T1_SPEED_LIMIT
 
-__all__ = ["Finding", "Severity", "CODES", "EXIT_OK", "EXIT_FINDINGS", "EXIT_UNUSABLE"]
+__all__ = [
+    "Finding",
+    "Severity",
+    "CODES",
+    "EXIT_OK",
+    "EXIT_FINDINGS",
+    "EXIT_UNUSABLE",
+    "EXIT_NO_PROGRAMS",
+]
 
 Severity = Literal["error", "warning"]
 
@@ -18,6 +26,9 @@ CODES: dict[str, str] = {
     "wrong-arity": "an instruction has too many or too few arguments",
     "unit": "a value has a missing or wrong unit",
     "duplicate-point": "a point is defined twice",
+    "unused-point": "a point is defined but no motion uses it (it is checked all the same)",
+    "unreadable": "the program file cannot be read (missing, a folder, no permission, not a "
+    "regular file, too large)",
     "unknown-robot": "the ROBOT statement names a robot that cannot be loaded",
     "unknown-frame": "TOOL or BASE names a frame that is not defined",
     "unreachable": "a target or a sample of a path has no inverse kinematics solution",
@@ -47,6 +58,9 @@ EXIT_FINDINGS = 1
 EXIT_UNUSABLE = 2
 """Exit status: unusable input (a missing or unreadable file, not UTF-8, a syntax error, an
 unknown robot, a bad command-line value)."""
+EXIT_NO_PROGRAMS = 5
+"""Exit status of ``pendant check``: nothing to check, the folders given hold no program
+(as pytest's 5, no tests collected). An empty ``--shard`` of a non-empty set exits 0."""
 
 
 @dataclass(frozen=True)

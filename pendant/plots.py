@@ -8,7 +8,7 @@ import numpy as np
 
 from .units import joint_scale, joint_unit
 
-__all__ = ["plot_trajectory"]
+__all__ = ["plot_trajectory", "trajectory_figure"]
 
 
 def plot_trajectory(
@@ -19,17 +19,50 @@ def plot_trajectory(
     title: str | None = None,
     mark_singular: bool = True,
     velocity_limits: bool = True,
+    stopped: tuple[float, str] | None = None,
 ) -> Path:
     """Joint velocities over time (like the chapter's figure 3.7), joint positions and TCP
-    speed, in one PNG. Revolute joints in deg and deg/s, prismatic in mm and mm/s. Stretches
-    near a singularity (sigma_min under the findings' threshold) are shaded.
+    speed, in one PNG (the figure of :func:`trajectory_figure`, written to `path`)."""
+    import matplotlib.pyplot as plt
+
+    fig = trajectory_figure(
+        robot,
+        traj,
+        title=title,
+        mark_singular=mark_singular,
+        velocity_limits=velocity_limits,
+        stopped=stopped,
+    )
+    try:
+        path = Path(path)
+        fig.savefig(path, dpi=110)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def trajectory_figure(
+    robot,
+    traj,
+    *,
+    title: str | None = None,
+    mark_singular: bool = True,
+    velocity_limits: bool = True,
+    stopped: tuple[float, str] | None = None,
+):
+    """The matplotlib figure of :func:`plot_trajectory`: joint velocities, joint positions
+    and TCP speed over the samples of `traj` (what ran, nothing after). Revolute joints in
+    deg and deg/s, prismatic in mm and mm/s. Stretches near a singularity (sigma_min under
+    the findings' threshold) are shaded, within the samples drawn. `stopped` (program time
+    [s], label such as ``"stopped: joint-velocity at line 30"``) marks where and why
+    execution stopped: a vertical line and the label. The caller closes the figure
+    (``matplotlib.pyplot.close(fig)``).
     """
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    path = Path(path)
     scale = joint_scale(robot.revolute)
     units = [joint_unit(bool(r)) for r in robot.revolute]
     fig, axes = plt.subplots(
@@ -45,11 +78,14 @@ def plot_trajectory(
                 )
         ax_q.plot(traj.t, traj.q[:, i] * scale[i], lw=1.4, label=f"{name} [{units[i]}]")
     ax_s.plot(traj.t, traj.tcp_speed * 1000.0, color="k", lw=1.2)
+    t_end = float(traj.t[-1]) if len(traj) else 0.0
     if mark_singular:
         for f in traj.findings:
             if f.code == "singularity" and f.data.get("start") is not None:
-                for ax in axes:
-                    ax.axvspan(f.data["start"], f.data["end"], color="tab:red", alpha=0.12, lw=0)
+                start, end = f.data["start"], min(f.data["end"], t_end)
+                if start < end:
+                    for ax in axes:
+                        ax.axvspan(start, end, color="tab:red", alpha=0.12, lw=0)
     for start in traj.segment_starts[1:]:
         for ax in axes:
             ax.axvline(traj.t[start], color="0.6", lw=0.6, ls="--")
@@ -68,7 +104,24 @@ def plot_trajectory(
         title or f"{robot.name}: joint velocities (dotted: limits; shaded: near a singularity)",
         fontsize=10,
     )
+    if stopped is not None:
+        t_stop, label = stopped
+        for ax in axes:
+            ax.axvline(t_stop, color="tab:red", lw=1.4, label="_stopped")
+        ax_v.text(
+            t_stop,
+            0.5,
+            f" {label}",
+            transform=ax_v.get_xaxis_transform(),
+            color="tab:red",
+            rotation=90,
+            ha="right",
+            va="center",
+            fontsize=9,
+        )
+    if len(traj):
+        # what ran, and a little room to the right for the mark of where it stopped
+        t0 = float(traj.t[0])
+        ax_s.set_xlim(t0, t_end + 0.02 * max(t_end - t0, 1e-3))
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig

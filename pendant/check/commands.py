@@ -9,13 +9,14 @@ import math
 import os
 import re
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 
 from ..errors import PendantError
-from ..execution import Interpreter, plan_program
+from ..execution import Event, Interpreter, plan_program
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 from ..kinematics import Robot
 from ..language import Program, parse_program
@@ -143,11 +144,10 @@ def check_program(
 
 
 def _unreadable(path: str, robot_spec, exc: OSError, *, unusable: str) -> ProgramReport:
-    """The report of a program file that cannot be read, saying what it is or why (the
-    finding code is the one of unreadable files, 'syntax', at line 1; the report and each
-    line of the text format name the file)."""
+    """The report of a program file that cannot be read, saying what it is or why (code
+    'unreadable', at line 1; the report and each line of the text format name the file)."""
     reason = exc.strerror or str(exc)
-    f = Finding("syntax", "error", f"cannot read the program file: {reason}", line=1, col=1)
+    f = Finding("unreadable", "error", f"cannot read the program file: {reason}", line=1, col=1)
     return ProgramReport(path, robot_spec, (f,), unusable=unusable)
 
 
@@ -186,43 +186,60 @@ _CRASHED = (
 
 
 def _failed(path: str, robot_spec, message: str, *, unusable: str = "internal error"):
-    """The report of a program whose check went wrong: an error at line 1 saying what (the
-    finding code is the one of unreadable files, 'syntax')."""
+    """The report of a program whose check went wrong: an error at line 1 saying what
+    (code 'syntax', as before there was an 'unreadable' code: tools match on it)."""
     f = Finding("syntax", "error", message, line=1, col=1)
     return ProgramReport(str(path), robot_spec, (f,), unusable=unusable)
 
 
 def check_programs(
-    paths, robot_spec: str | None = None, *, jobs: int | None = None, reduced_speed: bool = False
+    paths,
+    robot_spec: str | None = None,
+    *,
+    jobs: int | None = None,
+    reduced_speed: bool = False,
+    progress: Callable[[int, int, str], None] | None = None,
 ) -> list[ProgramReport]:
     """Check several programs (see :func:`check_program`), in parallel processes when there
-    are several: `jobs` of them (default: one per core). Reports come in the order of
-    `paths`, one for each, always: a program whose check fails unexpectedly gets a report
-    saying so ('internal error'), and so does one whose worker process dies (it is checked
-    again alone, in a process of its own, so that the others are unaffected)."""
+    are several: `jobs` of them (default: one per core; 1: in this process). Reports come
+    in the order of `paths`, one for each, always: a program whose check fails
+    unexpectedly gets a report saying so ('internal error'), and so does one whose worker
+    process dies (it is checked again alone, in a process of its own, so that the others
+    are unaffected). `progress` is called as each program is done, with the number done,
+    the total and its path."""
     tasks = [(str(p), robot_spec, reduced_speed) for p in paths]
     jobs = jobs or os.cpu_count() or 1
+    done = 0
+
+    def finished(report: ProgramReport) -> ProgramReport:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(done, len(tasks), report.path)
+        return report
+
     if len(tasks) <= 1 or jobs <= 1:
-        return [_check_one(t) for t in tasks]
+        return [finished(_check_one(t)) for t in tasks]
     # imported here: multiprocessing costs 20 ms of start-up, needless for one program
-    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
     reports: list[ProgramReport | None] = [None] * len(tasks)
     try:
         with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
-            futures = [pool.submit(_check_one, t) for t in tasks]
-            for i, future in enumerate(futures):
+            futures = {pool.submit(_check_one, t): i for i, t in enumerate(tasks)}
+            for future in as_completed(futures):
+                i = futures[future]
                 try:
-                    reports[i] = future.result()
+                    reports[i] = finished(future.result())
                 except BrokenProcessPool:
                     pass  # a worker died: which program killed it is found out below
                 except Exception as exc:  # e.g. a report that could not be sent back
-                    reports[i] = _failed(tasks[i][0], robot_spec, _internal_error(exc))
+                    reports[i] = finished(_failed(tasks[i][0], robot_spec, _internal_error(exc)))
     except OSError:
         pass  # no worker process could be started: the rest is checked below, one by one
     return [
-        report if report is not None else _check_alone(task)
+        report if report is not None else finished(_check_alone(task))
         for report, task in zip(reports, tasks, strict=True)
     ]
 
@@ -245,6 +262,13 @@ def _check_alone(task) -> ProgramReport:
 
 
 # ---------------------------------------------------------------- pendant run --headless
+_TIME = "{:.6f}"  # how the CSV writes t [s]
+
+
+def _written_time(t: float) -> float:
+    return float(_TIME.format(t))
+
+
 MAX_RATE = 1000.0
 """Largest ``pendant run --rate`` [Hz]: 1 kHz, four times the 250 Hz control rate (finer
 rows only interpolate between control periods)."""
@@ -283,11 +307,20 @@ def run_program(
             print(format_finding(path, f), file=log)
         return EXIT_UNUSABLE
     it = Interpreter(robot, program, options=MotionOptions(reduced_speed=reduced_speed))
+    shown: set[Finding] = set()  # a bad point's error, once, however many motions use it
+    stop: list[Event] = []
+    early: list[Event] | None = []  # the events of start(), shown after the plan's own
 
     def show(event):
+        if early is not None:
+            early.append(event)
+            return
         if event.kind == "finding" and event.finding is not None:
-            print(format_finding(path, event.finding), file=log)
+            if event.finding not in shown:
+                shown.add(event.finding)
+                print(format_finding(path, event.finding), file=log)
         elif event.kind == "error":
+            stop.append(event)
             where = f" before line {event.line}" if event.line is not None else ""
             print(f"pendant run: error: stopped{where}: the program has errors", file=log)
         elif event.kind in ("done", "stopped"):
@@ -295,6 +328,16 @@ def run_program(
 
     it.subscribe(show)
     plan = it.start()
+    if plan.segments:
+        # what no statement carries (a POINT's errors, unused points) comes first
+        carried = {f for seg in plan.segments for f in seg.findings}
+        for f in plan.findings:
+            if f not in carried and f not in shown:
+                shown.add(f)
+                print(format_finding(path, f), file=log)
+    pending, early = early, None
+    for event in pending:
+        show(event)
     dt = 1.0 / rate if rate else it.options.dt
     rows = _CsvRows(csv_path, plan.robot) if csv_path else None
     failure = None
@@ -332,6 +375,7 @@ def run_program(
                     done,
                     plot_path,
                     title=f"{program.name} on {robot.name}: joint velocities",
+                    stopped=_stop_mark(stop[0]) if stop else None,
                 )
                 print(f"pendant run: wrote {plot_path}", file=log)
     except OSError as exc:
@@ -342,6 +386,13 @@ def run_program(
         )
         return EXIT_UNUSABLE
     return EXIT_OK if plan.ok and it.state == "done" else EXIT_FINDINGS
+
+
+def _stop_mark(event: Event) -> tuple[float, str]:
+    """Where and why execution stopped, for the plot: (program time [s], label)."""
+    code = event.finding.code if event.finding is not None else "error"
+    where = f" at line {event.line}" if event.line is not None else ""
+    return event.time, f"stopped: {code}{where}"
 
 
 class _CsvRows:
@@ -361,25 +412,34 @@ class _CsvRows:
         self._writer = None
 
     def add(self, t: float, line: int, q: np.ndarray) -> None:
+        """A row at time `t`. One at the same written time as the last (the end of the
+        program, a rounding error after the last control period) replaces it: `t` strictly
+        increases, and the last row is the end of the program exactly."""
+        if self._pending and _written_time(t) <= _written_time(self._pending[-1][0]):
+            self._pending[-1] = (t, line, q)
+            return
         self._pending.append((t, line, q))
         self.count += 1
-        if len(self._pending) >= self.BLOCK:
-            self._flush()
+        if len(self._pending) > self.BLOCK:
+            self._flush(keep_last=True)
 
-    def _flush(self) -> None:
+    def _flush(self, *, keep_last: bool = False) -> None:
+        """Write the pending rows (but the last one, with `keep_last`: a next row may still
+        replace it)."""
         if self._file is None:
             import csv
 
             self._file = open(self.path, "w", newline="", encoding="utf-8")  # noqa: SIM115
             self._writer = csv.writer(self._file)
             self._writer.writerow(["t", "line", *self.robot.joint_names, "tcp_x", "tcp_y", "tcp_z"])
-        if not self._pending:
+        rows = self._pending[:-1] if keep_last else self._pending
+        if not rows:
             return
-        P = self.robot.fk_positions(np.array([r[2] for r in self._pending]))
+        P = self.robot.fk_positions(np.array([r[2] for r in rows]))
         w = self._writer
-        for (t, line, q), p in zip(self._pending, P, strict=True):
-            w.writerow([f"{t:.6f}", line, *(f"{v:.9f}" for v in q), *(f"{v:.9f}" for v in p)])
-        self._pending.clear()
+        for (t, line, q), p in zip(rows, P, strict=True):
+            w.writerow([_TIME.format(t), line, *(f"{v:.9f}" for v in q), *(f"{v:.9f}" for v in p)])
+        del self._pending[: len(rows)]
 
     def close(self) -> None:
         """Write what is left and close the file."""

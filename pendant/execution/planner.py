@@ -29,7 +29,7 @@ from ..errors import (
 )
 from ..findings import Finding
 from ..kinematics import Robot, Tool
-from ..language.syntax import Motion, Program, Wait
+from ..language.syntax import Motion, PointDef, Program, Wait
 from ..motion import (
     MotionOptions,
     MotionSummary,
@@ -41,7 +41,7 @@ from ..motion import (
 )
 from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
-from .resolve import resolve_target
+from .resolve import resolve_position, resolve_target
 
 __all__ = [
     "Segment",
@@ -286,6 +286,11 @@ def plan_program(
     error, so that execution stops there. So does the statement at which planning reaches
     one of the `limits` (default :class:`PlanningLimits`); planning stops there.
 
+    Every POINT is checked first, where it is written, whether a motion uses it or not:
+    the number of values, a J(...) point's joint limits, an X(...) point's reach (inverse
+    kinematics nearest `q_start`); one no motion uses is an 'unused-point' warning. A
+    motion to a point with such an error fails with that same finding, reported once.
+
     A program with parse errors (or a TOOL the robot does not have) is not planned: the plan
     has no segments and its findings are those errors.
 
@@ -307,20 +312,32 @@ def plan_program(
         return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
     budget = _Budget(limits or PlanningLimits())
     segments: list[Segment] = []
+    try:
+        point_findings, bad_points = _check_points(robot, program, q, budget)
+    except _LimitReached as exc:
+        findings.append(exc.finding)
+        return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
+    findings += point_findings
+    reported = set(point_findings)
     complete = True
     for st in program.statements:
         if start_line is not None and st.line < start_line:
             continue
         try:
             budget.check_errors(st)
+            bad = _bad_target(st, bad_points)
+            if bad is not None:
+                # reported once, at the point's POINT line; the motion cannot run
+                raise ResolveError(bad)
             seg, q = STATEMENT_PLANNERS[_kind(st)](robot, program, st, q, opt, budget)
             budget.check_time(st, seg.duration)
         except ResolveError as exc:
             seg = _failed(robot, q, st, exc.finding)
         except _LimitReached as exc:
             seg, complete = _failed(robot, q, st, exc.finding), False
-        findings += seg.findings
-        budget.errors += sum(f.severity == "error" for f in seg.findings)
+        new = [f for f in seg.findings if f not in reported]
+        findings += new
+        budget.errors += sum(f.severity == "error" for f in new)
         stored = seg if keep_samples else seg.summary()
         segments.append(Segment(st.line, _kind(st), stored, budget.time))
         budget.time += seg.duration
@@ -329,6 +346,71 @@ def plan_program(
     return ProgramPlan(
         program, robot, tuple(segments), tuple(_sorted(findings)), q0, complete=complete
     )
+
+
+def _check_points(
+    robot: Robot, program: Program, q: np.ndarray, budget: _Budget
+) -> tuple[list[Finding], dict[str, Finding]]:
+    """Every POINT checked where it is written, whether a motion uses it or not: the number
+    of values, the joint limits of a J(...) point, the reach of an X(...) point (inverse
+    kinematics nearest `q`, the configuration the plan starts from); a point no motion
+    names is an 'unused-point' warning. Returns the findings and, by point name, the error
+    that makes a point unusable (its motions fail with it, without repeating it)."""
+    used = {t.name for st in program.statements if isinstance(st, Motion) for t in st.targets}
+    findings: list[Finding] = []
+    bad: dict[str, Finding] = {}
+    for name, point in program.points.items():
+        if name not in used:
+            findings.append(
+                Finding(
+                    "unused-point",
+                    "warning",
+                    f"point {name} is defined but no motion uses it (checked all the same)",
+                    line=point.line,
+                    col=point.col,
+                )
+            )
+        error = _point_error(robot, program, point, q, budget)
+        if error is not None:
+            findings.append(error)
+            bad[name] = error
+            budget.errors += 1
+    return findings, bad
+
+
+def _point_error(
+    robot: Robot, program: Program, point: PointDef, q: np.ndarray, budget: _Budget
+) -> Finding | None:
+    pos = point.position
+    try:
+        kind, value = resolve_position(robot, program, pos, q)
+    except ResolveError as exc:
+        f = exc.finding
+        return replace(f, message=f"point {point.name}: {f.message}")
+    if kind == "J":
+        return None
+    if budget.errors >= budget.limits.errors:
+        return None  # the plan stops at its first statement anyway: no more IK spent here
+    try:
+        robot.check_reach(value)
+        solved = _ik(robot, value, q, point, budget, f"point {point.name}")
+    except UnreachableError as exc:
+        solved = exc
+    if not isinstance(solved, UnreachableError):
+        return None
+    return Finding(
+        "unreachable",
+        "error",
+        f"point {point.name} is out of reach: {solved}",
+        line=pos.line,
+        col=pos.col,
+    )
+
+
+def _bad_target(st, bad_points: dict[str, Finding]) -> Finding | None:
+    if not bad_points or not isinstance(st, Motion):
+        return None
+    return next((bad_points[t.name] for t in st.targets if t.name in bad_points), None)
 
 
 _MEMO_ENTRIES = 1024  # motions remembered by one plan
@@ -615,8 +697,9 @@ def _still(robot: Robot, q, duration: float) -> Trajectory:
 
 def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     """The segment of a statement that cannot be planned: at rest where the robot is."""
-    rest = _still(robot, q, 0.0)
-    return replace(rest, findings=(finding,), kinds=(_kind(st),)).with_line(st.line)
+    rest = _still(robot, q, 0.0).with_line(st.line)
+    # the finding stays where it is written (a bad point's: on its POINT line)
+    return replace(rest, findings=(finding,), kinds=(_kind(st),))
 
 
 def _at(traj: Trajectory | PtpTrajectory, line: int, col: int):

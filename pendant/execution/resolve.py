@@ -74,8 +74,10 @@ def resolve_position(robot: Robot, program: Program, pos: Position, q_near: np.n
 def resolve_target(
     robot: Robot, program: Program, target: Target, q_near: np.ndarray, line: int
 ) -> Resolved:
-    """The target of a motion on `line` (a named point or an inline position) in SI; a
-    problem with a named point is reported at its use, naming the line it is defined on.
+    """The target of a motion on `line` (a named point or an inline position) in SI. A
+    problem is reported where the position is written: at the ``J(...)`` / ``X(...)`` of the
+    POINT statement for a named point (:func:`~pendant.execution.plan_program` checks every
+    point there once, whether a motion uses it or not), in place for an inline one.
 
     Raises:
         ResolveError: as :func:`resolve_position`.
@@ -83,20 +85,7 @@ def resolve_target(
     pos = target.position
     if pos is None:
         pos = program.points[target.name].position
-    try:
-        return resolve_position(robot, program, pos, q_near)
-    except ResolveError as exc:
-        f = exc.finding
-        if target.name is not None:  # report at the use, mention the definition
-            f = Finding(
-                f.code,
-                f.severity,
-                f"point {target.name} (line {pos.line}): {f.message}",
-                line=line,
-                col=target.col,
-                data=f.data,
-            )
-        raise ResolveError(f) from None
+    return resolve_position(robot, program, pos, q_near)
 
 
 def joint_values(robot: Robot, program: Program, name: str, q_near: np.ndarray) -> np.ndarray:
