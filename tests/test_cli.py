@@ -91,10 +91,10 @@ def test_text_output_is_compiler_style(files, capsys):
         ("2", "5", "error", "joint-limit"),
         ("3", "5", "error", "unreachable"),
         ("4", "5", "warning", "configuration-change"),
-        ("1", "1", "error", "syntax"),
+        ("1", "1", "error", "unreadable"),
     ]
     assert f"{files['errors']}: failed: 2 error(s), 0 warning(s)" in out
-    assert f"{files['missing']}:1:1: error: syntax: cannot read the program file: " in out
+    assert f"{files['missing']}:1:1: error: unreadable: cannot read the program file: " in out
     assert "Traceback" not in out
 
 

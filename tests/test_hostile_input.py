@@ -89,7 +89,7 @@ def test_a_fifo_is_unusable_and_never_waited_for(tmp_path):
     os.mkfifo(fifo)
     r = pendant("check", fifo)  # with no writer, open() alone would block forever
     assert r.returncode == 2, r.stderr
-    assert f"{fifo}:1:1: error: syntax: cannot read the program file: it is a FIFO" in r.stdout
+    assert f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO" in r.stdout
     assert f"{fifo}: unusable (not a regular file)" in r.stdout
 
 
@@ -108,7 +108,7 @@ def test_run_refuses_a_fifo_too(tmp_path):
     fifo = tmp_path / "pipe.pnd"
     os.mkfifo(fifo)
     r = pendant("run", fifo, "--headless")
-    assert_clear_error(r, f"{fifo}:1:1: error: syntax: cannot read the program file: it is a FIFO")
+    assert_clear_error(r, f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO")
 
 
 def test_a_directory_and_a_missing_file_are_unusable(tmp_path):

@@ -418,7 +418,8 @@ def test_an_empty_program_is_done_at_once(ur5):
     it = Interpreter(ur5, parse_program("# nothing yet\nPOINT p = J(0, 0, 0, 0, 0, 0)\n"))
     events = recorder(it)
     it.start()
-    assert it.state == "done" and summary(events) == [("done", None)]
+    # the point is checked all the same: unused, a warning
+    assert it.state == "done" and summary(events) == [("finding", 2), ("done", None)]
 
 
 def test_unsubscribe(ur5):

@@ -28,7 +28,9 @@ from pendant.findings import CODES
 ROOT = Path(__file__).resolve().parent.parent
 BROKEN = sorted((ROOT / "tests" / "broken").glob("*.pnd"))
 PROGRAMS = sorted((ROOT / "programs").glob("*.pnd"))
-UNUSABLE = {"syntax", "unknown-robot"}  # exit code 2: the input cannot be checked at all
+UNUSABLE = {"syntax", "unknown-robot", "unreadable"}  # exit 2: the input cannot be checked
+# a file that cannot be read cannot say what to expect of it: tests/test_check_paths.py
+NOT_IN_A_FILE = {"unreadable"}
 
 
 def header(path: Path) -> dict[str, str]:
@@ -75,7 +77,7 @@ def test_the_corpus_has_a_program_for_every_code():
     for path in BROKEN:
         h = header(path)
         covered |= set(h["expect"].split()) | set(h.get("warnings", "").split())
-    assert covered == set(CODES)
+    assert covered | NOT_IN_A_FILE == set(CODES)
 
 
 def test_error_messages_name_what_would_be_valid():
