@@ -108,7 +108,9 @@ def test_run_refuses_a_fifo_too(tmp_path):
     fifo = tmp_path / "pipe.pnd"
     os.mkfifo(fifo)
     r = pendant("run", fifo, "--headless")
-    assert_clear_error(r, f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO")
+    assert_clear_error(
+        r, f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO"
+    )
 
 
 def test_a_directory_and_a_missing_file_are_unusable(tmp_path):

@@ -53,7 +53,7 @@ def test_an_unused_point_is_checked_and_warned_about(tmp_path):
 def test_a_good_unused_point_is_only_a_warning(tmp_path):
     report, found = check(tmp_path, f"ROBOT ur5\nPOINT spare = {HOME}\nPTP {HOME}\n")
     assert report.ok and found == [(2, 7, "warning", "unused-point")]
-    report, found = check(tmp_path, f"ROBOT ur5\nPOINT a = X(400, 0, 300, 0, 0, 180)\nPTP a\n")
+    report, found = check(tmp_path, "ROBOT ur5\nPOINT a = X(400, 0, 300, 0, 0, 180)\nPTP a\n")
     assert report.ok and found == []
 
 

@@ -63,8 +63,9 @@ def test_a_long_csv_keeps_its_last_row_once_across_blocks(tmp_path, capsys):
     old = commands._CsvRows.BLOCK
     try:
         commands._CsvRows.BLOCK = 7
-        status = cli.main(["run", str(ROOT / "programs" / "weld_ur5.pnd"), "--headless", "--csv",
-                           str(out)])
+        status = cli.main(
+            ["run", str(ROOT / "programs" / "weld_ur5.pnd"), "--headless", "--csv", str(out)]
+        )
     finally:
         commands._CsvRows.BLOCK = old
     assert status == 0, capsys.readouterr().err
@@ -116,8 +117,9 @@ def test_the_plot_draws_what_ran_and_marks_where_it_stopped(tmp_path, capsys, fi
 
 def test_a_program_that_ran_to_its_end_has_no_stop_mark(tmp_path, capsys, figures):
     png = tmp_path / "demo.png"
-    status = cli.main(["run", str(ROOT / "programs" / "demo_ur5.pnd"), "--headless", "--plot",
-                       str(png)])
+    status = cli.main(
+        ["run", str(ROOT / "programs" / "demo_ur5.pnd"), "--headless", "--plot", str(png)]
+    )
     assert status == 0, capsys.readouterr().err
     (fig,) = figures
     assert not any(ax.texts for ax in fig.axes)
