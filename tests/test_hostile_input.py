@@ -187,14 +187,13 @@ def test_robots_to_a_full_device(tmp_path):
 def bad_files(tmp_path: Path) -> list[Path]:
     fifo = tmp_path / "fifo.pnd"
     os.mkfifo(fifo)
-    folder = tmp_path / "folder.pnd"
-    folder.mkdir()
+    # (a folder, even one named folder.pnd, is searched for programs: tests/test_check_paths.py)
     big = tmp_path / "big.pnd"
     with open(big, "wb") as f:
         f.truncate(MAX_PROGRAM_FILE_BYTES + 1)
     latin1 = tmp_path / "latin1.pnd"
     latin1.write_bytes(b"ROBOT ur5\n# caf\xe9\n")
-    bad = [fifo, folder, big, latin1]
+    bad = [fifo, big, latin1]
     if os.path.exists("/dev/zero"):
         bad.append(Path("/dev/zero"))
     return bad
