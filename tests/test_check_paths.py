@@ -202,3 +202,15 @@ def test_progress_on_a_terminal_only(tmp_path):
     # CI=true: a CI log, even on a terminal
     status, _, err = on_a_pty({"CI": "true"})
     assert status == 0 and "[1/3]" not in err
+
+
+def test_jobs_1_checks_in_this_process(tmp_path, capsys, monkeypatch):
+    import concurrent.futures
+
+    def no_processes(*args, **kwargs):
+        raise AssertionError("--jobs 1 started worker processes")
+
+    monkeypatch.setattr(concurrent.futures, "ProcessPoolExecutor", no_processes)
+    make_tree(tmp_path, 3)
+    status, out, _ = run_check(capsys, tmp_path, "--jobs", "1")
+    assert status == 0 and out.count(": ok: ") == 3

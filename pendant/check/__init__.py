@@ -2,7 +2,9 @@
 report every finding as ``FILE:LINE:COL: severity: code: message``, as JSON or as JUnit XML
 (:mod:`~pendant.check.reports`); the ``# expect:`` rule for programs that must fail
 (:mod:`~pendant.check.expectations`); ``pendant check`` and ``pendant run --headless``
-(:mod:`~pendant.check.commands`). Nothing here imports viser."""
+(:mod:`~pendant.check.commands`); the programs a command line's files and folders name, and
+a CI shard's part of them (:mod:`~pendant.check.selection`); a progress line on a terminal
+(:mod:`~pendant.check.progress`). Nothing here imports viser."""
 
 from __future__ import annotations
 
