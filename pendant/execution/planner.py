@@ -699,6 +699,8 @@ def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     """The segment of a statement that cannot be planned: at rest where the robot is."""
     rest = _still(robot, q, 0.0).with_line(st.line)
     # the finding stays where it is written (a bad point's: on its POINT line)
+    if finding.line is None:
+        finding = finding.at(line=st.line, col=st.col)
     return replace(rest, findings=(finding,), kinds=(_kind(st),))
 
 
