@@ -89,7 +89,7 @@ def test_a_fifo_is_unusable_and_never_waited_for(tmp_path):
     os.mkfifo(fifo)
     r = pendant("check", fifo)  # with no writer, open() alone would block forever
     assert r.returncode == 2, r.stderr
-    assert f"{fifo}:1:1: error: syntax: cannot read the program file: it is a FIFO" in r.stdout
+    assert f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO" in r.stdout
     assert f"{fifo}: unusable (not a regular file)" in r.stdout
 
 
@@ -108,7 +108,9 @@ def test_run_refuses_a_fifo_too(tmp_path):
     fifo = tmp_path / "pipe.pnd"
     os.mkfifo(fifo)
     r = pendant("run", fifo, "--headless")
-    assert_clear_error(r, f"{fifo}:1:1: error: syntax: cannot read the program file: it is a FIFO")
+    assert_clear_error(
+        r, f"{fifo}:1:1: error: unreadable: cannot read the program file: it is a FIFO"
+    )
 
 
 def test_a_directory_and_a_missing_file_are_unusable(tmp_path):
@@ -185,14 +187,13 @@ def test_robots_to_a_full_device(tmp_path):
 def bad_files(tmp_path: Path) -> list[Path]:
     fifo = tmp_path / "fifo.pnd"
     os.mkfifo(fifo)
-    folder = tmp_path / "folder.pnd"
-    folder.mkdir()
+    # (a folder, even one named folder.pnd, is searched for programs: tests/test_check_paths.py)
     big = tmp_path / "big.pnd"
     with open(big, "wb") as f:
         f.truncate(MAX_PROGRAM_FILE_BYTES + 1)
     latin1 = tmp_path / "latin1.pnd"
     latin1.write_bytes(b"ROBOT ur5\n# caf\xe9\n")
-    bad = [fifo, folder, big, latin1]
+    bad = [fifo, big, latin1]
     if os.path.exists("/dev/zero"):
         bad.append(Path("/dev/zero"))
     return bad
