@@ -2,11 +2,13 @@
 version, and no temporary left behind by a writer that was killed. Used for programs (the
 pendant saves after every teach) and anything else pendant writes for its users. And reading
 files given by users so that nothing hangs or fills the memory: regular files only, up to a
-size. A leaf: standard library only."""
+size. And where pendant's own files lie (its robots and example programs). A leaf: standard
+library only."""
 
 from __future__ import annotations
 
 import errno
+import importlib.resources
 import os
 import re
 import secrets
@@ -24,6 +26,8 @@ __all__ = [
     "file_kind",
     "NotARegularFileError",
     "FileTooLargeError",
+    "pendant_data",
+    "is_package_data",
 ]
 
 
@@ -240,3 +244,27 @@ def _bytes(n: int) -> str:
     if n < 1024 * 1024:
         return f"{n / 1024:.1f} KiB ({n} bytes)"
     return f"{n / 1024 / 1024:.1f} MiB ({n} bytes)"
+
+
+def _package_folder() -> Path:
+    return Path(str(importlib.resources.files("pendant"))).resolve()
+
+
+def pendant_data(name: str) -> Path:
+    """The folder of pendant's own `name`: ``"robots"`` (the robots known by name) or
+    ``"programs"`` (the example programs).
+
+    The same lookup for every install: the package data ``pendant/data/NAME`` that a wheel
+    carries (setup.py maps the checkout's top-level folders there), else the folder ``NAME``
+    beside the package, at the top level of the checkout pendant runs from (an editable
+    install, or ``PYTHONPATH``).
+    """
+    package = _package_folder()
+    packaged = package / "data" / name
+    return packaged if packaged.is_dir() else package.parent / name
+
+
+def is_package_data(path: str | os.PathLike) -> bool:
+    """Whether `path` lies in the installed package's data (``pendant/data/``, in
+    site-packages after a wheel install): files there are read, never written."""
+    return Path(path).resolve().is_relative_to(_package_folder() / "data")

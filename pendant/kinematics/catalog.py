@@ -1,4 +1,6 @@
-"""Where robots come from: the ``robots/`` folder, packaged robots, and user URDF files.
+"""Where robots come from: pendant's own ``robots/`` folder (package data in a wheel, the
+checkout's top-level folder otherwise: :func:`~pendant.storage.pendant_data`), the folders of
+``PENDANT_ROBOT_PATH``, packaged robots, and user URDF files.
 
 A robot *name* is a folder ``robots/NAME/`` holding a ``robot.toml``::
 
@@ -28,7 +30,7 @@ from importlib import metadata
 from pathlib import Path
 
 from ..errors import RobotLoadError
-from ..storage import file_kind
+from ..storage import file_kind, pendant_data
 
 __all__ = [
     "RobotSpec",
@@ -66,7 +68,7 @@ class RobotSpec:
 def robots_dirs() -> list[Path]:
     """The folders searched for robot names, first match wins."""
     dirs = [Path(p) for p in os.environ.get("PENDANT_ROBOT_PATH", "").split(os.pathsep) if p]
-    dirs.append(Path(__file__).resolve().parents[2] / "robots")
+    dirs.append(pendant_data("robots"))
     return [d for d in dirs if d.is_dir()]
 
 

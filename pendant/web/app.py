@@ -23,6 +23,7 @@ Architecture (one process, one robot state shared by every browser):
 from __future__ import annotations
 
 import os
+import shutil
 import signal
 import sys
 import threading
@@ -39,6 +40,7 @@ from ..execution import Event, ProgramPlan
 from ..kinematics import Robot
 from ..language import Program
 from ..motion import Trajectory
+from ..storage import is_package_data, pendant_data
 from .address import free_port
 from .callbacks import Ui
 from .panels.jog import JogPanel
@@ -52,7 +54,8 @@ from .security import TOKEN_PARAMETER, access_token, bind_warning, harden
 __all__ = ["PendantApp", "serve_main", "DEFAULT_PROGRAM", "choose_program"]
 
 DEFAULT_PROGRAM = "demo_ur5.pnd"
-"""Program opened by ``pendant serve`` without arguments (from ``programs/``)."""
+"""Program opened by ``pendant serve`` without arguments (from ``programs/``:
+:func:`choose_program`)."""
 _GUI_PERIOD = 0.1  # [s] joint sliders, readout, gizmo: at most 10 updates a second
 _PREVIEW_DELAY = 0.6  # [s] after a jog ends, replan the preview from the new configuration
 # most samples of a plan the path preview and the plots are drawn from: every sample of a
@@ -426,12 +429,15 @@ def _same_robot(spec: str, robot: Robot) -> bool:
 
 
 # ---------------------------------------------------------------- pendant serve
-def choose_program(program: str | None, *, cwd: Path | None = None) -> tuple[Path, str]:
+def choose_program(program: str | None, *, cwd: Path | None = None, say=print) -> tuple[Path, str]:
     """(programs folder, program file name) for ``pendant serve [PROGRAM]``.
 
-    With a PROGRAM, its folder is the programs folder. Without one: ``programs/`` (of the
-    current folder, else of the pendant checkout) and :data:`DEFAULT_PROGRAM`, else the first
-    program there, else a new ``untitled.pnd`` (created at the first change).
+    With a PROGRAM, its folder is the programs folder. Without one: ``programs/`` of the
+    current folder; else, in a checkout, the checkout's ``programs/``; else (a wheel install,
+    whose examples are package data in site-packages and never written) a new ``programs/`` in
+    the current folder with the example programs copied into it, which `say` tells. Then
+    :data:`DEFAULT_PROGRAM` there, else the first program there, else a new ``untitled.pnd``
+    (created at the first change).
     """
     if program is not None:
         p = Path(program).expanduser()
@@ -439,8 +445,17 @@ def choose_program(program: str | None, *, cwd: Path | None = None) -> tuple[Pat
             raise PendantError(f"{program}: a program file ends in .pnd")
         return (p.parent if str(p.parent) else Path(".")).resolve(), p.name
     cwd = cwd or Path.cwd()
-    candidates = [cwd / "programs", Path(__file__).resolve().parents[2] / "programs"]
-    folder = next((d for d in candidates if d.is_dir()), candidates[0])
+    folder = cwd / "programs"
+    examples = pendant_data("programs")
+    if not folder.is_dir():
+        if not is_package_data(examples):
+            folder = examples  # the checkout's own examples, edited in place
+        elif examples.is_dir():
+            copied = _copy_examples(examples, folder)
+            say(
+                f"pendant: copied {copied} example programs to {folder.resolve()}{os.sep}; "
+                "programs are saved there (start pendant serve in this folder to open them again)",
+            )
     store = ProgramStore(folder)
     names = store.names()
     if DEFAULT_PROGRAM in names:
@@ -448,6 +463,15 @@ def choose_program(program: str | None, *, cwd: Path | None = None) -> tuple[Pat
     if names:
         return store.root, names[0]
     return store.root, "untitled.pnd"
+
+
+def _copy_examples(examples: Path, folder: Path) -> int:
+    """Copy the example programs into the new folder `folder`; how many."""
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = sorted(examples.glob("*.pnd"))
+    for path in paths:
+        shutil.copyfile(path, folder / path.name)
+    return len(paths)
 
 
 def serve_main(args) -> int:
