@@ -117,7 +117,10 @@ class Ui:
             if len(self._recent) > 200:
                 self._recent = {k: t for k, t in self._recent.items() if now - t < 2.0}
         self.log.append(Notification(level, title, body, cid))
-        targets = [client] if client is not None else list(self.server.get_clients().values())
+        clients = self.server.get_clients()
+        # a browser that has gone away is not told (viser warns of a message queued for it)
+        targets = list(clients.values()) if client is None else [client]
+        targets = [c for c in targets if c.client_id in clients]
         for c in targets:
             try:
                 c.add_notification(

@@ -104,6 +104,9 @@ class RobotMeshes:
             load_meshes=not collision,
             build_collision_scene_graph=collision,
             load_collision_meshes=collision,
+            # one mesh per collision element, as for the visual meshes (yourdfpy's default
+            # joins them per link through trimesh's deprecated Scene.dump(concatenate=True))
+            force_collision_mesh=False,
             filename_handler=handler,
         )
         scene = urdf.collision_scene if collision else urdf.scene
