@@ -29,6 +29,9 @@ CODES: dict[str, str] = {
     "unused-point": "a point is defined but no motion uses it (it is checked all the same)",
     "unreadable": "the program file cannot be read (missing, a folder, no permission, not a "
     "regular file, too large)",
+    "internal-error": "the check itself went wrong (a bug in pendant, or the process checking "
+    "the program was killed or ran out of memory): the program is unusable input until it is "
+    "checked again",
     "unknown-robot": "the ROBOT statement names a robot that cannot be loaded",
     "unknown-frame": "TOOL or BASE names a frame that is not defined",
     "unreachable": "a target or a sample of a path has no inverse kinematics solution",

@@ -271,7 +271,7 @@ def test_a_check_that_goes_wrong_only_spoils_its_own_report(good, tmp_path, how,
     unusable = "internal error" if how == "raise" else "checker crashed"
     if fmt == "text":
         lines = r.stdout.splitlines()
-        assert f"{bad}:1:1: error: syntax: {expected}" in r.stdout
+        assert f"{bad}:1:1: error: internal-error: {expected}" in r.stdout
         summary = [line for line in lines if ": error:" not in line]
         assert [line.split(": ")[0] for line in summary] == [str(p) for p in paths]
         assert summary[1] == f"{bad}: unusable ({unusable}): 1 error(s), 0 warning(s)"
@@ -302,6 +302,7 @@ def test_check_programs_never_raises_for_one_program(good, tmp_path, monkeypatch
     monkeypatch.setattr(commands, "check_program", flaky)
     first, second = check_programs([a, c], jobs=1)
     assert first.unusable == "internal error" and "MemoryError" in first.findings[0].message
+    assert first.findings[0].code == "internal-error"
     assert second.ok
 
 

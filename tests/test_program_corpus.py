@@ -28,9 +28,10 @@ from pendant.findings import CODES
 ROOT = Path(__file__).resolve().parent.parent
 BROKEN = sorted((ROOT / "tests" / "broken").glob("*.pnd"))
 PROGRAMS = sorted((ROOT / "programs").glob("*.pnd"))
-UNUSABLE = {"syntax", "unknown-robot", "unreadable"}  # exit 2: the input cannot be checked
-# a file that cannot be read cannot say what to expect of it: tests/test_check_paths.py
-NOT_IN_A_FILE = {"unreadable"}
+UNUSABLE = {"syntax", "unknown-robot", "unreadable", "internal-error"}  # exit 2: the input cannot be checked
+# a file that cannot be read cannot say what to expect of it (tests/test_check_paths.py), and
+# no program makes the checker fail (tests/test_hostile_input.py makes it)
+NOT_IN_A_FILE = {"unreadable", "internal-error"}
 
 
 def header(path: Path) -> dict[str, str]:

@@ -231,9 +231,9 @@ _CRASHED = (
 
 
 def _failed(path: str, robot_spec, message: str, *, unusable: str = "internal error"):
-    """The report of a program whose check went wrong: an error at line 1 saying what
-    (code 'syntax', as it has always been for these: tools match on it)."""
-    f = Finding("syntax", "error", message, line=1, col=1)
+    """The report of a program whose check went wrong: an 'internal-error' at line 1 saying
+    what (unusable input, exit status 2: the program was not checked)."""
+    f = Finding("internal-error", "error", message, line=1, col=1)
     return ProgramReport(str(path), robot_spec, (f,), unusable=unusable)
 
 
