@@ -329,9 +329,9 @@ def test_findings_at_their_lines_and_path_coloured_by_sigma(programs, ur5):
         listing = a.program.listing.content
         assert "joint-limit" in listing and "singularity" in listing
         assert "✖" in a.program.summary.content
-        assert a.scene._path is not None
-        colors = {tuple(c) for c in a.scene._path.colors.reshape(-1, 3).tolist()}
-        assert PATH_COLORS["danger"] in colors and PATH_COLORS["ok"] in colors
+        bands = a.scene.path_bands
+        assert {"danger", "ok"} <= set(bands)
+        assert all(tuple(bands[k].colors.tolist()) == PATH_COLORS[k] for k in bands)
     assert sigma_colors(np.array([0.1, 0.03, 0.01]), 0.05, 0.02).tolist() == [
         list(PATH_COLORS["ok"]),
         list(PATH_COLORS["warning"]),

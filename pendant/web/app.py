@@ -22,6 +22,8 @@ Architecture (one process, one robot state shared by every browser):
 
 from __future__ import annotations
 
+import html
+import json
 import os
 import signal
 import sys
@@ -46,7 +48,7 @@ from .panels.plots import PlotsPanel
 from .panels.program import ProgramPanel
 from .panels.status import StatusPanel
 from .panels.teach import TeachPanel
-from .scene import SceneView
+from .scene import PointMarker, SceneView
 from .security import TOKEN_PARAMETER, access_token, bind_warning, harden
 
 __all__ = ["PendantApp", "serve_main", "DEFAULT_PROGRAM", "choose_program"]
@@ -100,6 +102,8 @@ class PendantApp:
             show_share_button=False, control_width="large", brand_color=(25, 113, 194)
         )
         server.gui.set_panel_label(f"pendant · {robot.name}")
+        self.title = server.gui.add_html("")
+        """Sets the browser tab's title (:func:`page_title_html`)."""
         self.session = session = Session(robot, store, program_name, period=period)
         self.document = session.document
         self.controller = session.controller
@@ -138,14 +142,18 @@ class PendantApp:
         self._last_overlay = 0.0
         self._overlay_stale = False
         self._state_key = None
+        self._shown_tcp: np.ndarray | None = None
         self._was_jogging = False
         self._closed = False
+        self._shown_name: str | None = None
         self.preview: ProgramPlan | None = None
         """The latest preview plan (from the current configuration)."""
         self.renders = 0
         """Scene updates of the robot so far (the benchmark counts them)."""
 
         self.scene.gizmo.on_update(self._gizmo_event)
+        self.scene.on_point_click(self._point_clicked)
+        self.teach.point.on_update(ui.callback(lambda e: self._point_selected()))
         session.on_program_change(self._program_changed)
         session.on_files_change(lambda names: self.ui.guard(self.program.show_files))
         self.controller.on_snapshot(self._render)
@@ -202,7 +210,12 @@ class PendantApp:
         with self._render_lock:
             now = time.monotonic()
             first = self.renders == 0
-            if snap.moved or first:
+            # the TCP also moves without the joints when the program's tool changes
+            tcp_changed = self._shown_tcp is None or not np.array_equal(
+                snap.T_base_tcp, self._shown_tcp
+            )
+            self._shown_tcp = snap.T_base_tcp
+            if snap.moved or first or tcp_changed:
                 self.scene.set_robot(snap.q, snap.T_base_tcp)
                 self.renders += 1
                 if snap.activity in ("program", "goto"):
@@ -233,8 +246,13 @@ class PendantApp:
                 self.status.update(snap)
                 self.program.render(snap)
                 self.program.show_progress(snap)
+                running = snap.program_state in ("running", "stepping", "paused")
+                self.scene.highlight_line(snap.line if running else None)
                 if snap.activity not in ("program", "goto"):
                     self.scene.trace_flush()
+            if tcp_changed and not snap.moved:
+                self.status.update(snap)
+                self.scene.set_gizmo(snap.T_base_tcp)
             if now - self._last_gui >= _GUI_PERIOD and (
                 snap.moved or first or snap.activity == "program"
             ):
@@ -280,6 +298,11 @@ class PendantApp:
         self._show_program(change.program)
 
     def _show_program(self, program: Program) -> None:
+        title = f"pendant · {self.robot.name} · {self.document.name}"
+        self.title.content = page_title_html(title)
+        if self.document.name != self._shown_name:
+            self._shown_name = self.document.name
+            self.scene.select_point(None)
         if program.robot is not None and not _same_robot(program.robot.spec, self.robot):
             self.ui.notify(
                 "Another robot's program",
@@ -321,13 +344,43 @@ class PendantApp:
         traj = plan.sampled(_PREVIEW_SAMPLES)
         if traj is not None:
             self.scene.set_path(
-                traj.tcp_position, traj.sigma_min, warning=c.warning_sigma, danger=c.danger_sigma
+                traj.tcp_position,
+                traj.sigma_min,
+                warning=c.warning_sigma,
+                danger=c.danger_sigma,
+                lines=traj.line,
             )
         else:
             self.scene.set_path(None, None, warning=c.warning_sigma, danger=c.danger_sigma)
-        self.scene.set_points(self.session.point_poses(plan.program))
+        points = plan.program.points
+        self.scene.set_points(
+            [
+                PointMarker(name, T, points[name].position.kind, points[name].line)
+                for name, T in self.session.point_poses(plan.program)
+            ]
+        )
         self.program.show_plan(plan)
         return plan
+
+    # ------------------------------------------------------------ taught points
+    def _point_selected(self) -> None:
+        """A browser picked a point in the Teach tab: the scene labels it."""
+        name = self.teach.point.value
+        self.scene.select_point(name if name in self.document.program.points else None)
+
+    def _point_clicked(self, name: str, client) -> None:
+        """A browser clicked a point's marker: it becomes the Teach tab's point and is
+        labelled; a second click hides the label."""
+
+        def select():
+            if self.scene.selected == name:
+                self.scene.select_point(None)
+                return
+            if name in self.teach.point.options:
+                self.ui.show(self.teach.point, name)
+            self.scene.select_point(name)
+
+        self.ui.guard(select, client=client)
 
     def run_started(self, plan: ProgramPlan) -> None:
         """A run (or a step) started with this plan."""
@@ -414,6 +467,16 @@ class PendantApp:
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
             raise Refused("TCP gizmo", "expected a finite pose")
         return self.controller.move_tcp_to(T)
+
+
+def page_title_html(title: str) -> str:
+    """HTML that sets the browser tab's title to `title` when it is shown, and shows nothing.
+
+    viser has no API for the title (its page says 'Viser'), and a ``<script>`` put into
+    the page as HTML does not run; an image that fails to load does run its ``onerror``,
+    each time the content changes and in every browser that joins later."""
+    script = f"document.title={json.dumps(title)}"
+    return f'<img alt="" src="data:," style="display:none" onerror="{html.escape(script)}">'
 
 
 def _same_robot(spec: str, robot: Robot) -> bool:

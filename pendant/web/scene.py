@@ -1,5 +1,7 @@
-"""The 3D scene: floor grid, base and TCP frames, the robot, the taught points, the program's
-path preview coloured by sigma_min, the TCP trace, the singularity arrow and the TCP gizmo.
+"""The 3D scene: floor grid, base and TCP frames, the robot, the taught points (small spheres;
+the selected one labelled), the program's path preview coloured by sigma_min with arrows
+along it and the current line's motion drawn bold, the TCP trace, the singularity arrow and
+the TCP gizmo.
 
 Every node is added with ``server.scene``: shared by all browsers and replayed to late joiners.
 """
@@ -7,6 +9,9 @@ Every node is added with ``server.scene``: shared by all browsers and replayed t
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import viser
@@ -15,15 +20,21 @@ from ..kinematics import Robot, Singularity
 from ..transforms import quaternion_from_rotation, rotation_from_quaternion
 from .robot_meshes import TINT_COLORS, RobotMeshes
 
-__all__ = ["SceneView", "sigma_colors", "PATH_COLORS"]
+__all__ = ["SceneView", "PointMarker", "sigma_bands", "sigma_colors", "PATH_COLORS", "POINT_COLORS"]
 
 PATH_COLORS = {
-    "ok": (30, 160, 80),
+    "ok": (20, 150, 60),
     "warning": TINT_COLORS["warning"],
     "danger": TINT_COLORS["danger"],
 }
 """Colours of the path preview by sigma_min band (RGB), the same as the overlay's."""
-_POINT_COLOR = (40, 110, 230)
+POINT_COLORS = {"J": (35, 95, 215), "X": (200, 40, 150)}
+"""Colours of the taught points' markers by kind: joint values (J) or a pose (X)."""
+_MARKER_RADIUS = 0.009  # of the reach: 8 mm on a UR5
+_CUE_COLOR = (55, 60, 70)  # the direction arrows along the path
+_CUE_SPACING = 0.16  # of the reach: an arrow every 15 cm of path on a UR5, one a motion at least
+_CAMERA_FOV = 50.0  # [deg] viser's 75 shows the robot small
+_CURRENT_COLOR = (20, 25, 35)  # the current line's motion, under the path's colours
 _ARROW_COLOR = (150, 0, 255)  # the lost direction: violet, visible on the amber or red robot
 _TRACE_COLOR = (20, 120, 255)
 _TRACE_CHUNK = 12  # samples per trace node
@@ -31,14 +42,34 @@ _TRACE_CHUNKS = 400  # trace nodes kept (oldest removed)
 _MAX_PATH_SEGMENTS = 1500
 
 
+@dataclass(frozen=True)
+class PointMarker:
+    """A taught point as the scene shows it."""
+
+    name: str
+    T_base_tcp: np.ndarray
+    """4x4 pose of the TCP at the point [m]."""
+    kind: str
+    """'J' (joint values) or 'X' (a pose)."""
+    line: int
+    """The program line that defines it."""
+
+
+def sigma_bands(sigma: np.ndarray, warning: float, danger: float) -> np.ndarray:
+    """(N,) the band of sigma_min values: 'ok', 'warning' under `warning`, 'danger' under
+    `danger`."""
+    out = np.full(len(sigma), "ok", dtype=object)
+    out[sigma < warning] = "warning"
+    out[sigma < danger] = "danger"
+    return out
+
+
 def sigma_colors(sigma: np.ndarray, warning: float, danger: float) -> np.ndarray:
     """(N, 3) uint8 colours of sigma_min values: green, amber under `warning`, red under
     `danger`."""
-    out = np.empty((len(sigma), 3), dtype=np.uint8)
-    out[:] = PATH_COLORS["ok"]
-    out[sigma < warning] = PATH_COLORS["warning"]
-    out[sigma < danger] = PATH_COLORS["danger"]
-    return out
+    return np.array(
+        [PATH_COLORS[b] for b in sigma_bands(sigma, warning, danger)], dtype=np.uint8
+    ).reshape(-1, 3)
 
 
 class SceneView:
@@ -70,9 +101,9 @@ class SceneView:
         )
         self.base_frame = scene.add_frame(
             "/base_frame",
-            axes_length=0.25 * reach,
-            axes_radius=0.008 * reach,
-            origin_radius=0.012 * reach,
+            axes_length=0.15 * reach,
+            axes_radius=0.005 * reach,
+            origin_radius=0.008 * reach,
         )
         scene.add_label(
             "/base_frame/label",
@@ -83,11 +114,36 @@ class SceneView:
         )
         self.meshes = RobotMeshes(server, robot, root="/robot", geometry=geometry)
         self.tcp_frame = scene.add_frame(
-            "/tcp", axes_length=0.12 * reach, axes_radius=0.005 * reach, origin_radius=0.009 * reach
+            "/tcp", axes_length=0.08 * reach, axes_radius=0.004 * reach, origin_radius=0.007 * reach
         )
         self._points = scene.add_frame("/points", show_axes=False)
         self._point_nodes: list = []
-        self._path = None
+        self._markers: dict[str, tuple[viser.IcosphereHandle, PointMarker]] = {}
+        self._click_listeners: list[Callable[[str, object], None]] = []
+        self.selected: str | None = None
+        """The point whose label is shown, or None."""
+        self._selection_frame = scene.add_frame(
+            "/selected_point",
+            axes_length=0.05 * reach,
+            axes_radius=0.0025 * reach,
+            origin_radius=0.0,
+            visible=False,
+        )
+        self.point_label = scene.add_label(
+            "/selected_point_label",
+            "",
+            anchor="bottom-left",
+            font_screen_scale=0.95,
+            visible=False,
+        )
+        """The one label of a taught point: the selected point's."""
+        self.path_bands: dict[str, viser.LineSegmentsHandle] = {}
+        """The path's segments by sigma_min band ('ok', 'warning', 'danger')."""
+        self._cues = None
+        self._current = None
+        self._current_line: int | None = None
+        self._seg_points: np.ndarray | None = None  # (M, 2, 3) the path's drawn segments
+        self._seg_lines: np.ndarray | None = None  # (M,) their program lines
         self._trace_root = scene.add_frame("/trace", show_axes=False)
         self._trace_nodes: list = []
         self._trace_buffer: list[np.ndarray] = []
@@ -96,12 +152,12 @@ class SceneView:
         self._arrow = None
         self._warning_label = None
         self.gizmo = scene.add_transform_controls(
-            "/gizmo", scale=0.2 * reach, line_width=2.0, depth_test=False, opacity=0.8
+            "/gizmo", scale=0.14 * reach, line_width=2.0, depth_test=False, opacity=0.8
         )
         self.gizmo_dragging = False
         self._lock = threading.Lock()
-        server.initial_camera.position = (1.0 * reach, -0.85 * reach, 0.62 * reach)
-        server.initial_camera.look_at = (0.22 * reach, 0.0, 0.25 * reach)
+        server.initial_camera.fov = np.radians(_CAMERA_FOV)
+        self._frame_camera(np.zeros((0, 3)))
 
     # ------------------------------------------------------------ robot
     def set_robot(self, q: np.ndarray, T_base_tcp: np.ndarray) -> None:
@@ -126,31 +182,84 @@ class SceneView:
         return T
 
     # ------------------------------------------------------------ points and path
-    def set_points(self, points: list[tuple[str, np.ndarray]]) -> None:
-        """Show taught points: (name, ``T_base_tcp``) pairs, each a small frame and a label."""
+    def set_points(self, points: Sequence[PointMarker]) -> None:
+        """Show taught points, each a small sphere coloured by its kind (J or X). No label
+        is shown but the selected point's (:meth:`select_point`): labels of nearby points
+        never pile up. The selection survives when its point is still there."""
         with self._lock:
             for node in self._point_nodes:
                 node.remove()
             self._point_nodes = []
+            self._markers = {}
             s = self.reach
-            for i, (name, T) in enumerate(points):
-                frame = self.server.scene.add_frame(
+            for i, point in enumerate(points):
+                T = point.T_base_tcp
+                marker = self.server.scene.add_icosphere(
                     f"/points/p{i}",
-                    axes_length=0.06 * s,
-                    axes_radius=0.003 * s,
-                    origin_radius=0.012 * s,
-                    origin_color=_POINT_COLOR,
-                    wxyz=quaternion_from_rotation(T[:3, :3]),
+                    radius=_MARKER_RADIUS * s,
+                    color=POINT_COLORS.get(point.kind, POINT_COLORS["J"]),
+                    subdivisions=2,
+                    cast_shadow=False,
+                    receive_shadow=False,
                     position=T[:3, 3],
                 )
-                self.server.scene.add_label(
-                    f"/points/p{i}/label",
-                    name,
-                    position=(0.0, 0.0, 0.02 * s),
-                    anchor="bottom-left",
-                    font_screen_scale=0.9,
-                )
-                self._point_nodes.append(frame)
+                marker.on_click(partial(self._clicked, point.name))
+                self._point_nodes.append(marker)
+                self._markers[point.name] = (marker, point)
+            self._show_selection()
+            self._frame_camera(np.array([p.T_base_tcp[:3, 3] for p in points]).reshape(-1, 3))
+
+    def _frame_camera(self, positions: np.ndarray) -> None:
+        """Aim the camera a browser starts with (and 'Reset view' returns to) at the base
+        and the taught points (those (N, 3) [m]), from the front right and above; browsers
+        already looking keep their view."""
+        r = self.reach
+        pts = np.vstack([positions, [[0.0, 0.0, 0.0], [0.0, 0.0, 0.7 * r], [0.5 * r, 0, 0]]])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        size = max(float(np.linalg.norm(hi - lo)), 0.5 * r)
+        distance = 1.25 * 0.5 * size / np.tan(np.radians(_CAMERA_FOV) / 2)
+        look_at = (lo + hi) / 2
+        direction = np.array([0.8, -0.9, 0.55])
+        direction /= np.linalg.norm(direction)
+        self.server.initial_camera.look_at = tuple(look_at)
+        self.server.initial_camera.position = tuple(look_at + distance * direction)
+
+    def on_point_click(self, callback: Callable[[str, object], None]) -> None:
+        """Call ``callback(name, client)`` when a browser clicks a point's marker (on
+        viser's thread pool)."""
+        self._click_listeners.append(callback)
+
+    def _clicked(self, name: str, event) -> None:
+        for cb in list(self._click_listeners):
+            cb(name, event.client)
+
+    def select_point(self, name: str | None) -> None:
+        """Show the label and the orientation of point `name` (None: of no point)."""
+        with self._lock:
+            self.selected = name
+            self._show_selection()
+
+    def _show_selection(self) -> None:
+        entry = self._markers.get(self.selected) if self.selected is not None else None
+        for marker, point in self._markers.values():
+            radius = _MARKER_RADIUS * self.reach * (1.6 if point.name == self.selected else 1.0)
+            if marker.radius != radius:
+                marker.radius = radius
+        if entry is None:
+            if self.point_label.visible:
+                self.point_label.visible = False
+                self._selection_frame.visible = False
+            return
+        point = entry[1]
+        T = point.T_base_tcp
+        text = f"{point.name}  ·  {point.kind}  ·  line {point.line}"
+        with self.server.atomic():
+            self._selection_frame.wxyz = quaternion_from_rotation(T[:3, :3])
+            self._selection_frame.position = T[:3, 3]
+            self._selection_frame.visible = True
+            self.point_label.text = text
+            self.point_label.position = T[:3, 3] + np.array([0.0, 0.0, 0.03 * self.reach])
+            self.point_label.visible = True
 
     def set_path(
         self,
@@ -159,15 +268,28 @@ class SceneView:
         *,
         warning: float,
         danger: float,
+        lines: np.ndarray | None = None,
     ) -> None:
-        """Show the program's path (TCP positions (N, 3) [m]) coloured by sigma_min (N,);
-        None hides it."""
+        """Show the program's path (TCP positions (N, 3) [m]) coloured by sigma_min (N,),
+        with small arrows along it in the direction of travel; None hides it.
+
+        Args:
+            lines: (N,) the program line of each sample: each motion gets its own arrows,
+                and :meth:`highlight_line` draws one line's motion bold.
+        """
         with self._lock:
-            if self._path is not None:
-                self._path.remove()
-                self._path = None
+            for node in [*self.path_bands.values(), self._cues]:
+                if node is not None:
+                    node.remove()
+            self._cues = None
+            self.path_bands = {}
+            self._seg_points = None
+            self._seg_lines = None
             if positions is None or len(positions) < 2:
+                self._show_current()
                 return
+            if lines is None:
+                lines = np.zeros(len(positions), dtype=int)
             stride = max(1, int(np.ceil((len(positions) - 1) / _MAX_PATH_SEGMENTS)))
             idx = np.unique(np.r_[np.arange(0, len(positions), stride), len(positions) - 1])
             p = positions[idx]
@@ -176,12 +298,57 @@ class SceneView:
             segs = np.stack([p[:-1], p[1:]], axis=1)
             keep = np.linalg.norm(segs[:, 1] - segs[:, 0], axis=1) > 1e-7
             if not np.any(keep):
+                self._show_current()
                 return
-            colors = sigma_colors(worst[: len(segs)], warning, danger)
-            colors = np.repeat(colors[:, None, :], 2, axis=1)
-            self._path = self.server.scene.add_line_segments(
-                "/path", segs[keep], colors[keep], thickness=2.5, thickness_units="screen"
-            )
+            # one node per band, each of one colour: viser takes per-vertex colours of lines
+            # as linear RGB (they show washed out) but converts a node's colour from sRGB
+            bands = sigma_bands(worst[: len(segs)], warning, danger)
+            for band, color in PATH_COLORS.items():
+                mine = keep & (bands == band)
+                if np.any(mine):
+                    self.path_bands[band] = self.server.scene.add_line_segments(
+                        f"/path_{band}", segs[mine], color, thickness=4.0, thickness_units="screen"
+                    )
+            # a segment belongs to the motion that arrives at its end
+            self._seg_points = segs[keep]
+            self._seg_lines = np.asarray(lines)[idx[1:]][keep]
+            cues = _direction_cues(self._seg_points, self._seg_lines, self.reach)
+            if len(cues):
+                s = self.reach
+                self._cues = self.server.scene.add_arrows(
+                    "/path_arrows",
+                    cues,
+                    _CUE_COLOR,
+                    shaft_radius=0.0025 * s,
+                    head_radius=0.009 * s,
+                    head_length=0.022 * s,
+                )
+            self._show_current()
+
+    def highlight_line(self, line: int | None) -> None:
+        """Draw the motion of program line `line` bold on the path (None: none)."""
+        with self._lock:
+            if line == self._current_line:
+                return
+            self._current_line = line
+            self._show_current()
+
+    def _show_current(self) -> None:
+        if self._current is not None:
+            self._current.remove()
+            self._current = None
+        if self._current_line is None or self._seg_points is None:
+            return
+        mine = self._seg_lines == self._current_line
+        if not np.any(mine):
+            return
+        self._current = self.server.scene.add_line_segments(
+            "/path_current",
+            self._seg_points[mine],
+            _CURRENT_COLOR,
+            thickness=7.0,
+            thickness_units="screen",
+        )
 
     # ------------------------------------------------------------ trace
     def trace_add(self, p: np.ndarray) -> None:
@@ -270,6 +437,30 @@ class SceneView:
             self._warning_label.text = text
             self._warning_label.position = p + d * length
             self._warning_label.visible = True
+
+
+def _direction_cues(segs: np.ndarray, lines: np.ndarray, reach: float) -> np.ndarray:
+    """(K, 2, 3) short arrows along a path of segments (M, 2, 3) [m]: for each motion (a run
+    of segments of one program line) of some length, one arrow every ``_CUE_SPACING * reach``
+    of path and at least one, centred on the path and pointing the way it is travelled."""
+    length = np.linalg.norm(segs[:, 1] - segs[:, 0], axis=1)
+    arrow = 0.04 * reach
+    out = []
+    bounds = np.flatnonzero(np.diff(lines)) + 1
+    for run in np.split(np.arange(len(segs)), bounds):
+        total = float(length[run].sum())
+        if total < 1.5 * arrow:
+            continue
+        count = max(1, int(total / (_CUE_SPACING * reach)))
+        ends = np.cumsum(length[run])
+        for at in (np.arange(count) + 0.5) * total / count:
+            k = run[min(int(np.searchsorted(ends, at)), len(run) - 1)]
+            a, b = segs[k]
+            d = (b - a) / length[k]
+            before = ends[k - run[0]] - length[k]
+            c = a + d * (at - before)
+            out.append([c - 0.5 * arrow * d, c + 0.5 * arrow * d])
+    return np.asarray(out, dtype=np.float32).reshape(-1, 2, 3)
 
 
 def _reach(robot: Robot) -> float:
