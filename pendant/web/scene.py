@@ -31,7 +31,7 @@ PATH_COLORS = {
 POINT_COLORS = {"J": (35, 95, 215), "X": (200, 40, 150)}
 """Colours of the taught points' markers by kind: joint values (J) or a pose (X)."""
 _MARKER_RADIUS = 0.009  # of the reach: 8 mm on a UR5
-_CUE_COLOR = (55, 60, 70)  # the direction arrows along the path
+_CUE_COLOR = (25, 28, 35)  # the direction arrows along the path (dark: viser lightens it)
 _CUE_SPACING = 0.16  # of the reach: an arrow every 15 cm of path on a UR5, one a motion at least
 _CAMERA_FOV = 50.0  # [deg] viser's 75 shows the robot small
 _CURRENT_COLOR = (20, 25, 35)  # the current line's motion, under the path's colours
