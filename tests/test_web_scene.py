@@ -7,6 +7,8 @@ from __future__ import annotations
 import html
 import json
 import re
+import shutil
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -231,3 +233,14 @@ def test_readout_follows_a_tool_change_without_a_jog(app, ur5):
     assert np.allclose(readout_mm(app), expected, atol=0.051)
     assert np.allclose(app.scene.tcp_frame.position, arm.fk(app.controller.q)[:3, 3])
     assert np.allclose(app.scene.gizmo.position, arm.fk(app.controller.q)[:3, 3])
+
+
+def test_a_pose_in_a_frame_says_so_in_its_label(tmp_path, ur5):
+    programs = Path(__file__).resolve().parents[1] / "programs"
+    shutil.copy(programs / "pick_place_ur5.pnd", tmp_path / "pick_place_ur5.pnd")
+    with running_app(tmp_path, ur5, "pick_place_ur5.pnd", run_loop=False) as app:
+        app.teach.point.value = "place_1"
+        [text] = point_labels_shown(app)
+        assert text.startswith("place_1  ·  X in pallet  ·  line ")
+        assert tuple(marker_of(app, "place_1").color) == POINT_COLORS["X"]
+        assert tuple(marker_of(app, "pick").color) == POINT_COLORS["J"]

@@ -355,7 +355,13 @@ class PendantApp:
         points = plan.program.points
         self.scene.set_points(
             [
-                PointMarker(name, T, points[name].position.kind, points[name].line)
+                PointMarker(
+                    name,
+                    T,
+                    points[name].position.kind,
+                    points[name].line,
+                    frame=points[name].position.frame,
+                )
                 for name, T in self.session.point_poses(plan.program)
             ]
         )

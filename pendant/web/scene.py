@@ -53,6 +53,8 @@ class PointMarker:
     """'J' (joint values) or 'X' (a pose)."""
     line: int
     """The program line that defines it."""
+    frame: str | None = None
+    """The frame a pose is given in (``IN pallet``), None for the base."""
 
 
 def sigma_bands(sigma: np.ndarray, warning: float, danger: float) -> np.ndarray:
@@ -252,7 +254,8 @@ class SceneView:
             return
         point = entry[1]
         T = point.T_base_tcp
-        text = f"{point.name}  ·  {point.kind}  ·  line {point.line}"
+        kind = point.kind if point.frame is None else f"{point.kind} in {point.frame}"
+        text = f"{point.name}  ·  {kind}  ·  line {point.line}"
         with self.server.atomic():
             self._selection_frame.wxyz = quaternion_from_rotation(T[:3, :3])
             self._selection_frame.position = T[:3, 3]

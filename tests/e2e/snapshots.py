@@ -2,10 +2,12 @@
 
     python tests/e2e/snapshots.py [--out tests/snapshots]
 
-Writes ``pendant.png`` (the demo program running: path preview coloured by sigma_min, taught
-points, TCP trace, the listing with the current line) and ``pendant_singularity.png`` (the
-overlay at the UR5's wrist singularity). Uses Debian's chromium like the browser tests.
-Not collected by pytest (the file name does not start with test_).
+Writes ``scene_demo_ur5.png`` (the scene at rest: the path coloured by sigma_min with its
+arrows, the taught points, one of them selected and labelled), ``pendant.png`` (the demo
+program running: the current line's motion bold, the TCP trace, the listing with the current
+line) and ``pendant_singularity.png`` (the overlay at the UR5's wrist singularity). Uses
+Debian's chromium like the browser tests. Not collected by pytest (the file name does not
+start with test_).
 """
 
 from __future__ import annotations
@@ -40,6 +42,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--out", default=str(HERE.parent / "snapshots"))
     ap.add_argument("--program", default=str(HERE.parent.parent / "programs" / "demo_ur5.pnd"))
+    ap.add_argument("--point", default="circle_start", help="the point selected in the scene")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -60,6 +63,18 @@ def main(argv=None) -> int:
                 )
                 page = open_pendant(ctx, server.url)
                 time.sleep(2)
+                open_tab(page, "Teach")
+                page.get_by_label("Point", exact=True).click()
+                page.get_by_role("option", name=args.point, exact=True).click()
+                page.wait_for_function(
+                    "window.__viserSceneTree.getState()['/selected_point_label']"
+                    "?.visibility === true",
+                    timeout=30_000,
+                    polling=POLL,
+                )
+                time.sleep(1.5)
+                hide_software_rendering_notice(page)
+                page.screenshot(path=str(out / "scene_demo_ur5.png"))
                 open_tab(page, "Program")
                 speed = row(page, "Program speed [%]").locator("input.mantine-NumberInput-input")
                 speed.fill("35")  # slow enough to catch it in the middle of the circle
@@ -91,7 +106,7 @@ def main(argv=None) -> int:
                 ctx.close()
         finally:
             server.stop()
-    print(f"wrote {out / 'pendant.png'} and {out / 'pendant_singularity.png'}")
+    print(f"wrote scene_demo_ur5.png, pendant.png and pendant_singularity.png in {out}")
     return 0
 
 
