@@ -113,7 +113,9 @@ def test_every_browser_sees_the_singularity_overlay(app, client):
         banner = [
             m
             for m in client.messages
-            if m.get("type") == "GuiHtmlMessage" and "pendant-mode" not in m["props"]["content"]
+            if m.get("type") == "GuiHtmlMessage"
+            and "pendant-mode" not in m["props"]["content"]
+            and "document.title" not in m["props"]["content"]
         ][0]["uuid"]
         client.set_value(client.gui("Jog speed [%]")["uuid"], 100.0)
         client.set_value(client.gui("wrist_2_joint [deg]")["uuid"], 0.0)
