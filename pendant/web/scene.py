@@ -158,6 +158,10 @@ class SceneView:
         )
         self.gizmo_dragging = False
         self._lock = threading.Lock()
+        # the robot's frames at home: what the camera must show besides the taught points
+        self._robot_extent = np.array(
+            [robot.frame_pose(robot.home, f)[:3, 3] for f in robot.frame_names] + [[0.0, 0.0, 0.0]]
+        )
         server.initial_camera.fov = np.radians(_CAMERA_FOV)
         self._frame_camera(np.zeros((0, 3)))
 
@@ -212,14 +216,14 @@ class SceneView:
             self._frame_camera(np.array([p.T_base_tcp[:3, 3] for p in points]).reshape(-1, 3))
 
     def _frame_camera(self, positions: np.ndarray) -> None:
-        """Aim the camera a browser starts with (and 'Reset view' returns to) at the base
-        and the taught points (those (N, 3) [m]), from the front right and above; browsers
-        already looking keep their view."""
+        """Aim the camera a browser starts with (and 'Reset view' returns to) at the robot
+        at home and the taught points (those (N, 3) [m]), from the front right and above;
+        browsers already looking keep their view."""
         r = self.reach
-        pts = np.vstack([positions, [[0.0, 0.0, 0.0], [0.0, 0.0, 0.7 * r], [0.5 * r, 0, 0]]])
+        pts = np.vstack([positions, self._robot_extent])
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         size = max(float(np.linalg.norm(hi - lo)), 0.5 * r)
-        distance = 1.25 * 0.5 * size / np.tan(np.radians(_CAMERA_FOV) / 2)
+        distance = 1.4 * 0.5 * size / np.tan(np.radians(_CAMERA_FOV) / 2)
         look_at = (lo + hi) / 2
         direction = np.array([0.8, -0.9, 0.55])
         direction /= np.linalg.norm(direction)

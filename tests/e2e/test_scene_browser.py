@@ -117,7 +117,7 @@ def test_selecting_a_point_in_the_teach_tab_shows_its_label_alone(page):
     assert len(shown_point_labels(page)) == 1
     choose(page, "Point", "home")
     wait_label(page, "home")
-    assert shown_point_labels(page) == [shown_point_labels(page)[0]]
+    assert len(shown_point_labels(page)) == 1
 
 
 def test_clicking_a_marker_shows_its_label(page):
