@@ -298,8 +298,9 @@ class PendantApp:
         self._show_program(change.program)
 
     def _show_program(self, program: Program) -> None:
-        title = f"pendant · {self.robot.name} · {self.document.name}"
-        self.title.content = page_title_html(title)
+        title = page_title_html(f"pendant · {self.robot.name} · {self.document.name}")
+        if self.title.content != title:
+            self.title.content = title
         if self.document.name != self._shown_name:
             self._shown_name = self.document.name
             self.scene.select_point(None)
