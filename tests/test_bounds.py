@@ -347,7 +347,7 @@ def test_run_writes_a_day_long_wait_in_a_few_rows(tmp_path, capsys):
 def test_the_controller_previews_a_day_long_wait_in_little_memory(ur5):
     from pendant.cell import Controller
 
-    c = Controller(ur5, parse_program(PROGRAM))
+    c = Controller(ur5, parse_program(PROGRAM), enabling_switch=False)
     tracemalloc.start()
     try:
         plan = c.plan_preview()
@@ -358,7 +358,7 @@ def test_the_controller_previews_a_day_long_wait_in_little_memory(ur5):
     assert plan.ok and plan.cycle_time == pytest.approx(86_000.0, abs=1)
     assert peak < 20e6 and len(drawn) < 100
     # a WAIT beyond the limit is a finding of the preview, not a plan
-    c2 = Controller(ur5, parse_program("ROBOT ur5\nWAIT 100000s\n"))
+    c2 = Controller(ur5, parse_program("ROBOT ur5\nWAIT 100000s\n"), enabling_switch=False)
     plan = c2.plan_preview()
     assert [(f.code, f.line, f.col) for f in plan.findings] == [("unit", 2, 6)]
 

@@ -302,7 +302,7 @@ def test_the_issue_program_is_unreachable_at_its_target(ur5):
 
 
 def test_a_gizmo_drag_to_1e300_m_is_refused_and_nothing_moves(ur5):
-    c = Controller(ur5, parse_program("ROBOT ur5\n"))
+    c = Controller(ur5, parse_program("ROBOT ur5\n"), enabling_switch=False)
     q0 = c.q.copy()
     T = ur5.fk(q0)
     T[:3, 3] = (1e300, 0.0, 0.3)

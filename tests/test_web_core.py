@@ -40,7 +40,7 @@ def store(programs):
 
 @pytest.fixture
 def controller(ur5):
-    return Controller(ur5, parse_program(PROGRAM))
+    return Controller(ur5, parse_program(PROGRAM), enabling_switch=False)
 
 
 def test_headless_modules_do_not_import_viser():
@@ -334,7 +334,7 @@ def test_cartesian_increment_reaches_its_goal(controller, ur5):
 
 def test_jogging_out_of_a_singularity_and_off_a_joint_limit(ur5):
     q = np.radians([0, -90, 90, -90, 0, 0])  # wrist singularity: axes 4 and 6 aligned
-    c = Controller(ur5, parse_program(PROGRAM))
+    c = Controller(ur5, parse_program(PROGRAM), enabling_switch=False)
     c._q = q.copy()
     assert c.tick(0.02).severity == "danger"
     c.jog_hold("X", 1, "base")  # Cartesian jog still moves (damped near the singularity)
@@ -432,7 +432,7 @@ def test_goto_plays_a_ptp_at_jog_speed(controller, ur5):
 
 
 def test_loop_thread_survives_a_failing_listener(ur5):
-    c = Controller(ur5, parse_program(PROGRAM))
+    c = Controller(ur5, parse_program(PROGRAM), enabling_switch=False)
     notices = []
     c.on_notice(notices.append)
     calls = {"n": 0}

@@ -15,6 +15,14 @@ What moves the robot, in order of precedence on each tick of the loop:
    or by an increment), by resolved-rate control;
 4. a joint target (sliders, +/- buttons, the TCP gizmo through IK).
 
+In T1 the robot moves only while a hold-to-run control is held, as with a pendant's enabling
+switch: the program, a Go to, a joint jog and a Cartesian increment advance only while the
+*enabling switch* is held (:meth:`Controller.enable_hold` ticks, a deadman like the held
+Cartesian jog's); a held Cartesian jog button is itself a hold-to-run control. A request made
+while the switch is not held waits for it; when the switch is released (or its ticks stop,
+or the browser holding it goes), a running program pauses and every other motion stops, at
+the next tick; each needs a new request (Continue, a new jog, Go to) to move again.
+
 Nothing here imports viser: the loop hands a :class:`Snapshot` to its listeners, which the
 web app renders.
 """
@@ -48,7 +56,15 @@ from .jogging import (
     step_toward,
 )
 
-__all__ = ["Controller", "Snapshot", "Notice", "MODES", "MODE_DESCRIPTIONS", "Severity"]
+__all__ = [
+    "Controller",
+    "Snapshot",
+    "Notice",
+    "MODES",
+    "MODE_DESCRIPTIONS",
+    "Severity",
+    "ENABLE_TIMEOUT",
+]
 
 MODES = ("T1", "T2", "AUT")
 """Operating modes: manual reduced speed, manual high speed, automatic."""
@@ -61,6 +77,9 @@ Severity = Literal["ok", "warning", "danger"]
 Activity = Literal["idle", "jog", "goto", "program"]
 
 _HOLD_TIMEOUT = 0.3  # [s] a held jog stops when no hold tick came for this long (deadman)
+ENABLE_TIMEOUT = 0.3
+"""[s] The enabling switch counts as released when no hold tick came for this long (the
+browser sends one every 0.1 s while it is held, and a release at once)."""
 _RELEASE_GUARD = 0.12  # [s] hold ticks arriving this soon after a release are stale
 _WINDUP_POSITION = 0.005  # [m] desired pose kept this close to the actual one
 _WINDUP_ROTATION = math.radians(3.0)  # [rad]
@@ -92,6 +111,10 @@ class Snapshot:
     """TCP speed over the last tick [m/s]."""
     moved: bool
     """True when q changed during this tick."""
+    waiting: bool = False
+    """True when a motion was requested but waits for the enabling switch (T1)."""
+    enabled: bool = False
+    """True while the enabling switch is held."""
 
 
 @dataclass(frozen=True)
@@ -141,6 +164,10 @@ class Controller:
         warning_sigma: sigma_min under which the singularity overlay turns amber.
         danger_sigma: ... and red (default: the planner's singularity threshold, so the
             overlay agrees with the check's findings).
+        clock: Monotonic time [s] of the deadmen (held jog, enabling switch) and of the
+            wall-clock ticks; tests inject their own.
+        enabling_switch: In T1, move only while the enabling switch is held (the product;
+            tests of other features may turn it off).
     """
 
     def __init__(
@@ -152,6 +179,8 @@ class Controller:
         speeds: JogSpeeds | None = None,
         warning_sigma: float = 0.05,
         danger_sigma: float | None = None,
+        clock: Callable[[], float] = time.monotonic,
+        enabling_switch: bool = True,
     ):
         self._loaded = robot
         self._robot = tool_of(program, robot)[0]
@@ -161,6 +190,9 @@ class Controller:
             MotionOptions().singularity_threshold if danger_sigma is None else danger_sigma
         )
         self.warning_sigma = max(warning_sigma, self.danger_sigma)
+        self._clock = clock
+        self.enabling_switch = enabling_switch
+        """In T1, motion needs the enabling switch held."""
         self._lock = threading.RLock()
         self._q = robot.home.copy()
         self._mode = "T1"
@@ -174,6 +206,11 @@ class Controller:
         self._cart: _CartesianJog | None = None
         self._goto: _Goto | None = None
         self._released: dict[tuple, float] = {}
+        self._enable_live = False
+        self._enable_until = -math.inf
+        self._enable_holder: object = None
+        self._enable_released: dict[object, float] = {}
+        self._waiting = False
         self._last_plan: ProgramPlan | None = None
         self._snapshot_listeners: list[Callable[[Snapshot], None]] = []
         self._event_listeners: list[Callable[[Event], None]] = []
@@ -185,7 +222,7 @@ class Controller:
         self._seq = 0
         self._severity: Severity = "ok"
         self._p_prev = self._robot.fk(self._q)[:3, 3]
-        self._last_tick = time.monotonic()
+        self._last_tick = self._clock()
         self._idle_until = self._last_tick
         self._was_active = False
         self.last_snapshot = self._make_snapshot(self._q, 0.0, "idle", moved=True)
@@ -206,11 +243,27 @@ class Controller:
             self._thread = None
 
     def _active(self) -> bool:
+        if self._needs_enable() and not self._enable_live:
+            # waiting for the enabling switch: nothing to tick for (a hold tick wakes the
+            # loop), except a held Cartesian jog, its own hold-to-run control
+            return self._cart is not None and self._cart.twist is not None
         return (
             self._interp.state in ("running", "stepping")
             or self._goto is not None
             or self._cart is not None
             or self._joint_target is not None
+        )
+
+    def _needs_enable(self) -> bool:
+        return self.enabling_switch and self._mode == "T1"
+
+    def _enable_pending(self) -> bool:
+        """A motion that needs the enabling switch is requested (caller holds the lock)."""
+        return (
+            self._interp.state in ("running", "stepping")
+            or self._goto is not None
+            or self._joint_target is not None
+            or (self._cart is not None and self._cart.twist is None)
         )
 
     def _run(self) -> None:
@@ -242,7 +295,7 @@ class Controller:
         """A motion request was accepted (caller holds the lock): if the robot was idle, the
         motion's clock starts now, not at the last idle tick."""
         if not self._was_active:
-            self._idle_until = time.monotonic()
+            self._idle_until = self._clock()
 
     def tick(self, dt: float | None = None) -> Snapshot:
         """Advance everything that moves by `dt` [s] (None: the wall-clock time since the
@@ -250,11 +303,13 @@ class Controller:
         directly (without :meth:`start`) to step deterministically."""
         with self._tick_lock:
             with self._lock:
-                now = time.monotonic()
+                now = self._clock()
                 if dt is None:
                     dt = min(now - max(self._last_tick, self._idle_until), 0.1)
                 self._last_tick = now
                 q0 = self._q
+                if self._enable_live and now > self._enable_until:
+                    self._lapse("no hold tick came (connection lost?)")
                 activity, q = self._step(dt, now)
                 self._q = q
                 moved = bool(np.any(q != q0))
@@ -268,10 +323,18 @@ class Controller:
 
     def _step(self, dt: float, now: float) -> tuple[Activity, np.ndarray]:
         interp = self._interp
+        hold = self._needs_enable() and not self._enable_live
+        self._waiting = hold and self._enable_pending()
         if interp.state in ("running", "stepping"):
-            return "program", interp.advance(dt)
+            return "program", (self._q if hold else interp.advance(dt))
         if interp.state == "paused":
             return "program", self._q
+        if hold and (
+            self._goto is not None
+            or self._joint_target is not None
+            or (self._cart is not None and self._cart.twist is None)
+        ):
+            return ("goto" if self._goto is not None else "jog"), self._q
         if self._goto is not None:
             g = self._goto
             g.t += dt
@@ -374,6 +437,8 @@ class Controller:
             interp.time,
             speed,
             moved,
+            self._waiting,
+            self._enable_live,
         )
 
     # ------------------------------------------------------------ listeners
@@ -610,11 +675,78 @@ class Controller:
         self.set_joint_target(q)
         return q
 
+    # ------------------------------------------------------------ enabling switch
+    @property
+    def enabled(self) -> bool:
+        """True while the enabling switch is held (its deadman has not run out)."""
+        with self._lock:
+            return self._enable_live and self._clock() <= self._enable_until
+
+    @property
+    def needs_enable(self) -> bool:
+        """True when motion needs the enabling switch held (T1)."""
+        return self._needs_enable()
+
+    def enable_hold(self, holder: object = None) -> None:
+        """One hold tick of the enabling switch from `holder` (a browser): motion may advance
+        for :data:`ENABLE_TIMEOUT` more seconds. Ticks that arrive just after that holder's
+        release are stale and ignored."""
+        now = self._clock()
+        with self._lock:
+            if now - self._enable_released.get(holder, -math.inf) < _RELEASE_GUARD:
+                return
+            if not self._enable_live:
+                self._starting()  # motion waiting for the switch starts its clock now
+                self._enable_live = True
+            self._enable_holder = holder
+            self._enable_until = now + ENABLE_TIMEOUT
+        self.wake()
+
+    def enable_release(self, holder: object = None) -> None:
+        """The enabling switch was released: a running program pauses, other motion stops."""
+        with self._lock:
+            self._enable_released[holder] = self._clock()
+            if self._enable_live:
+                self._lapse("released")
+        self.wake()
+
+    def holder_gone(self, holder: object) -> None:
+        """`holder` (a browser) disconnected: if it held the enabling switch, release it."""
+        with self._lock:
+            self._enable_released.pop(holder, None)
+            if self._enable_live and self._enable_holder == holder:
+                self._lapse("the browser holding it disconnected")
+        self.wake()
+
+    def _lapse(self, why: str) -> None:
+        """The enabling switch is no longer held (caller holds the lock)."""
+        self._enable_live = False
+        self._enable_until = -math.inf
+        self._enable_holder = None
+        if not self._needs_enable():
+            return
+        if self._interp.state in ("running", "stepping"):
+            self._interp.pause()
+            self._notify(
+                "warning",
+                "Program paused",
+                f"enabling switch {why}: hold Enable and press Continue to go on",
+            )
+        stopped = self._goto is not None or self._joint_target is not None
+        stopped = stopped or (self._cart is not None and self._cart.twist is None)
+        if self._goto is not None:
+            self._goto = None
+        if stopped:
+            self._joint_target = None
+            if self._cart is not None and self._cart.twist is None:
+                self._cart = None
+            self._notify("info", "Stopped", f"enabling switch {why}")
+
     def jog_hold(self, axis: str, sign: int, frame: str) -> None:
         """One hold tick of a Cartesian jog button: move (or keep moving) along `axis`; the
         motion stops by itself when the ticks stop (a deadman)."""
         key = (axis, sign, frame)
-        now = time.monotonic()
+        now = self._clock()
         with self._lock:
             self._check_jog(f"Jog {axis}")
             if now - self._released.get(key, -math.inf) < _RELEASE_GUARD:
@@ -640,7 +772,7 @@ class Controller:
         """The Cartesian jog button was released: stop at once."""
         key = (axis, sign, frame)
         with self._lock:
-            self._released[key] = time.monotonic()
+            self._released[key] = self._clock()
             if self._cart is not None and self._cart.key == key:
                 self._cart = None
         self.wake()
@@ -667,7 +799,7 @@ class Controller:
                 T_goal=goal,
                 linear=lin,
                 angular=ang,
-                give_up_at=time.monotonic() + 2.0 * duration + 1.5,
+                give_up_at=self._clock() + 2.0 * duration + 1.5,
             )
         self.wake()
 

@@ -42,6 +42,7 @@ def running_app(
     text: str | None = None,
     run_loop: bool = True,
     token: str | None = None,
+    enabling_switch: bool = False,
 ) -> Iterator[PendantApp]:
     """A :class:`~pendant.web.PendantApp` (collision meshes) on a viser server bound to
     127.0.0.1 on a free port; closed and stopped on exit.
@@ -55,6 +56,8 @@ def running_app(
             ``app.controller.tick(dt)`` (deterministic).
         token: The access token browsers must present (as ``PENDANT_TOKEN`` sets it; on
             loopback too).
+        enabling_switch: T1 motion only while the enabling switch is held, as in the
+            product; off for the tests of other features (the switch has its own tests).
     """
     if text is not None:
         (Path(folder) / program_name).write_text(text, encoding="utf-8")
@@ -70,6 +73,7 @@ def running_app(
             run_loop=run_loop,
             token=token,
         )
+        app.controller.enabling_switch = enabling_switch
         app.settle()
         yield app
     finally:

@@ -1,0 +1,177 @@
+"""The T1 enabling switch, headless: the controller on an injected clock, stepped with
+``Controller.tick``. In T1 the program, Go to, joint jogs and Cartesian increments advance only
+while the switch is held; a release (or no tick for ENABLE_TIMEOUT, or the holder gone) pauses
+the program and stops every other motion at the next tick; T2 and AUT do not need it."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pendant.cell.controller import ENABLE_TIMEOUT, Controller
+from pendant.language import parse_program
+
+PROGRAM = """\
+ROBOT ur5
+POINT home = J(0, -90, 90, -90, -90, 0)
+POINT a = J(30, -80, 80, -90, -90, 0)
+PTP a v=100%
+PTP home v=100%
+"""
+DT = 0.02  # [s] one control period
+
+
+class Clock:
+    """A monotonic clock that moves only when told."""
+
+    def __init__(self):
+        self.t = 1000.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+@pytest.fixture
+def clock():
+    return Clock()
+
+
+@pytest.fixture
+def c(ur5, clock):
+    return Controller(ur5, parse_program(PROGRAM), period=DT, clock=clock)
+
+
+def tick(c: Controller, clock: Clock, n: int = 1):
+    """`n` control periods of the clock and the controller."""
+    snap = None
+    for _ in range(n):
+        clock.t += DT
+        snap = c.tick(DT)
+    return snap
+
+
+def hold(c: Controller, clock: Clock, n: int, holder="browser-1"):
+    """Hold the switch for `n` periods, a hold tick every 0.1 s as the browser sends them."""
+    snap = None
+    for k in range(n):
+        if k % 5 == 0:
+            c.enable_hold(holder)
+        snap = tick(c, clock)
+    return snap
+
+
+def test_in_t1_a_program_waits_for_the_switch_then_moves_and_pauses_on_release(c, clock):
+    notices = []
+    c.on_notice(notices.append)
+    q0 = c.q
+    c.run()
+    snap = tick(c, clock, 10)
+    assert np.array_equal(c.q, q0) and snap.waiting and snap.program_state == "running"
+    assert c.program_time == 0.0
+    snap = hold(c, clock, 10)
+    assert not np.array_equal(c.q, q0) and snap.enabled and not snap.waiting
+    assert c.program_time == pytest.approx(10 * DT)
+    c.enable_release("browser-1")
+    q1 = c.q
+    snap = tick(c, clock)  # the next tick: stopped, the program paused
+    assert np.array_equal(c.q, q1) and snap.program_state == "paused"
+    assert any("paused" in n.title.lower() for n in notices)
+    clock.t += 0.5  # pressed again, a moment later
+    hold(c, clock, 5)  # the switch alone does not resume it
+    assert c.enabled
+    assert np.array_equal(c.q, q1) and c.program_state == "paused"
+    c.run()  # Continue (while held): it goes on
+    hold(c, clock, 5)
+    assert c.program_state == "running" and not np.array_equal(c.q, q1)
+
+
+def test_without_hold_ticks_the_switch_lapses_within_one_period_after_the_timeout(c, clock):
+    c.run()
+    c.enable_hold("browser-1")
+    t_last = clock.t
+    moving_until = None
+    for _ in range(100):
+        q = c.q
+        tick(c, clock)
+        if not np.array_equal(c.q, q):
+            moving_until = clock.t
+    assert c.program_state == "paused"
+    assert ENABLE_TIMEOUT - DT <= moving_until - t_last <= ENABLE_TIMEOUT + DT
+
+
+def test_a_late_tick_after_the_release_does_not_enable_again(c, clock):
+    c.run()
+    hold(c, clock, 3)
+    c.enable_release("browser-1")
+    c.enable_hold("browser-1")  # sent before the release, handled after it
+    snap = tick(c, clock)
+    assert not snap.enabled and c.program_state == "paused"
+    clock.t += 0.5  # a new press, later: enables again
+    c.enable_hold("browser-1")
+    assert c.enabled
+
+
+def test_the_holder_disconnecting_releases_the_switch(c, clock):
+    c.run()
+    hold(c, clock, 3)
+    c.holder_gone("browser-2")  # another browser: the switch stays held
+    assert c.enabled
+    c.holder_gone("browser-1")
+    q = c.q
+    tick(c, clock)
+    assert np.array_equal(c.q, q) and c.program_state == "paused"
+
+
+@pytest.mark.parametrize("motion", ["joint", "goto", "increment"])
+def test_manual_motion_waits_for_the_switch_and_stops_on_release(c, clock, ur5, motion):
+    q0 = c.q
+    if motion == "joint":
+        c.set_joint(0, math.radians(20))
+    elif motion == "goto":
+        c.goto(np.radians([30, -80, 80, -90, -90, 0]), "a")
+    else:
+        c.jog_increment("Z", 1, "base", distance=0.05, angle=0.0)
+    snap = tick(c, clock, 5)
+    assert np.array_equal(c.q, q0) and snap.waiting
+    hold(c, clock, 10)
+    q1 = c.q
+    assert not np.array_equal(q1, q0)
+    c.enable_release("browser-1")
+    tick(c, clock)
+    q2 = c.q
+    clock.t += 0.5
+    hold(c, clock, 10)  # held again: the stopped motion does not come back by itself
+    assert np.array_equal(c.q, q2)
+    assert c.joint_target is None and not c.goto_active
+    assert np.max(np.abs(q2 - q1)) < 0.05  # at most one period's motion after the release
+
+
+def test_a_held_cartesian_jog_is_its_own_hold_to_run_control(c, clock, ur5):
+    p0 = ur5.fk(c.q)[:3, 3]
+    for _ in range(10):
+        c.jog_hold("Z", 1, "base")
+        tick(c, clock)
+    assert ur5.fk(c.q)[2, 3] > p0[2] + 0.01
+    clock.t += 0.5  # no tick: the jog's own deadman stops it
+    q = c.q
+    tick(c, clock, 3)
+    assert np.array_equal(c.q, q)
+
+
+@pytest.mark.parametrize("mode", ["T2", "AUT"])
+def test_t2_and_aut_need_no_switch(c, clock, mode):
+    c.set_mode(mode)
+    q0 = c.q
+    c.run()
+    snap = tick(c, clock, 10)
+    assert not np.array_equal(c.q, q0) and not snap.waiting
+
+
+def test_the_switch_held_before_the_request_lets_it_move_at_once(c, clock):
+    c.enable_hold("browser-1")
+    c.set_joint(0, math.radians(5))
+    q0 = c.q
+    tick(c, clock)
+    assert not np.array_equal(c.q, q0)
