@@ -80,7 +80,8 @@ def hold(button, ticks=1):
 # ---------------------------------------------------------------- layout
 def test_layout_tabs_units_and_protections(app, ur5):
     labels = [s.label for s in app.jog.sliders]
-    assert labels == [f"{n} [deg]" for n in ur5.joint_names]
+    assert labels == [f"J{i} [deg]" for i in range(1, 7)]
+    assert all(n in s.hint for n, s in zip(ur5.joint_names, app.jog.sliders, strict=True))
     assert app.jog.sliders[2].min == pytest.approx(-180) and app.jog.sliders[2].max == 180
     assert set(app.protections) == {"share-url", "origin", "values-only", "upload-size"}
     assert "T1" in app.status.mode_html.content and "250 mm/s" in app.status.mode_html.content

@@ -175,3 +175,50 @@ def test_the_switch_held_before_the_request_lets_it_move_at_once(c, clock):
     q0 = c.q
     tick(c, clock)
     assert not np.array_equal(c.q, q0)
+
+
+# ---------------------------------------------------------------- the pendant's controls
+def _hold(button):
+    """What a browser sends while a button is held: one hold tick."""
+    from viser import GuiEvent
+
+    for cbs in button._impl.hold_cbs_from_freq.values():
+        for cb in cbs:
+            cb(GuiEvent(client=None, client_id=None, target=button))
+
+
+def test_the_enable_button_is_the_switch_shown_in_t1_only(programs, ur5):
+    from tests.support.app import running_app
+
+    (programs / "demo.pnd").write_text(PROGRAM, encoding="utf-8")
+    with running_app(programs, ur5, "demo.pnd", run_loop=False, enabling_switch=True) as app:
+        c, enable = app.controller, app.status.enable
+        assert enable.visible and enable.label == "Enable"
+        app.program.run.value = True  # Run, without the switch
+        snap = c.tick(DT)
+        assert snap.waiting and np.array_equal(c.q, ur5.home)
+        app.status.update(snap, force=True)
+        assert "HOLD ENABLE TO MOVE" in app.status.mode_html.content
+        _hold(enable)
+        for _ in range(3):
+            snap = c.tick(DT)
+        assert snap.enabled and not np.array_equal(c.q, ur5.home)
+        enable.value = True  # the click a release sends
+        assert c.tick(DT).program_state == "paused"
+        c.stop()
+        app.status.mode.value = "T2"
+        app.status.update(c.tick(DT), force=True)
+        assert not enable.visible
+
+
+def test_the_sliders_step_by_the_increment(programs, ur5):
+    from tests.support.app import running_app
+
+    with running_app(programs, ur5, "demo.pnd", run_loop=False) as app:
+        jog = app.jog
+        assert all(s.step == 1.0 for s in jog.sliders)  # the default increment, 1 mm | 1°
+        jog.increment.value = "10 mm | 10°"
+        assert all(s.step == 10.0 for s in jog.sliders)
+        jog.increment.value = "0.1 mm | 0.1°"
+        assert all(s.step == 0.1 for s in jog.sliders)
+        assert all(s.precision >= 1 for s in jog.sliders)

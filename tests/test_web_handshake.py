@@ -48,13 +48,13 @@ def attack(app, **client) -> list:
     (c,) = connect_clients(app, **client)
     uuids = {
         label: c.gui(label)["uuid"]
-        for label in ("shoulder_pan_joint [deg]", "Point name", "Teach point", "Z +", "Run")
+        for label in ("J1 [deg]", "Point name", "Teach point", "Z +", "Run")
     }
     c.close()
     wait_until(lambda: len(app.server.get_clients()) == 0)
     return [
         camera_message(),
-        _messages.GuiUpdateMessage(uuids["shoulder_pan_joint [deg]"], {"value": 40.0}),
+        _messages.GuiUpdateMessage(uuids["J1 [deg]"], {"value": 40.0}),
         _messages.GuiUpdateMessage(uuids["Point name"], {"value": "evil"}),
         _messages.GuiUpdateMessage(uuids["Teach point"], {"value": True}),
         _messages.GuiButtonHoldMessage(uuids["Z +"], 20.0),
@@ -180,7 +180,7 @@ def test_without_the_right_token_no_websocket_is_accepted(token_app, capfd):
         c = RawClient(port, origin=own, **kwargs)
         try:
             wait_until(lambda: len(app.server.get_clients()) == 1)
-            c.set_value(c.gui("shoulder_pan_joint [deg]")["uuid"], 5.0)
+            c.set_value(c.gui("J1 [deg]")["uuid"], 5.0)
             wait_until(lambda: math.degrees(app.controller.q[0]) > 4.9)
             app.controller.stop()
         finally:

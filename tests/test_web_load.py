@@ -75,7 +75,7 @@ def file_text(app) -> str:
 # ---------------------------------------------------------------- forged values
 def test_values_of_the_wrong_type_are_refused_before_another_browser_sees_them(app, pair):
     a, b = pair
-    elbow = a.gui("elbow_joint [deg]")["uuid"]
+    elbow = a.gui("J3 [deg]")["uuid"]
     speed = a.gui("Jog speed [%]")["uuid"]
     mode = a.gui("Mode")["uuid"]
     name = a.gui("Point name")["uuid"]
@@ -101,7 +101,7 @@ def test_values_of_the_wrong_type_are_refused_before_another_browser_sees_them(a
     assert app.teach.name.value == "p1" and app.controller.program_state == "idle"
     assert refusals(b) == [] and not a.closed.is_set()
     text = " ".join(refusals(a))
-    assert "elbow_joint [deg]" in text and "Mode" in text and "Point name" in text
+    assert "J3 [deg]" in text and "Mode" in text and "Point name" in text
 
 
 def test_huge_values_are_dropped_before_they_are_stored_or_sent_to_others(app, pair):
@@ -157,7 +157,7 @@ def test_invalid_frames_drop_only_that_connection(app, pair):
     # the others never noticed, and the server still takes new browsers
     assert not a.closed.is_set() and not b.closed.is_set() and refusals(b) == []
     n = len(b.messages)
-    a.set_value(a.gui("shoulder_pan_joint [deg]")["uuid"], 5.0)
+    a.set_value(a.gui("J1 [deg]")["uuid"], 5.0)
     b.wait_for(lambda m: m.get("type") == "SetOrientationMessage", start=n)
     (late,) = connect_clients(app, 1)
     late.gui("Teach point")
@@ -226,7 +226,7 @@ def test_clicks_on_disabled_or_hidden_controls_are_refused(app, pair):
     a.set_value(a.gui("File name")["uuid"], "fresh")
     a.set_value(a.gui("Rename to")["uuid"], "renamed")
     a.set_value(a.gui("Mode")["uuid"], "T2")
-    a.set_value(a.gui("wrist_1_joint [deg]")["uuid"], -60.0)
+    a.set_value(a.gui("J4 [deg]")["uuid"], -60.0)
     for label in ("Save text", "Create", "Delete", "Rename", "Go to", "Step", "Run"):
         a.set_value(press[label], True)
     a.set_value(a.gui("J1 −/+")["uuid"], "+")  # hidden while the program runs
@@ -246,7 +246,7 @@ def test_another_browsers_dialog_cannot_be_confirmed(app, pair):
     a, b = pair
     before = file_text(app)
     b.set_value(b.gui("Point name")["uuid"], "home")
-    b.set_value(b.gui("wrist_3_joint [deg]")["uuid"], 30.0)
+    b.set_value(b.gui("J6 [deg]")["uuid"], 30.0)
     wait_until(lambda: app.controller.joint_target is None and app.controller.q[5] > 0.5)
     b.set_value(b.gui("Teach point")["uuid"], True)  # an existing name: asks b to confirm
     confirm = b.gui("Touch up home")["uuid"]
@@ -348,7 +348,7 @@ def allowed_refusals(role: str, ur5) -> set[str] | None:
     input (None: any, for the garbage client)."""
     return {
         "probe": {"shoulder_pan_joint"},
-        "joints": set(ur5.joint_names[1:]) | {f"{n} [deg]" for n in ur5.joint_names[1:]},
+        "joints": set(ur5.joint_names[1:]) | {f"J{i} [deg]" for i in range(2, 7)},
         "cartesian": {"Jog Z"},
         "teacher": {"Point name", "Teach point", "Touch up"},
         "runner": {"Run", "Step", "Pause"},

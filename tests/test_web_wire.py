@@ -33,7 +33,7 @@ def client(app):
 
 
 def test_out_of_range_nan_and_extra_attributes_are_not_trusted(app, client, ur5):
-    elbow = client.gui("elbow_joint [deg]")["uuid"]
+    elbow = client.gui("J3 [deg]")["uuid"]
     client.set_value(elbow, 720.0)  # the slider's max is 180
     wait_until(lambda: app.controller.joint_target is not None)
     assert app.controller.joint_target[2] == pytest.approx(ur5.upper_limits[2])
@@ -113,10 +113,10 @@ def test_every_browser_sees_the_singularity_overlay(app, client):
         banner = [
             m
             for m in client.messages
-            if m.get("type") == "GuiHtmlMessage" and "pendant-mode" not in m["props"]["content"]
-        ][0]["uuid"]
+            if m.get("type") == "GuiHtmlMessage" and m["props"]["content"] == ""
+        ][0]["uuid"]  # the first empty one: the banner, under the mode indicator
         client.set_value(client.gui("Jog speed [%]")["uuid"], 100.0)
-        client.set_value(client.gui("wrist_2_joint [deg]")["uuid"], 0.0)
+        client.set_value(client.gui("J5 [deg]")["uuid"], 0.0)
         for c in (client, other):
             c.wait_for(
                 lambda m: (
@@ -147,7 +147,7 @@ def test_every_browser_sees_the_singularity_overlay(app, client):
         finally:
             late.close()
         n = len(other.messages)
-        client.set_value(client.gui("wrist_2_joint [deg]")["uuid"], -60.0)
+        client.set_value(client.gui("J5 [deg]")["uuid"], -60.0)
         other.wait_for(
             lambda m: (
                 m.get("type") == "SetSceneNodeVisibilityMessage"
@@ -164,7 +164,7 @@ def test_every_browser_sees_the_singularity_overlay(app, client):
 def test_a_slider_stream_is_followed_without_backlog(app, client):
     """20 values a second, as a browser sends while a slider is dragged: the robot follows
     and settles on the last value shortly after the last message (no queue to drain)."""
-    uuid = client.gui("shoulder_pan_joint [deg]")["uuid"]
+    uuid = client.gui("J1 [deg]")["uuid"]
     client.set_value(client.gui("Jog speed [%]")["uuid"], 100.0)
     time.sleep(0.2)
     values = np.linspace(0.5, 10.0, 20)  # 10 deg/s of drag

@@ -42,6 +42,7 @@ from ..motion import Trajectory
 from .address import free_port
 from .callbacks import Ui
 from .panels.jog import JogPanel
+from .panels.layout import KEY_GUARD, STYLE, marker
 from .panels.plots import PlotsPanel
 from .panels.program import ProgramPanel
 from .panels.status import StatusPanel
@@ -105,6 +106,8 @@ class PendantApp:
         self.controller = session.controller
         self.scene = SceneView(server, robot, geometry=geometry)
         gui, ui = server.gui, self.ui
+        # the compact layout (a style sheet), the key guard, and the mark of the top rows
+        gui.add_html(STYLE + KEY_GUARD + marker("top"))
         self.status = StatusPanel(
             gui,
             ui,
@@ -146,6 +149,8 @@ class PendantApp:
         """Scene updates of the robot so far (the benchmark counts them)."""
 
         self.scene.gizmo.on_update(self._gizmo_event)
+        # a browser that goes while holding the enabling switch releases it
+        server.on_client_disconnect(lambda client: self.controller.holder_gone(client.client_id))
         session.on_program_change(self._program_changed)
         session.on_files_change(lambda names: self.ui.guard(self.program.show_files))
         self.controller.on_snapshot(self._render)
@@ -214,6 +219,8 @@ class PendantApp:
                 snap.line,
                 self.controller.goto_active,
                 self.controller.jog_refusal(),
+                snap.waiting,
+                snap.enabled,
             )
             changed = snap.severity != self._shown_severity
             if snap.moved and snap.severity != "ok":

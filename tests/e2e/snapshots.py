@@ -77,7 +77,7 @@ def main(argv=None) -> int:
                 page.screenshot(path=str(out / "pendant.png"))
                 page.get_by_role("button", name="STOP", exact=True).click()
                 open_tab(page, "Jog")
-                box = row(page, "wrist_2_joint [deg]").locator("input.mantine-NumberInput-input")
+                box = row(page, "J5 [deg]").locator("input.mantine-NumberInput-input")
                 box.fill("-3")
                 page.locator("#pendant-singularity").wait_for(timeout=30_000)
                 page.wait_for_function(

@@ -119,12 +119,12 @@ def test_jog_a_joint_with_plus_and_the_keyboard(page):
     plus = row(page, "J1 −/+").get_by_role("button", name="+")
     for _ in range(3):
         click_and_let_it_through(page, plus)  # +1 deg each (the default increment)
-    wait_slider(page, "shoulder_pan_joint [deg]", 3.0)
-    thumb = row(page, "shoulder_pan_joint [deg]").get_by_role("slider")
+    wait_slider(page, "J1 [deg]", 3.0)
+    thumb = row(page, "J1 [deg]").get_by_role("slider")
     thumb.focus()
     for _ in range(5):
         page.keyboard.press("ArrowRight")  # +0.1 deg each
-    wait_slider(page, "shoulder_pan_joint [deg]", 3.5)
+    wait_slider(page, "J1 [deg]", 3.5)
     page.wait_for_function(
         "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
         timeout=TIMEOUT,
@@ -164,7 +164,7 @@ def test_a_singularity_shows_the_overlay_in_every_browser(page, server, chromium
     second = open_pendant(chromium, server.url)  # another operator's browser
     try:
         open_tab(page, "Jog")
-        box = row(page, "wrist_2_joint [deg]").locator("input.mantine-NumberInput-input")
+        box = row(page, "J5 [deg]").locator("input.mantine-NumberInput-input")
         box.fill("0")  # axes 4 and 6 aligned: the UR's wrist singularity
         for p in (page, second):
             banner = p.locator("#pendant-singularity")

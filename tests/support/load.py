@@ -730,7 +730,7 @@ class Load:
         elif r == 6:
             send(RawClient.send, _messages.ShareUrlRequest())
         elif r == 7:  # a forged option
-            label = ["Mode", "Frame", "Cartesian jog", "Increment"][int(rng.integers(4))]
+            label = ["Mode", "Frame", "Jog", "Increment"][int(rng.integers(4))]
             send(RawClient.set_value, c.gui(label)["uuid"], "../forged")
         else:  # a step group hidden while a program runs, with a forged value
             send(RawClient.set_value, c.gui(f"J2 {_MINUS}/+")["uuid"], "++")

@@ -6,14 +6,15 @@ from __future__ import annotations
 import numpy as np
 import viser
 
-from ...cell import JOG_AXES, Controller, Snapshot
+from ...cell import Controller, Snapshot
 from ...cell.validate import choice, clamp, finite
 from ...errors import Refused
 from ...kinematics import Robot
 from ...units import joint_scale, joint_unit, mm, radians
 from ..callbacks import Ui
+from .layout import marker
 
-__all__ = ["JogPanel", "INCREMENTS", "CARTESIAN_MODES", "FRAMES"]
+__all__ = ["JogPanel", "INCREMENTS", "CARTESIAN_MODES", "FRAMES", "joint_label"]
 
 INCREMENTS = {"0.1 mm | 0.1°": 0.1, "1 mm | 1°": 1.0, "5 mm | 5°": 5.0, "10 mm | 10°": 10.0}
 """Step of the -/+ buttons and of Cartesian increments, in mm (or deg)."""
@@ -22,6 +23,11 @@ FRAMES = ("Base", "Tool")
 _AXIS_COLORS = {"X": "red", "Y": "green", "Z": "blue", "A": "gray", "B": "gray", "C": "gray"}
 _HOLD_HZ = 20.0
 _MINUS, _PLUS = "−", "+"
+
+
+def joint_label(index: int, unit: str) -> str:
+    """The label of joint `index` (from 0): short, one row (the URDF name is in its hint)."""
+    return f"J{index + 1} [{unit}]"
 
 
 class JogPanel:
@@ -58,29 +64,35 @@ class JogPanel:
         self.sliders: list = []
         self.steps: list = []
         q = np.asarray(c.q) * self.scale
+        step = self.increment_value()
         with gui.add_folder("Joints"):
+            gui.add_html(marker("joints"))
             for i, name in enumerate(robot.joint_names):
                 lo = float(robot.lower_limits[i] * self.scale[i])
                 hi = float(robot.upper_limits[i] * self.scale[i])
                 unit = joint_unit(bool(robot.revolute[i]))
                 slider = gui.add_slider(
-                    f"{name} [{unit}]",
+                    joint_label(i, unit),
                     round(lo, 2),
                     round(hi, 2),
-                    0.1,
+                    step,
                     float(clamp(round(q[i], 1), lo, hi)),
-                    hint=f"Joint {i + 1}: {lo:.1f} to {hi:.1f} {unit}",
+                    hint=f"Joint {i + 1}, {name}: {lo:.1f} to {hi:.1f} {unit}; the arrow keys "
+                    "step it by the increment",
                 )
-                step = gui.add_button_group(
+                if slider.precision < 1:
+                    slider.precision = 1
+                group = gui.add_button_group(
                     f"J{i + 1} {_MINUS}/{_PLUS}",
                     (_MINUS, _PLUS),
                     hint=f"Step joint {i + 1} ({name}) by the increment",
                 )
                 slider.on_update(ui.callback(self._slider_callback(i)))
-                step.on_click(ui.callback(self._step_callback(i)))
+                group.on_click(ui.callback(self._step_callback(i)))
                 self.sliders.append(slider)
-                self.steps.append(step)
+                self.steps.append(group)
         with gui.add_folder("Cartesian"):
+            gui.add_html(marker("cartesian"))
             self.frame = gui.add_dropdown(
                 "Frame",
                 FRAMES,
@@ -88,14 +100,15 @@ class JogPanel:
                 hint="Jog along the base axes or the tool's axes",
             )
             self.cart_mode = gui.add_dropdown(
-                "Cartesian jog",
+                "Jog",
                 CARTESIAN_MODES,
                 initial_value=CARTESIAN_MODES[0],
                 hint="Hold: moves while the button is held, stops when released. "
                 "Step: each click moves by one increment.",
             )
             self.cart_buttons: dict[tuple[str, int], viser.GuiButtonHandle] = {}
-            for axis in JOG_AXES:
+            # rows of the grid: X- X+ A- A+ / Y- Y+ B- B+ / Z- Z+ C- C+
+            for axis in ("X", "A", "Y", "B", "Z", "C"):
                 for sign in (-1, 1):
                     b = gui.add_button(
                         f"{axis} {_MINUS if sign < 0 else _PLUS}",
@@ -131,8 +144,17 @@ class JogPanel:
                 bad = handle.value
                 self.ui.show(handle, default)
                 raise Refused(handle.label, f"{bad!r} is not one of {', '.join(options)}")
+            if handle is self.increment:
+                self._slider_steps()
 
         return cb
+
+    def _slider_steps(self) -> None:
+        """The sliders step by the increment (their arrow keys, their drag)."""
+        step = self.increment_value()
+        for s in self.sliders:
+            if s.step != step:
+                s.step = step
 
     def increment_value(self) -> float:
         """The selected increment in mm (or deg)."""
@@ -169,7 +191,7 @@ class JogPanel:
         return choice(self.frame.value, FRAMES, "Frame").lower()
 
     def _hold_mode(self) -> bool:
-        return choice(self.cart_mode.value, CARTESIAN_MODES, "Cartesian jog") == CARTESIAN_MODES[0]
+        return choice(self.cart_mode.value, CARTESIAN_MODES, "Jog") == CARTESIAN_MODES[0]
 
     def _hold_callback(self, axis: str, sign: int):
         c = self.controller

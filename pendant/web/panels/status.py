@@ -14,19 +14,35 @@ from ...cell.validate import choice, clamp, finite
 from ...kinematics import Robot
 from ...units import T1_SPEED_LIMIT, pose_to_mm_deg
 from ..callbacks import Ui
+from .layout import marker
 
-__all__ = ["StatusPanel", "mode_badge_html", "banner_html"]
+__all__ = ["StatusPanel", "mode_badge_html", "banner_html", "ENABLE_HZ"]
+
+ENABLE_HZ = 10.0
+"""[Hz] Hold ticks of the enabling switch (the controller's deadman is 0.3 s: three ticks;
+the browser sends at most 20 GUI messages a second, for every control together)."""
 
 _MODE_STYLE = {"T1": ("#ffd43b", "#000"), "T2": ("#ff922b", "#000"), "AUT": ("#339af0", "#fff")}
 _SEVERITY_STYLE = {"warning": ("#ffb000", "#000"), "danger": ("#e03131", "#fff")}
 
 
 def mode_badge_html(
-    mode: str, activity: str, program_state: str, line: int | None, program_name: str
+    mode: str,
+    activity: str,
+    program_state: str,
+    line: int | None,
+    program_name: str,
+    *,
+    waiting: bool = False,
+    enabled: bool = False,
 ) -> str:
-    """The mode indicator: a coloured badge with the mode, and what the robot is doing."""
+    """The mode indicator: a coloured badge with the mode, and what the robot is doing (in
+    T1 also whether it waits for the enabling switch)."""
     bg, fg = _MODE_STYLE[mode]
-    if program_state in ("running", "stepping"):
+    if waiting:
+        what = f"{html.escape(program_name)} · line {line}" if line else activity.upper()
+        doing = f"✋ HOLD ENABLE TO MOVE ({what})"
+    elif program_state in ("running", "stepping"):
         doing = f"▶ RUNNING {html.escape(program_name)} · line {line}"
     elif program_state == "paused":
         doing = f"⏸ PAUSED {html.escape(program_name)} · line {line}"
@@ -36,6 +52,8 @@ def mode_badge_html(
         doing = "✥ JOGGING"
     else:
         doing = "● IDLE"
+    if enabled:
+        doing += " · <span style='color:#2b8a3e'>ENABLED</span>"
     return (
         '<div id="pendant-mode" style="margin:0 0.5em 0.4em;display:flex;align-items:center;'
         'gap:0.6em;font-family:system-ui,sans-serif">'
@@ -160,6 +178,21 @@ class StatusPanel:
             self.mode_html = gui.add_html(
                 mode_badge_html(c.mode, "idle", "idle", None, program_name())
             )
+            gui.add_html(marker("safety"))
+            self.enable = gui.add_button(
+                "Enable",
+                color="green",
+                icon=viser.Icon.HAND_FINGER,
+                hint="The enabling switch: in T1 the robot moves only while this is held "
+                "(release: it stops, a program pauses)",
+                visible=c.needs_enable,
+            )
+            self.stop = gui.add_button(
+                "STOP",
+                color="red",
+                icon=viser.Icon.HAND_STOP,
+                hint="Stop the program, a Go to or a jog at once",
+            )
             self.banner = gui.add_html("", visible=False)
         self.hud.float(x=-12, y=12, width=400)
         self.mode = gui.add_dropdown(
@@ -177,12 +210,6 @@ class StatusPanel:
             1,
             round(c.jog_override * 100),
             hint="Override of every manual motion (jog, Go to)",
-        )
-        self.stop = gui.add_button(
-            "STOP",
-            color="red",
-            icon=viser.Icon.HAND_STOP,
-            hint="Stop the program, a Go to or a jog at once",
         )
         self.readout = gui.add_html(readout_html(snap))
         self._shown = {}
@@ -210,12 +237,31 @@ class StatusPanel:
             c.stop()
             on_change()
 
+        @self.enable.on_hold(callback_hz=ENABLE_HZ)
+        @ui.callback
+        def _(event):
+            c.enable_hold(_holder(event))
+
+        @self.enable.on_click  # a click comes at the release
+        @ui.callback
+        def _(event):
+            c.enable_release(_holder(event))
+
     def update(self, snap: Snapshot, *, force: bool = False) -> None:
         """Show the snapshot (the caller throttles)."""
         badge = mode_badge_html(
-            snap.mode, snap.activity, snap.program_state, snap.line, self.program_name()
+            snap.mode,
+            snap.activity,
+            snap.program_state,
+            snap.line,
+            self.program_name(),
+            waiting=snap.waiting,
+            enabled=snap.enabled,
         )
         self._set(self.mode_html, "content", badge, force)
+        needs = self.controller.needs_enable
+        if self.enable.visible != needs:
+            self.enable.visible = needs
         if snap.severity == "ok":
             if self.banner.visible:
                 self.banner.visible = False
@@ -238,3 +284,9 @@ class StatusPanel:
         if force or self._shown.get(key) != value:
             self._shown[key] = value
             setattr(handle, prop, value)
+
+
+def _holder(event) -> object:
+    """Who holds the enabling switch: the browser (its client id)."""
+    client = getattr(event, "client", None)
+    return None if client is None else client.client_id
