@@ -77,9 +77,11 @@ Severity = Literal["ok", "warning", "danger"]
 Activity = Literal["idle", "jog", "goto", "program"]
 
 _HOLD_TIMEOUT = 0.3  # [s] a held jog stops when no hold tick came for this long (deadman)
-ENABLE_TIMEOUT = 0.3
-"""[s] The enabling switch counts as released when no hold tick came for this long (the
-browser sends one every 0.1 s while it is held, and a release at once)."""
+ENABLE_TIMEOUT = 1.0
+"""[s] The enabling switch counts as released when no hold tick came for this long. A release
+and a closed page stop the robot at once (the next tick); this deadman is for a browser that
+hangs while connected. The browser sends a tick every 0.1 s while the switch is held, but a
+page busy rendering (software WebGL) was seen to delay them by up to 0.75 s."""
 _RELEASE_GUARD = 0.12  # [s] hold ticks arriving this soon after a release are stale
 _WINDUP_POSITION = 0.005  # [m] desired pose kept this close to the actual one
 _WINDUP_ROTATION = math.radians(3.0)  # [rad]

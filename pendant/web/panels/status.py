@@ -19,8 +19,9 @@ from .layout import marker
 __all__ = ["StatusPanel", "mode_badge_html", "banner_html", "ENABLE_HZ"]
 
 ENABLE_HZ = 10.0
-"""[Hz] Hold ticks of the enabling switch (the controller's deadman is 0.3 s: three ticks;
-the browser sends at most 20 GUI messages a second, for every control together)."""
+"""[Hz] Hold ticks of the enabling switch (the controller's deadman,
+:data:`~pendant.cell.controller.ENABLE_TIMEOUT`, is ten of them; the browser sends at most 20
+GUI messages a second, for every control together)."""
 
 _MODE_STYLE = {"T1": ("#ffd43b", "#000"), "T2": ("#ff922b", "#000"), "AUT": ("#339af0", "#fff")}
 _SEVERITY_STYLE = {"warning": ("#ffb000", "#000"), "danger": ("#e03131", "#fff")}
