@@ -102,6 +102,21 @@ def click_and_let_it_through(page, button) -> None:
     page.evaluate("(ms) => new Promise((done) => setTimeout(done, ms))", GUI_THROTTLE + 10)
 
 
+def while_enabled(page, until: str, timeout=60_000) -> None:
+    """Hold Enable (T1's enabling switch) with the mouse until the page condition `until`
+    holds, then release it."""
+    b = page.get_by_role("button", name="Enable").bounding_box()
+    page.mouse.move(b["x"] + b["width"] / 2, b["y"] + b["height"] / 2)
+    page.mouse.down()
+    try:
+        page.wait_for_function(until, timeout=timeout, polling=POLL)
+    finally:
+        page.mouse.up()
+
+
+IDLE = "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')"
+
+
 # ---------------------------------------------------------------- the session
 def test_page_opens_with_the_mode_indicator(page, server, shots):
     assert server.ready_after < 10.0, "".join(server.output)
@@ -120,16 +135,18 @@ def test_jog_a_joint_with_plus_and_the_keyboard(page):
     for _ in range(3):
         click_and_let_it_through(page, plus)  # +1 deg each (the default increment)
     wait_slider(page, "J1 [deg]", 3.0)
+    row(page, "Increment").get_by_role("combobox").click()
+    page.get_by_role("option", name="0.1 mm | 0.1°").click()
+    page.evaluate("() => new Promise((done) => setTimeout(done, 500))")  # the new step
     thumb = row(page, "J1 [deg]").get_by_role("slider")
     thumb.focus()
     for _ in range(5):
-        page.keyboard.press("ArrowRight")  # +0.1 deg each
+        page.keyboard.press("ArrowRight")  # +0.1 deg each: the increment
     wait_slider(page, "J1 [deg]", 3.5)
-    page.wait_for_function(
-        "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
-        timeout=TIMEOUT,
-        polling=POLL,
-    )
+    # T1: the targets wait for the enabling switch
+    page.locator("#pendant-activity").get_by_text("HOLD ENABLE TO MOVE").wait_for(timeout=TIMEOUT)
+    while_enabled(page, IDLE)
+    wait_slider(page, "J1 [deg]", 3.5)
 
 
 def test_teach_a_point_into_the_program_file(page, server):
@@ -147,10 +164,8 @@ def test_teach_a_point_into_the_program_file(page, server):
 def test_run_the_program_to_its_end(page, shots):
     open_tab(page, "Program")
     page.get_by_role("button", name="Run").click()
-    page.wait_for_function(
-        "document.querySelector('#pendant-program-state')?.innerText.includes('done')",
-        timeout=60_000,
-        polling=POLL,
+    while_enabled(
+        page, "document.querySelector('#pendant-program-state')?.innerText.includes('done')"
     )
     cycle = page.locator("#pendant-cycle-time").inner_text()
     assert re.fullmatch(r"\d+\.\d\d s", cycle), cycle
@@ -166,6 +181,8 @@ def test_a_singularity_shows_the_overlay_in_every_browser(page, server, chromium
         open_tab(page, "Jog")
         box = row(page, "J5 [deg]").locator("input.mantine-NumberInput-input")
         box.fill("0")  # axes 4 and 6 aligned: the UR's wrist singularity
+        page.locator("#pendant-activity").get_by_text("HOLD ENABLE").wait_for(timeout=TIMEOUT)
+        while_enabled(page, IDLE)
         for p in (page, second):
             banner = p.locator("#pendant-singularity")
             banner.wait_for(timeout=TIMEOUT)
@@ -190,6 +207,8 @@ def test_a_singularity_shows_the_overlay_in_every_browser(page, server, chromium
         )
         page.screenshot(path=str(shots / "e2e_singularity.png"))
         box.fill("-60")  # away from it: the overlay clears everywhere
+        page.locator("#pendant-activity").get_by_text("HOLD ENABLE").wait_for(timeout=TIMEOUT)
+        while_enabled(page, IDLE)
         for p in (page, second):
             p.wait_for_function(
                 "!document.querySelector('#pendant-singularity')", timeout=TIMEOUT, polling=POLL

@@ -183,7 +183,9 @@ class JogPanel:
         def cb(event):
             g = self.steps[i]
             sign = {_MINUS: -1.0, _PLUS: 1.0}[choice(g.value, (_MINUS, _PLUS), g.label)]
-            c.jog_joint_by(i, sign * self.increment_value() / self.scale[i])
+            target = c.jog_joint_by(i, sign * self.increment_value() / self.scale[i])
+            # the slider shows the setpoint (in T1 it may wait for the enabling switch)
+            self.ui.show(self.sliders[i], round(float(target * self.scale[i]), 2) + 0.0)
 
         return cb
 

@@ -34,6 +34,8 @@ _J = _container("joints")
 _C = _container("cartesian")
 _T = _container("top")
 _S = _container("safety")
+_P = _container("program")
+_E = _container("teach")
 
 STYLE = f"""<style>
 div:has(> .pendant-layout) {{ display: none; }}
@@ -90,6 +92,33 @@ div:has(> .pendant-layout) {{ display: none; }}
 {_S} > div {{ grid-column: 1 / -1; }}
 {_S} > div:has(> button) {{ grid-column: auto; margin: 0 0.5rem !important; }}
 {_S} button {{ height: 2.6em !important; font-size: 1rem; font-weight: 800; }}
+/* the program: Run | Step | Pause | Stop, then Start at line | Program speed */
+{_P} {{
+  display: grid; grid-template-columns: repeat(8, minmax(0, 1fr)); column-gap: 0.3rem;
+}}
+{_P} > div {{ grid-column: 1 / -1; }}
+{_P} > div:nth-child(n+5):nth-child(-n+8) {{ grid-column: span 2; margin-inline: 0 !important; }}
+{_P} > div:nth-child(5) {{ margin-left: 0.5rem !important; }}
+{_P} > div:nth-child(8) {{ margin-right: 0.5rem !important; }}
+{_P} > div:nth-child(9) {{ grid-column: span 3; }}
+{_P} > div:nth-child(10) {{ grid-column: span 5; }}
+{_P} > div:nth-child(9) > div > div:first-child,
+{_P} > div:nth-child(10) > div > div:first-child {{
+  width: auto !important; padding-right: 0.4rem !important; white-space: nowrap;
+}}
+/* teaching: Point name | Teach point, Point | Go to, Rename to | Rename */
+{_E} {{
+  display: grid; grid-template-columns: minmax(0, 3fr) minmax(0, 2fr); column-gap: 0.3rem;
+  align-items: center;
+}}
+{_E} > div {{ grid-column: 1 / -1; }}
+{_E} > div:nth-child(2), {_E} > div:nth-child(5), {_E} > div:nth-child(7) {{ grid-column: 1; }}
+{_E} > div:nth-child(3), {_E} > div:nth-child(6), {_E} > div:nth-child(8) {{
+  grid-column: 2; margin-left: 0 !important;
+}}
+{_E} > div:nth-child(2) > div > div:first-child,
+{_E} > div:nth-child(5) > div > div:first-child,
+{_E} > div:nth-child(7) > div > div:first-child {{ width: 5.5em !important; }}
 </style>"""
 """The style sheet (an HTML ``<style>`` element for ``gui.add_html``)."""
 

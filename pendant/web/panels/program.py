@@ -20,6 +20,7 @@ from ...language import Program
 from ..callbacks import Ui
 from ..listing import render_findings_summary, render_listing
 from ..security import take_upload
+from .layout import marker
 
 __all__ = ["ProgramPanel"]
 
@@ -53,6 +54,7 @@ class ProgramPanel:
         self._on_change = on_change
         self._on_run_started = on_run_started
         gui = server.gui
+        gui.add_html(marker("program"))  # the first of the tab: its rows are a grid
         self.file = gui.add_dropdown(
             "Program file",
             self._file_options(),

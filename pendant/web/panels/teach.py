@@ -15,6 +15,7 @@ from ...errors import Refused
 from ...language import Program, format_point_line
 from ...units import format_values
 from ..callbacks import Ui
+from .layout import marker
 
 __all__ = ["TeachPanel"]
 
@@ -36,6 +37,7 @@ class TeachPanel:
         self.ui = ui
         self.session = session
         self.document = session.document
+        gui.add_html(marker("teach"))  # the first of the tab: its rows are a grid
         self.name = gui.add_text(
             "Point name",
             self.document.suggest_point_name(),
