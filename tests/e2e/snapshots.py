@@ -2,9 +2,11 @@
 
     python tests/e2e/snapshots.py [--out tests/snapshots]
 
-Writes ``pendant.png`` (the demo program running: path preview coloured by sigma_min, taught
-points, TCP trace, the listing with the current line) and ``pendant_singularity.png`` (the
-overlay at the UR5's wrist singularity). Uses Debian's chromium like the browser tests.
+Writes ``pendant.png`` (the demo program running in T1, Enable held: path preview coloured by
+sigma_min, taught points, TCP trace, the listing with the current line),
+``pendant_singularity.png`` (the overlay at the UR5's wrist singularity), and
+``pendant_1400x900.png`` / ``pendant_1024x768.png`` (the Jog tab at those window sizes). Uses
+Debian's chromium like the browser tests.
 Not collected by pytest (the file name does not start with test_).
 """
 
@@ -27,13 +29,31 @@ from tests.e2e.conftest import (  # noqa: E402
     PendantServer,
     open_pendant,
 )
-from tests.e2e.test_pendant_browser import open_tab, row  # noqa: E402
+from tests.e2e.test_pendant_browser import IDLE, open_tab, row, while_enabled  # noqa: E402
 
 
 def hide_software_rendering_notice(page) -> None:
     """viser's notice that WebGL runs in software: true here (headless), not for operators."""
     page.evaluate("""() => document.querySelectorAll('.mantine-Notification-root').forEach(
         n => { if (n.innerText.includes('Software WebGL')) n.style.display = 'none'; })""")
+
+
+def jog_to(page, box, value: str, selector: str, state: str) -> None:
+    """Type `value` in a joint's box and hold Enable until `selector` reaches `state` (again
+    when the switch lapsed: a page busy rendering in software may send no hold tick for a
+    second)."""
+    for _ in range(10):
+        box.fill(value)
+        time.sleep(0.5)
+        while_enabled(page, IDLE)
+        try:
+            page.locator(selector).wait_for(state=state, timeout=3_000)
+            return
+        except Exception:
+            box.fill("-45")  # away, then again
+            time.sleep(0.5)
+            while_enabled(page, IDLE)
+    raise RuntimeError(f"{selector} never became {state}")
 
 
 def main(argv=None) -> int:
@@ -65,21 +85,29 @@ def main(argv=None) -> int:
                 speed.fill("35")  # slow enough to catch it in the middle of the circle
                 time.sleep(0.5)
                 page.get_by_role("button", name="Run").click()
+                b = page.get_by_role("button", name="Enable").bounding_box()
+                page.mouse.move(b["x"] + b["width"] / 2, b["y"] + b["height"] / 2)
+                page.mouse.down()  # T1: the program moves while Enable is held
                 # into the circle (line 31 of the demo): the rectangle's trace is drawn
-                page.wait_for_function(
-                    "document.querySelector('#pendant-program-state')?.innerText"
-                    ".includes('line 31')",
-                    timeout=60_000,
-                    polling=POLL,
-                )
+                state = page.locator("#pendant-program-state")
+                deadline = time.monotonic() + 180
+                while "line 31" not in state.inner_text() and time.monotonic() < deadline:
+                    if "paused" in state.inner_text():
+                        # the page, busy rendering in software, sent no hold tick for a
+                        # second: the switch lapsed; press it again and continue
+                        page.mouse.up()
+                        page.get_by_role("button", name="Continue").click()
+                        page.mouse.move(b["x"] + b["width"] / 2, b["y"] + b["height"] / 2)
+                        page.mouse.down()
+                    time.sleep(0.2)
                 time.sleep(2.5)
                 hide_software_rendering_notice(page)
                 page.screenshot(path=str(out / "pendant.png"))
+                page.mouse.up()
                 page.get_by_role("button", name="STOP", exact=True).click()
                 open_tab(page, "Jog")
                 box = row(page, "J5 [deg]").locator("input.mantine-NumberInput-input")
-                box.fill("-3")
-                page.locator("#pendant-singularity").wait_for(timeout=30_000)
+                jog_to(page, box, "-3", "#pendant-singularity", "visible")
                 page.wait_for_function(
                     "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')",
                     timeout=30_000,
@@ -88,10 +116,28 @@ def main(argv=None) -> int:
                 time.sleep(1.5)
                 hide_software_rendering_notice(page)
                 page.screenshot(path=str(out / "pendant_singularity.png"))
+                jog_to(page, box, "-90", "#pendant-singularity", "detached")
                 ctx.close()
+                for w, h in ((1400, 900), (1024, 768)):  # the Jog tab, at rest
+                    ctx = p.chromium.launch_persistent_context(
+                        str(Path(d) / f"profile-{w}"),
+                        executable_path=CHROMIUM,
+                        headless=True,
+                        args=CHROMIUM_ARGS,
+                        viewport={"width": w, "height": h},
+                    )
+                    page = open_pendant(ctx, server.url)
+                    open_tab(page, "Jog")
+                    time.sleep(2)
+                    hide_software_rendering_notice(page)
+                    page.screenshot(path=str(out / f"pendant_{w}x{h}.png"))
+                    ctx.close()
         finally:
             server.stop()
-    print(f"wrote {out / 'pendant.png'} and {out / 'pendant_singularity.png'}")
+    print(
+        "wrote pendant.png, pendant_singularity.png, pendant_1400x900.png and "
+        f"pendant_1024x768.png in {out}"
+    )
     return 0
 
 

@@ -97,9 +97,10 @@ div:has(> .pendant-layout) {{ display: none; }}
   display: grid; grid-template-columns: repeat(8, minmax(0, 1fr)); column-gap: 0.3rem;
 }}
 {_P} > div {{ grid-column: 1 / -1; }}
-{_P} > div:nth-child(n+5):nth-child(-n+8) {{ grid-column: span 2; margin-inline: 0 !important; }}
-{_P} > div:nth-child(5) {{ margin-left: 0.5rem !important; }}
-{_P} > div:nth-child(8) {{ margin-right: 0.5rem !important; }}
+{_P} > div:nth-child(n+5):nth-child(-n+8) {{ grid-column: span 2; }}
+{_P} > div:nth-child(5) {{ margin-right: 0 !important; }}
+{_P} > div:nth-child(6), {_P} > div:nth-child(7) {{ margin-inline: 0 !important; }}
+{_P} > div:nth-child(8) {{ margin-left: 0 !important; }}
 {_P} > div:nth-child(9) {{ grid-column: span 3; }}
 {_P} > div:nth-child(10) {{ grid-column: span 5; }}
 {_P} > div:nth-child(9) > div > div:first-child,
