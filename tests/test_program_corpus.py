@@ -28,7 +28,8 @@ from pendant.findings import CODES
 ROOT = Path(__file__).resolve().parent.parent
 BROKEN = sorted((ROOT / "tests" / "broken").glob("*.pnd"))
 PROGRAMS = sorted((ROOT / "programs").glob("*.pnd"))
-UNUSABLE = {"syntax", "unknown-robot", "unreadable", "internal-error"}  # exit 2: the input cannot be checked
+# exit 2: the input cannot be checked
+UNUSABLE = {"syntax", "unknown-robot", "unreadable", "internal-error"}
 # a file that cannot be read cannot say what to expect of it (tests/test_check_paths.py), and
 # no program makes the checker fail (tests/test_hostile_input.py makes it)
 NOT_IN_A_FILE = {"unreadable", "internal-error"}

@@ -46,6 +46,7 @@ from ..storage import is_package_data, pendant_data
 from .address import free_port
 from .callbacks import Ui
 from .panels.jog import JogPanel
+from .panels.layout import KEY_GUARD, STYLE, marker
 from .panels.plots import PlotsPanel
 from .panels.program import ProgramPanel
 from .panels.status import StatusPanel
@@ -112,6 +113,8 @@ class PendantApp:
         self.controller = session.controller
         self.scene = SceneView(server, robot, geometry=geometry)
         gui, ui = server.gui, self.ui
+        # the compact layout (a style sheet), the key guard, and the mark of the top rows
+        gui.add_html(STYLE + KEY_GUARD + marker("top"))
         self.status = StatusPanel(
             gui,
             ui,
@@ -157,6 +160,8 @@ class PendantApp:
         self.scene.gizmo.on_update(self._gizmo_event)
         self.scene.on_point_click(self._point_clicked)
         self.teach.point.on_update(ui.callback(lambda e: self._point_selected()))
+        # a browser that goes while holding the enabling switch releases it
+        server.on_client_disconnect(lambda client: self.controller.holder_gone(client.client_id))
         session.on_program_change(self._program_changed)
         session.on_files_change(lambda names: self.ui.guard(self.program.show_files))
         self.controller.on_snapshot(self._render)
@@ -230,6 +235,8 @@ class PendantApp:
                 snap.line,
                 self.controller.goto_active,
                 self.controller.jog_refusal(),
+                snap.waiting,
+                snap.enabled,
             )
             changed = snap.severity != self._shown_severity
             if snap.moved and snap.severity != "ok":
