@@ -1,4 +1,4 @@
-"""The README is part of the product: its API tour runs as written, and its Architecture
+"""The README is part of the product: its Python API example runs as written, and its Architecture
 section names every room of the package."""
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ README = (ROOT / "README.md").read_text(encoding="utf-8")
 
 
 def test_the_api_tour_runs_as_written():
-    code = re.search(r"## A short tour\n\n```python\n(.*?)```", README, re.S).group(1)
+    code = re.search(r"## Python API\n\n```python\n(.*?)```", README, re.S).group(1)
     scope: dict = {}
-    exec(compile(code, "README.md: A short tour", "exec"), scope)
+    exec(compile(code, "README.md: Python API", "exec"), scope)
     assert scope["q2"].shape == (6,) and len(scope["branches"]) == 8
     # the tool is a value: the robot of the tour is unchanged by with_tool
     assert abs(scope["T"][2, 3] - scope["T_tip"][2, 3] - 0.15) < 1e-9
