@@ -101,6 +101,27 @@ def test_the_tab_title_names_the_robot_and_the_program(page):
     assert page.title() == "pendant · ur5 · demo_ur5.pnd"
 
 
+def test_the_readout_at_page_load_includes_the_programs_tool(page):
+    """The first TCP readout is the program's TCP (its TOOL: 100 mm beyond the flange), the
+    same as after the first jog, not the flange's."""
+    import numpy as np
+
+    from pendant import Robot, Tool
+    from pendant.units import pose_from_mm_deg
+
+    robot = Robot.load("ur5")
+    pen = robot.with_tool(Tool("tool0", pose_from_mm_deg([0, 0, 100, 0, 0, 0])))
+    z_pen, z_flange = (1e3 * r.fk(np.asarray(robot.home))[2, 3] for r in (pen, robot))
+    assert abs(z_pen - z_flange) > 99  # the check below can tell them apart
+    page.wait_for_function(
+        "(z) => (document.querySelector('#pendant-readout')?.innerText ?? '')"
+        ".replace(/\\s+/g, ' ').includes('Z ' + z + ' mm')",
+        arg=f"{z_pen:.1f}",
+        timeout=TIMEOUT,
+        polling=POLL,
+    )
+
+
 def test_points_are_markers_without_labels(page):
     nodes = page.evaluate("() => window.__viserSceneTree.getState()")
     markers = {k: n for k, n in nodes.items() if re.fullmatch(r"/points/p\d+", k)}
