@@ -287,7 +287,7 @@ def test_step_pause_and_start_line(app):
     press(app.program.step)
     snap = settle(app)
     assert snap.program_state == "paused" and app.program.run.label == "Continue"
-    assert "⏸" in app.program.listing.content
+    assert "‖" in app.program.listing.content
     press(app.program.run)
     assert settle(app).program_state == "done"
 

@@ -48,7 +48,7 @@ def render_listing(
     marker = {
         "running": "▶",
         "stepping": "▶",
-        "paused": "⏸",
+        "paused": "‖",
         "error": "✖",
         "stopped": "■",
         "done": "✔",

@@ -4,7 +4,7 @@
 
 Writes ``scene_demo_ur5.png`` (the scene at rest: the path coloured by sigma_min with its
 arrows, the taught points, one of them selected and labelled), ``pendant.png`` (the demo
-program running in T1, Enable held: the current line's motion bold, the TCP trace, the
+program running (in T2: see below): the current line's motion bold, the TCP trace, the
 listing with the current line), ``pendant_singularity.png`` (the overlay at the UR5's wrist
 singularity), and ``pendant_1400x900.png`` / ``pendant_1024x768.png`` (the Jog tab at those
 window sizes). Uses Debian's chromium like the browser tests. Not collected by pytest (the
@@ -98,27 +98,26 @@ def main(argv=None) -> int:
                 speed = row(page, "Program speed [%]").locator("input.mantine-NumberInput-input")
                 speed.fill("35")  # slow enough to catch it in the middle of the circle
                 time.sleep(0.5)
+                # T2: a screenshot blocks this software-rendered page for longer than the
+                # T1 enabling switch's deadman, so a T1 shot always shows it lapsed
+                page.get_by_role("combobox", name="Mode").click()
+                page.get_by_role("option", name="T2").click()
+                page.locator("#pendant-mode [data-mode='T2']").wait_for(timeout=30_000)
                 page.get_by_role("button", name="Run").click()
-                b = page.get_by_role("button", name="Enable").bounding_box()
-                page.mouse.move(b["x"] + b["width"] / 2, b["y"] + b["height"] / 2)
-                page.mouse.down()  # T1: the program moves while Enable is held
                 # into the circle (line 31 of the demo): the rectangle's trace is drawn
-                state = page.locator("#pendant-program-state")
-                deadline = time.monotonic() + 180
-                while "line 31" not in state.inner_text() and time.monotonic() < deadline:
-                    if "paused" in state.inner_text():
-                        # the page, busy rendering in software, sent no hold tick for a
-                        # second: the switch lapsed; press it again and continue
-                        page.mouse.up()
-                        page.get_by_role("button", name="Continue").click()
-                        page.mouse.move(b["x"] + b["width"] / 2, b["y"] + b["height"] / 2)
-                        page.mouse.down()
-                    time.sleep(0.2)
-                time.sleep(2.5)
+                page.wait_for_function(
+                    "document.querySelector('#pendant-program-state')?.innerText"
+                    ".includes('line 31')",
+                    timeout=180_000,
+                    polling=POLL,
+                )
+                time.sleep(1.0)
                 hide_software_rendering_notice(page)
                 page.screenshot(path=str(out / "pendant.png"))
-                page.mouse.up()
                 page.get_by_role("button", name="STOP", exact=True).click()
+                page.get_by_role("combobox", name="Mode").click()
+                page.get_by_role("option", name="T1").click()
+                page.locator("#pendant-mode [data-mode='T1']").wait_for(timeout=30_000)
                 open_tab(page, "Jog")
                 box = row(page, "J5 [deg]").locator("input.mantine-NumberInput-input")
                 jog_to(page, box, "-3", "#pendant-singularity", "visible")

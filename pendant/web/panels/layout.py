@@ -101,6 +101,8 @@ div:has(> .pendant-layout) {{ display: none; }}
 {_P} > div:nth-child(5) {{ margin-right: 0 !important; }}
 {_P} > div:nth-child(6), {_P} > div:nth-child(7) {{ margin-inline: 0 !important; }}
 {_P} > div:nth-child(8) {{ margin-left: 0 !important; }}
+{_P} button {{ padding-inline: 0.2rem !important; }}
+{_P} button .mantine-Button-section {{ margin-inline-end: 0.2rem !important; }}
 {_P} > div:nth-child(9) {{ grid-column: span 3; }}
 {_P} > div:nth-child(10) {{ grid-column: span 5; }}
 {_P} > div:nth-child(9) > div > div:first-child,

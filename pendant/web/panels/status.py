@@ -42,11 +42,11 @@ def mode_badge_html(
     bg, fg = _MODE_STYLE[mode]
     if waiting:
         what = f"{html.escape(program_name)} · line {line}" if line else activity.upper()
-        doing = f"✋ HOLD ENABLE TO MOVE ({what})"
+        doing = f"⚠ HOLD ENABLE TO MOVE ({what})"
     elif program_state in ("running", "stepping"):
         doing = f"▶ RUNNING {html.escape(program_name)} · line {line}"
     elif program_state == "paused":
-        doing = f"⏸ PAUSED {html.escape(program_name)} · line {line}"
+        doing = f"‖ PAUSED {html.escape(program_name)} · line {line}"
     elif activity == "goto":
         doing = "⇢ GO TO"
     elif activity == "jog":
