@@ -222,3 +222,28 @@ def test_the_sliders_step_by_the_increment(programs, ur5):
         jog.increment.value = "0.1 mm | 0.1°"
         assert all(s.step == 0.1 for s in jog.sliders)
         assert all(s.precision >= 1 for s in jog.sliders)
+
+
+def test_the_deadman_can_be_set_for_slow_browsers_and_bad_values_are_refused():
+    from pendant.cell.controller import ENABLE_TIMEOUT_RANGE
+    from pendant.errors import PendantError
+    from pendant.web.app import enable_timeout_from
+
+    assert enable_timeout_from({}) == ENABLE_TIMEOUT
+    assert enable_timeout_from({"PENDANT_ENABLE_TIMEOUT": " 2.5 "}) == 2.5
+    lo, hi = ENABLE_TIMEOUT_RANGE
+    assert enable_timeout_from({"PENDANT_ENABLE_TIMEOUT": str(hi)}) == hi
+    for bad in ("0", "-1", "nan", "inf", "1e9", "one", str(lo / 2)):
+        with pytest.raises(PendantError, match="PENDANT_ENABLE_TIMEOUT"):
+            enable_timeout_from({"PENDANT_ENABLE_TIMEOUT": bad})
+
+
+def test_the_deadman_follows_the_controllers_timeout(ur5):
+    t = [0.0]
+    c = Controller(ur5, parse_program("POINT a = J(0, -90, 90, -90, -90, 0)\n"), clock=lambda: t[0])
+    c.enable_timeout = 5.0
+    c.enable_hold("browser")
+    t[0] = 4.9
+    assert c.enabled
+    t[0] = 5.1
+    assert not c.enabled

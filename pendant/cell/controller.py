@@ -64,6 +64,7 @@ __all__ = [
     "MODE_DESCRIPTIONS",
     "Severity",
     "ENABLE_TIMEOUT",
+    "ENABLE_TIMEOUT_RANGE",
 ]
 
 MODES = ("T1", "T2", "AUT")
@@ -81,7 +82,10 @@ ENABLE_TIMEOUT = 1.0
 """[s] The enabling switch counts as released when no hold tick came for this long. A release
 and a closed page stop the robot at once (the next tick); this deadman is for a browser that
 hangs while connected. The browser sends a tick every 0.1 s while the switch is held, but a
-page busy rendering (software WebGL) was seen to delay them by up to 0.75 s."""
+page busy rendering (software WebGL) was seen to delay them by up to 0.75 s, and by seconds on a
+loaded machine: ``pendant serve`` takes another value from ``PENDANT_ENABLE_TIMEOUT``."""
+ENABLE_TIMEOUT_RANGE = (0.2, 30.0)
+"""[s] The values ``PENDANT_ENABLE_TIMEOUT`` may take."""
 _RELEASE_GUARD = 0.12  # [s] hold ticks arriving this soon after a release are stale
 _WINDUP_POSITION = 0.005  # [m] desired pose kept this close to the actual one
 _WINDUP_ROTATION = math.radians(3.0)  # [rad]
@@ -170,6 +174,8 @@ class Controller:
             wall-clock ticks; tests inject their own.
         enabling_switch: In T1, move only while the enabling switch is held (the product;
             tests of other features may turn it off).
+        enable_timeout: The enabling switch's deadman [s] (default :data:`ENABLE_TIMEOUT`):
+            it counts as released when no hold tick came for this long.
     """
 
     def __init__(
@@ -183,6 +189,7 @@ class Controller:
         danger_sigma: float | None = None,
         clock: Callable[[], float] = time.monotonic,
         enabling_switch: bool = True,
+        enable_timeout: float = ENABLE_TIMEOUT,
     ):
         self._loaded = robot
         self._robot = tool_of(program, robot)[0]
@@ -195,6 +202,8 @@ class Controller:
         self._clock = clock
         self.enabling_switch = enabling_switch
         """In T1, motion needs the enabling switch held."""
+        self.enable_timeout = enable_timeout
+        """[s] The enabling switch's deadman: released when no hold tick came for this long."""
         self._lock = threading.RLock()
         self._q = robot.home.copy()
         self._mode = "T1"
@@ -691,7 +700,7 @@ class Controller:
 
     def enable_hold(self, holder: object = None) -> None:
         """One hold tick of the enabling switch from `holder` (a browser): motion may advance
-        for :data:`ENABLE_TIMEOUT` more seconds. Ticks that arrive just after that holder's
+        for :attr:`enable_timeout` more seconds. Ticks that arrive just after that holder's
         release are stale and ignored."""
         now = self._clock()
         with self._lock:
@@ -701,7 +710,7 @@ class Controller:
                 self._starting()  # motion waiting for the switch starts its clock now
                 self._enable_live = True
             self._enable_holder = holder
-            self._enable_until = now + ENABLE_TIMEOUT
+            self._enable_until = now + self.enable_timeout
         self.wake()
 
     def enable_release(self, holder: object = None) -> None:

@@ -37,6 +37,7 @@ import numpy as np
 import viser
 
 from ..cell import Notice, ProgramChange, ProgramDocument, ProgramStore, Session, Snapshot
+from ..cell.controller import ENABLE_TIMEOUT, ENABLE_TIMEOUT_RANGE
 from ..errors import PendantError, Refused
 from ..execution import Event, ProgramPlan
 from ..kinematics import Robot
@@ -551,15 +552,39 @@ def _copy_examples(examples: Path, folder: Path) -> int:
     return len(paths)
 
 
+def enable_timeout_from(environ) -> float:
+    """The enabling switch's deadman [s]: ``PENDANT_ENABLE_TIMEOUT`` if set, else the default.
+
+    Raises:
+        PendantError: the value is not a number of seconds in :data:`ENABLE_TIMEOUT_RANGE`.
+    """
+    text = environ.get("PENDANT_ENABLE_TIMEOUT", "").strip()
+    if not text:
+        return ENABLE_TIMEOUT
+    lo, hi = ENABLE_TIMEOUT_RANGE
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not lo <= value <= hi:  # NaN fails too
+        raise PendantError(
+            f"PENDANT_ENABLE_TIMEOUT={text[:40]!r}: the enabling switch's deadman is a number "
+            f"of seconds from {lo:g} to {hi:g} (default {ENABLE_TIMEOUT:g})"
+        )
+    return value
+
+
 def serve_main(args) -> int:
     """``pendant serve [PROGRAM] [--robot SPEC] [--tcp FRAME] [--host 127.0.0.1] [--port 8080]``.
 
     The environment variable ``PENDANT_MESHES=collision`` draws the robot with its collision
     meshes (the browser tests use it: software rendering is slow with the visual meshes).
     Beyond loopback every browser needs an access token: ``PENDANT_TOKEN``, else a fresh
-    one; it is printed once, in the URL, and never again.
+    one; it is printed once, in the URL, and never again. ``PENDANT_ENABLE_TIMEOUT`` sets the
+    T1 enabling switch's deadman (:func:`enable_timeout_from`).
     """
     t0 = time.perf_counter()
+    enable_timeout = enable_timeout_from(os.environ)
     from ..check import DEFAULT_ROBOT, load_robot
 
     host = args.host or "127.0.0.1"
@@ -591,6 +616,7 @@ def serve_main(args) -> int:
     )
     try:
         app = PendantApp(server, robot, store, name, geometry=geometry, host=host, token=token)
+        app.controller.enable_timeout = enable_timeout
     except BaseException:
         server.stop()
         raise

@@ -62,13 +62,25 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+BROWSER_ENABLE_TIMEOUT = 15.0
+"""[s] The enabling switch's deadman of the pendants the browser tests start."""
+
+
 class PendantServer:
     """``pendant serve PROGRAM`` in a subprocess; stopped by its own pid."""
 
     def __init__(self, program: Path, *, meshes: str = "collision", robot: str | None = None):
         self.program = program
         self.port = free_port()
-        env = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
+        # a software-rendered page on a loaded machine delays its hold ticks by seconds: the
+        # enabling switch's deadman is not what these tests time (a release and a closed page
+        # stop at once; tests/test_web_enabling.py times the deadman on an injected clock)
+        env = dict(
+            os.environ,
+            PENDANT_MESHES=meshes,
+            PYTHONUNBUFFERED="1",
+            PENDANT_ENABLE_TIMEOUT=str(BROWSER_ENABLE_TIMEOUT),
+        )
         cmd = [
             sys.executable,
             "-m",

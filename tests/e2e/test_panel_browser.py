@@ -15,7 +15,7 @@ import pytest
 
 from tests.support.app import running_app
 
-from .conftest import POLL, open_pendant
+from .conftest import BROWSER_ENABLE_TIMEOUT, POLL, open_pendant
 from .test_pendant_browser import open_tab, row
 
 PROGRAM = """\
@@ -59,6 +59,7 @@ def app(tmp_path_factory, browser_or_skip, ur5):
     """The pendant in this process (to time what its controller does), with the switch on."""
     folder = tmp_path_factory.mktemp("programs")
     with running_app(folder, ur5, "panel.pnd", text=PROGRAM, enabling_switch=True) as a:
+        a.controller.enable_timeout = BROWSER_ENABLE_TIMEOUT  # see PendantServer
         a.recorder = Recorder(a.controller)
         yield a
 
