@@ -13,7 +13,7 @@ from viser import GuiEvent, UploadedFile
 
 from pendant.web.panels.jog import CARTESIAN_MODES
 from pendant.web.scene import PATH_COLORS, sigma_colors
-from tests.support.app import running_app
+from tests.support.app import running_app, settle
 
 PROGRAM = """\
 # a short program
@@ -40,13 +40,6 @@ def app(programs, ur5):
     """The app on demo.pnd, its control loop stepped by the test (``settle``)."""
     with running_app(programs, ur5, "demo.pnd", run_loop=False) as a:
         yield a
-
-
-def settle(app, dt=0.02):
-    """Run the control loop until nothing moves, then let the worker finish."""
-    snap = app.controller.run_until_idle(dt=dt)
-    app.settle()
-    return snap
 
 
 def notes(app, level=None):

@@ -18,7 +18,7 @@ import viser
 from pendant.execution import tool_of
 from pendant.units import pose_to_mm_deg
 from pendant.web.scene import POINT_COLORS, PointMarker
-from tests.support.app import running_app
+from tests.support.app import running_app, settle
 
 PROGRAM = """\
 ROBOT ur5
@@ -52,12 +52,6 @@ def programs(programs):
 def app(programs, ur5):
     with running_app(programs, ur5, "demo.pnd", run_loop=False) as a:
         yield a
-
-
-def settle(app, dt=0.02):
-    snap = app.controller.run_until_idle(dt=dt)
-    app.settle()
-    return snap
 
 
 def readout_mm(app) -> np.ndarray:

@@ -16,7 +16,7 @@ from pendant.web import PendantApp
 
 from .wire import RawClient
 
-__all__ = ["running_app", "connect_clients", "wait_until"]
+__all__ = ["running_app", "connect_clients", "wait_until", "settle"]
 
 
 def wait_until(predicate: Callable[[], bool], timeout: float = 10.0) -> bool:
@@ -91,3 +91,11 @@ def connect_clients(app: PendantApp, n: int = 1, **kwargs) -> list[RawClient]:
     clients = [RawClient(port, origin=f"http://127.0.0.1:{port}", **kwargs) for _ in range(n)]
     wait_until(lambda: len(app.server.get_clients()) >= before + n)
     return clients
+
+
+def settle(app: PendantApp, dt: float = 0.02):
+    """Run the control loop of an app made with ``run_loop=False`` until nothing moves, then
+    let its worker finish; the last snapshot."""
+    snap = app.controller.run_until_idle(dt=dt)
+    app.settle()
+    return snap
