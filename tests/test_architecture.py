@@ -16,7 +16,7 @@ PACKAGE = ROOT / "pendant"
 LAYERS = [
     {"errors", "findings", "units", "transforms", "storage"},
     {"kinematics"},
-    {"motion", "language"},
+    {"motion", "language", "workcell"},
     {"execution", "textbook", "plots"},
     {"check"},
     {"cell"},
@@ -162,6 +162,23 @@ def _private_definitions() -> dict[str, set[str]]:
                 names.add(node.value)  # __slots__ entries, setattr names
         out[mod] = {n for n in names if n.startswith("_") and not n.startswith("__")}
     return out
+
+
+def test_only_kinematics_and_the_work_cell_import_pinocchio_and_coal():
+    allowed = ("pendant.kinematics", "pendant.workcell")
+    for name, path in MODULES.items():
+        if name == "pendant" or name.startswith(allowed):
+            continue
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            targets = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                targets = [node.module]
+            for target in targets:
+                assert target.split(".")[0] not in ("pinocchio", "coal", "hppfcl"), (
+                    f"{name} imports {target}"
+                )
 
 
 def test_no_module_takes_another_modules_private_names():
