@@ -219,6 +219,17 @@ def test_listing_escapes_program_text_and_marks_lines():
     assert "&lt;b&gt;bad&lt;/b&gt;" in render_listing(prog, [f])
 
 
+def test_a_long_program_line_wraps_under_its_text_not_its_number():
+    import re
+
+    long = "CIRC a b v=200mm/s angle=360deg   # " + "a long comment " * 8
+    prog = parse_program(f"POINT a = J(0, 0, 0, 0, 0, 0)\nPOINT b = J(1, 0, 0, 0, 0, 0)\n{long}\n")
+    row = re.search(r'<div data-line="3" style="([^"]*)"', render_listing(prog)).group(1)
+    assert "white-space:pre-wrap" in row and "overflow-wrap:anywhere" in row
+    # a hanging indent as wide as the number and the marker ("  3 ▶ ")
+    assert "text-indent:-6ch" in row and "6ch" in row.split("padding-left:")[1]
+
+
 # ---------------------------------------------------------------- security helpers
 def test_origin_check():
     assert origin_allowed("http://127.0.0.1:8080", "127.0.0.1:8080", loopback_only=True)

@@ -21,6 +21,7 @@ _ROW = (
     "font-family:ui-monospace,Menlo,Consolas,monospace;font-size:12px;line-height:1.45;"
     "white-space:pre;padding:0 4px;"
 )
+_WRAP = "white-space:pre-wrap;overflow-wrap:anywhere;padding-left:calc(4px + 6ch);text-indent:-6ch;"
 
 
 def render_listing(
@@ -67,7 +68,8 @@ def render_listing(
             style += "background:#fff4d6;"
         mark = marker if here else " "
         rows.append(
-            f'<div data-line="{k}" style="{style}">'
+            # a long line wraps under its text, not under its number (hanging indent)
+            f'<div data-line="{k}" style="{style}{_WRAP}">'
             f'<span style="color:#999">{k:>3}</span> {mark} {text}</div>'
         )
         for f in by_line.get(k, ()):
