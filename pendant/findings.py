@@ -34,6 +34,7 @@ CODES: dict[str, str] = {
     "checked again",
     "unknown-robot": "the ROBOT statement names a robot that cannot be loaded",
     "unknown-frame": "TOOL or BASE names a frame that is not defined",
+    "cell": "the CELL file cannot be read or is not a valid cell",
     "unreachable": "a target or a sample of a path has no inverse kinematics solution",
     "joint-limit": "a target or a sample of a path is outside a joint's position limits",
     "joint-velocity": "a motion needs a joint to move faster than its velocity limit",

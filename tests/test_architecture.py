@@ -217,5 +217,5 @@ def test_every_executable_statement_has_a_parser_and_a_planner():
     from pendant.language.parser import STATEMENT_PARSERS
 
     assert set(STATEMENT_PARSERS) == set(KEYWORDS)
-    executable = set(KEYWORDS) - {"ROBOT", "TOOL", "BASE", "POINT"}
+    executable = set(KEYWORDS) - {"ROBOT", "TOOL", "CELL", "BASE", "POINT"}
     assert set(STATEMENT_PLANNERS) == executable

@@ -16,7 +16,7 @@ from typing import TextIO
 import numpy as np
 
 from ..errors import PendantError, UnknownFrameError
-from ..execution import Event, Interpreter, frame_problem, plan_program
+from ..execution import Event, Interpreter, cell_path, frame_problem, plan_program
 from ..findings import EXIT_FINDINGS, EXIT_OK, EXIT_UNUSABLE, Finding
 from ..kinematics import Robot
 from ..language import Program, parse_program
@@ -185,7 +185,15 @@ def check_program(
         plan.findings,
         cycle_time_s=plan.cycle_time if planned and not stopped else None,
         notes=robot.notes,
+        cell=_cell_of(plan),
     )
+
+
+def _cell_of(plan) -> tuple[str, int] | None:
+    """(path, number of objects) of the plan's work cell, or None."""
+    if plan.cell is None:
+        return None
+    return str(cell_path(plan.program)), len(plan.cell.objects)
 
 
 def _unreadable(path: str, robot_spec, exc: OSError, *, unusable: str) -> ProgramReport:

@@ -41,6 +41,10 @@ class ProgramReport:
     """What loading the robot decided that the user should know (the chain chosen on a
     tree-shaped robot): a ``FILE: note: ...`` line each in the text format, "notes" in
     JSON."""
+    cell: tuple[str, int] | None = None
+    """The work cell it was checked in: (the cell file's path, its number of objects), or
+    None without a usable CELL ("cell" in JSON, only then; ``[cell FILE: N objects]`` at
+    the end of the text format's summary line)."""
     data: dict = field(default_factory=dict, compare=False)
     """Room for more details (unused by the formats)."""
 
@@ -78,7 +82,10 @@ def format_text(reports) -> str:
         status = f"unusable ({r.unusable})" if r.unusable else "ok" if r.ok else "failed"
         cycle = f", cycle time {r.cycle_time_s:.3f} s" if r.cycle_time_s is not None else ""
         robot = f" [robot {r.robot}]" if r.robot else ""
-        out.append(f"{r.path}: {status}: {errors} error(s), {warnings} warning(s){cycle}{robot}")
+        cell = f" [cell {r.cell[0]}: {r.cell[1]} objects]" if r.cell else ""
+        out.append(
+            f"{r.path}: {status}: {errors} error(s), {warnings} warning(s){cycle}{robot}{cell}"
+        )
     return "\n".join(out) + ("\n" if out else "")
 
 
@@ -92,6 +99,7 @@ def format_json(reports) -> str:
                 "cycle_time_s": None if r.cycle_time_s is None else round(r.cycle_time_s, 6),
                 "unusable": r.unusable,
                 "notes": list(r.notes),
+                **({"cell": {"path": r.cell[0], "objects": r.cell[1]}} if r.cell else {}),
                 "findings": [
                     {
                         "line": f.line,

@@ -5,7 +5,16 @@ injected clock and emits events). Headless."""
 from __future__ import annotations
 
 from .interpreter import Event, EventKind, Interpreter, State
-from .planner import PlanningLimits, ProgramPlan, Segment, frame_problem, plan_program, tool_of
+from .planner import (
+    PlanningLimits,
+    ProgramPlan,
+    Segment,
+    cell_of,
+    cell_path,
+    frame_problem,
+    plan_program,
+    tool_of,
+)
 from .resolve import joint_values, resolve_position, resolve_target
 
 __all__ = [
@@ -16,6 +25,8 @@ __all__ = [
     "ProgramPlan",
     "Segment",
     "State",
+    "cell_of",
+    "cell_path",
     "frame_problem",
     "joint_values",
     "plan_program",

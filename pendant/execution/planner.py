@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -41,6 +42,8 @@ from ..motion import (
 )
 from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
+from ..workcell import CellSpec
+from ..workcell.file import load_cell
 from .resolve import resolve_position, resolve_target
 
 __all__ = [
@@ -49,6 +52,8 @@ __all__ = [
     "PlanningLimits",
     "plan_program",
     "tool_of",
+    "cell_of",
+    "cell_path",
     "frame_problem",
     "STATEMENT_PLANNERS",
 ]
@@ -152,6 +157,9 @@ class ProgramPlan:
     complete: bool = True
     """False when planning stopped at a :class:`PlanningLimits` limit (the segments end at
     the statement that reached it) or did not start (parse errors)."""
+    cell: CellSpec | None = None
+    """The program's work cell (its CELL statement's file, in SI), or None: without a CELL,
+    or when the cell file has an error (then a 'cell' finding says so)."""
 
     @property
     def robot_name(self) -> str:
@@ -274,6 +282,42 @@ def tool_of(program: Program, robot: Robot) -> tuple[Robot, Finding | None]:
         )
 
 
+def cell_path(program: Program) -> Path | None:
+    """The file of the program's CELL statement (a relative path taken relative to the
+    program's folder, or to the working folder for a program not read from a file), or
+    None without a CELL."""
+    if program.cell is None:
+        return None
+    path = Path(program.cell.path)
+    if program.path is not None and not path.is_absolute():
+        path = program.path.parent / path
+    return path
+
+
+def cell_of(program: Program) -> tuple[CellSpec | None, list[Finding]]:
+    """The program's work cell read from the file of its CELL statement (:func:`cell_path`),
+    or None and the 'cell' errors that say why it cannot be used: one per problem of the
+    cell file, at the CELL statement's line and column, each message starting with the cell
+    file's own ``FILE:LINE:COL:``. (None and no findings without a CELL.)"""
+    path = cell_path(program)
+    if path is None:
+        return None, []
+    cell, problems = load_cell(path)
+    st = program.cell
+    findings = [
+        Finding(
+            "cell",
+            "error",
+            f"{path}:{f.line or 1}:{f.col or 1}: {f.message}",
+            line=st.line,
+            col=st.col,
+            data={"cell_file": str(path), "cell_line": f.line, "cell_col": f.col},
+        )
+        for f in problems
+    ]
+    return cell, findings
+
+
 def plan_program(
     program: Program,
     robot: Robot,
@@ -289,7 +333,9 @@ def plan_program(
     statement on or after it (the first motion then approaches its target from `q_start`).
 
     The program's TOOL statement selects the TCP: the plan is made with
-    ``robot.with_tool(...)`` (`robot` itself never changes). X positions are solved by IK
+    ``robot.with_tool(...)`` (`robot` itself never changes). Its CELL statement's file is
+    read (:func:`cell_of`; the plan's :attr:`ProgramPlan.cell`): a cell file with an error is
+    a 'cell' finding, and the program is not planned. X positions are solved by IK
     nearest the configuration before the motion. After a statement with an error, planning
     goes on from the configuration that statement was meant to reach, so that one bad line
     does not hide the findings of the others. A statement that cannot be planned at all (an
@@ -317,9 +363,11 @@ def plan_program(
     robot, tool_error = tool_of(program, robot)
     if tool_error is not None:
         findings.append(tool_error)
+    cell, cell_errors = cell_of(program) if program.ok else (None, [])
+    findings += cell_errors
     if any(f.severity == "error" for f in findings):
         # parse errors: the statements we have may not be what the author meant; a wrong
-        # TOOL: every pose would be off
+        # TOOL: every pose would be off; a broken cell: nothing could be checked against it
         return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
     budget = _Budget(limits or PlanningLimits())
     segments: list[Segment] = []
@@ -327,7 +375,9 @@ def plan_program(
         point_findings, bad_points = _check_points(robot, program, q, budget)
     except _LimitReached as exc:
         findings.append(exc.finding)
-        return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
+        return ProgramPlan(
+            program, robot, (), tuple(_sorted(findings)), q0, complete=False, cell=cell
+        )
     findings += point_findings
     reported = set(point_findings)
     complete = True
@@ -355,7 +405,7 @@ def plan_program(
         if not complete:
             break
     return ProgramPlan(
-        program, robot, tuple(segments), tuple(_sorted(findings)), q0, complete=complete
+        program, robot, tuple(segments), tuple(_sorted(findings)), q0, complete=complete, cell=cell
     )
 
 

@@ -6,6 +6,7 @@ The language (one statement a line, keywords case-insensitive, ``#`` starts a co
     ROBOT ur5                                  # optional; --robot overrides it
     TOOL tool0                                 # TCP frame, optionally with an offset:
     TOOL tool0 X(0, 0, 150, 0, 0, 0)           #   x y z [mm] A B C [deg] from that frame
+    CELL cells/table.toml                      # the work cell (a .toml file), at most one
     BASE table = X(500, 0, 200, 0, 0, 0)       # a user (workpiece) frame in the base frame
     POINT home = J(0, -90, 90, -90, -90, 0)    # joint values: deg (revolute), mm (prismatic)
     POINT p1   = X(400, 100, 300, 180, 0, 90)  # TCP pose x y z [mm] A B C [deg] in the base
@@ -48,6 +49,7 @@ from .parser import load_program, parse_program
 from .syntax import (
     DEFAULTS,
     LIMITS,
+    CellStatement,
     FrameDef,
     Limit,
     Motion,
@@ -74,6 +76,7 @@ __all__ = [
     "Wait",
     "RobotStatement",
     "ToolStatement",
+    "CellStatement",
     "Program",
     "KEYWORDS",
     "RESERVED_WORDS",

@@ -16,7 +16,7 @@ from .text import code_part, dominant_ending, split_ending
 
 __all__ = ["with_point", "without_point", "with_point_renamed", "format_point_line"]
 
-_HEADER_KEYWORDS = ("ROBOT", "TOOL", "BASE")
+_HEADER_KEYWORDS = ("ROBOT", "TOOL", "CELL", "BASE")
 
 
 def format_point_line(name: str, joint_values_deg_mm: Iterable[float]) -> str:
@@ -110,7 +110,7 @@ def _defined(program: Program, name: str) -> PointDef:
 
 
 def _header_end(lines: list[str]) -> int:
-    """Number of leading lines that are comments, blank, ROBOT, TOOL or BASE."""
+    """Number of leading lines that are comments, blank, ROBOT, TOOL, CELL or BASE."""
     n = 0
     for i, line in enumerate(lines, start=1):
         words = code_part(line).split()

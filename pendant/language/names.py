@@ -10,7 +10,7 @@ from ..errors import ProgramEditError
 
 __all__ = ["KEYWORDS", "RESERVED_WORDS", "NAME_PATTERN", "is_reserved", "check_name"]
 
-KEYWORDS = ("ROBOT", "TOOL", "BASE", "POINT", "PTP", "LIN", "CIRC", "WAIT")
+KEYWORDS = ("ROBOT", "TOOL", "CELL", "BASE", "POINT", "PTP", "LIN", "CIRC", "WAIT")
 """The statement keywords of the language (matched in any letter case)."""
 RESERVED_WORDS = (*KEYWORDS, "J", "X", "IN")
 """Words that cannot name a point or a frame (in any letter case)."""

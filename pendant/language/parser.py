@@ -20,6 +20,7 @@ from .lexer import QUANTITY_NAMES, Quantity, Token, tokenize, unit
 from .names import KEYWORDS, NAME_PATTERN, is_reserved
 from .syntax import (
     LIMITS,
+    CellStatement,
     FrameDef,
     Motion,
     Param,
@@ -94,6 +95,8 @@ class ProgramBuilder:
     """The ROBOT statement (the last one), or None."""
     tool: ToolStatement | None = None
     """The TOOL statement (the last one), or None."""
+    cell: CellStatement | None = None
+    """The CELL statement (the first one: a second is a syntax error), or None."""
     points: dict[str, PointDef] = field(default_factory=dict)
     """Points by name, the first definition of each."""
     frames: dict[str, FrameDef] = field(default_factory=dict)
@@ -113,6 +116,7 @@ class ProgramBuilder:
             text=text,
             robot=self.robot,
             tool=self.tool,
+            cell=self.cell,
             points=self.points,
             frames=self.frames,
             statements=tuple(self.statements),
@@ -357,6 +361,28 @@ def _tool(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
     _end_of_statement(cur, "TOOL")
 
 
+def _cell(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
+    """``CELL path``: a path without blanks (its parts, as the lexer splits them at ``/``,
+    joined again where nothing separates them)."""
+    t = cur.next()
+    if t is None or t.kind != "word":
+        col = cur.end_col if t is None else t.col
+        raise _error("wrong-arity", "CELL needs the path of a cell file (.toml)", cur.line, col)
+    path, end = t.text, t.col + len(t.text)
+    while (n := cur.peek()) is not None and n.kind == "word" and n.col == end:
+        cur.next()
+        path, end = path + n.text, n.col + len(n.text)
+    if out.cell is not None:
+        raise _error(
+            "syntax",
+            f"only one CELL per program: the cell is already given on line {out.cell.line}",
+            cur.line,
+            keyword.col,
+        )
+    out.cell = CellStatement(path, cur.line, t.col)
+    _end_of_statement(cur, "CELL")
+
+
 def _base(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
     """``BASE name = X(x, y, z, A, B, C)``."""
     name = _defined_name(cur, "BASE", "frame")
@@ -445,6 +471,7 @@ def _wait(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
 STATEMENT_PARSERS: dict[str, StatementParser] = {
     "ROBOT": _robot,
     "TOOL": _tool,
+    "CELL": _cell,
     "BASE": _base,
     "POINT": _point,
     "PTP": _motion,

@@ -25,6 +25,7 @@ __all__ = [
     "Wait",
     "RobotStatement",
     "ToolStatement",
+    "CellStatement",
     "Program",
 ]
 
@@ -207,6 +208,19 @@ class ToolStatement:
 
 
 @dataclass(frozen=True)
+class CellStatement:
+    """``CELL path/to/cell.toml``: the work cell the program runs in (a cell file, relative
+    to the program's folder; see :mod:`pendant.workcell.file`)."""
+
+    path: str
+    """The cell file's path, as written."""
+    line: int
+    """1-based line."""
+    col: int
+    """1-based column of the path."""
+
+
+@dataclass(frozen=True)
 class Program:
     """A parsed program. ``text`` is exactly the file's content."""
 
@@ -218,6 +232,8 @@ class Program:
     """The ROBOT statement, or None."""
     tool: ToolStatement | None = None
     """The TOOL statement, or None."""
+    cell: CellStatement | None = None
+    """The CELL statement, or None (at most one per program)."""
     points: dict[str, PointDef] = field(default_factory=dict)
     """Points by name, in the order of the file."""
     frames: dict[str, FrameDef] = field(default_factory=dict)
