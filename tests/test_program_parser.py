@@ -273,3 +273,13 @@ def test_bad_text_never_raises_and_is_kept():
     prog = parse_program(text)
     assert prog.text == text
     assert all(f.code == "syntax" for f in prog.errors) and len(prog.errors) == 4
+
+
+def test_a_robot_path_without_a_leading_dot_is_one_path():
+    for path in ("robots/arm/arm.urdf", "./robots/arm.urdf", "../x/y.urdf", "/abs/arm.urdf"):
+        prog = parse_program(f"ROBOT {path}\nWAIT 1s\n")
+        assert not prog.errors, (path, prog.errors)
+        assert prog.robot.spec == path
+    # a blank still separates: two words are a wrong-arity error at the second
+    prog = parse_program("ROBOT robots/arm.urdf extra\n")
+    assert [(e.code, e.col) for e in prog.errors] == [("wrong-arity", 23)]

@@ -340,8 +340,18 @@ def _robot(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
     if t is None or t.kind != "word":
         col = cur.end_col if t is None else t.col
         raise _error("wrong-arity", "ROBOT needs a robot name or URDF path", cur.line, col)
-    out.robot = RobotStatement(t.text, cur.line, t.col)
+    out.robot = RobotStatement(_joined_path(cur, t), cur.line, t.col)
     _end_of_statement(cur, "ROBOT")
+
+
+def _joined_path(cur: Cursor, first: Token) -> str:
+    """A path without blanks that starts with word `first`: its parts, as the lexer splits
+    them (at ``/``), joined again where nothing separates them (``robots/arm/arm.urdf``)."""
+    path, end = first.text, first.col + len(first.text)
+    while (n := cur.peek()) is not None and n.kind == "word" and n.col == end:
+        cur.next()
+        path, end = path + n.text, n.col + len(n.text)
+    return path
 
 
 def _tool(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
@@ -362,16 +372,12 @@ def _tool(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
 
 
 def _cell(cur: Cursor, keyword: Token, out: ProgramBuilder) -> None:
-    """``CELL path``: a path without blanks (its parts, as the lexer splits them at ``/``,
-    joined again where nothing separates them)."""
+    """``CELL path``: a path without blanks (:func:`_joined_path`)."""
     t = cur.next()
     if t is None or t.kind != "word":
         col = cur.end_col if t is None else t.col
         raise _error("wrong-arity", "CELL needs the path of a cell file (.toml)", cur.line, col)
-    path, end = t.text, t.col + len(t.text)
-    while (n := cur.peek()) is not None and n.kind == "word" and n.col == end:
-        cur.next()
-        path, end = path + n.text, n.col + len(n.text)
+    path = _joined_path(cur, t)
     if out.cell is not None:
         raise _error(
             "syntax",
