@@ -15,6 +15,8 @@ A robot *name* is a folder ``robots/NAME/`` holding a ``robot.toml``::
     [velocity_limits]                     # optional; [deg/s or mm/s]: default = ..., or per
                                           # joint name; replace the URDF's (needed when it
                                           # gives 0 or none)
+    [collision]                           # optional; link pairs never checked for contact
+    allowed = [["link_a", "link_b"]]
 
 More folders of robots can be added with the ``PENDANT_ROBOT_PATH`` environment variable
 (``os.pathsep``-separated). ``package://PKG/...`` URIs in a URDF are resolved against the
@@ -71,6 +73,8 @@ class RobotSpec:
     """'default' and/or joint name -> limit as written [deg/s or mm/s], replacing the URDF's."""
     toml_path: Path | None = None
     """The robot.toml it was read from, or None (a URDF loaded by path)."""
+    collision_allowed: tuple[tuple[str, str], ...] = ()
+    """``[collision] allowed``: pairs of link names never checked against each other."""
 
 
 def robots_dirs() -> list[Path]:
@@ -159,6 +163,20 @@ def _read_robot_toml(toml: Path) -> RobotSpec:
         isinstance(home, list) and all(isinstance(v, (int, float)) for v in home)
     ):
         raise RobotLoadError(f"{toml}: 'home' must be a list of numbers", spec=name)
+    collision = data.get("collision", {})
+    allowed = collision.get("allowed", []) if isinstance(collision, dict) else None
+    if not (
+        isinstance(allowed, list)
+        and all(
+            isinstance(p, list) and len(p) == 2 and all(isinstance(n, str) for n in p)
+            for p in allowed
+        )
+    ):
+        raise RobotLoadError(
+            f'{toml}: [collision] allowed must be a list of pairs of link names, e.g. '
+            f'[["upper_arm_link", "base_link"]]',
+            spec=name,
+        )
     return RobotSpec(
         name=name,
         urdf_path=urdf_path,
@@ -169,6 +187,7 @@ def _read_robot_toml(toml: Path) -> RobotSpec:
         acceleration_limits=floats("acceleration_limits"),
         velocity_limits=floats("velocity_limits"),
         toml_path=toml,
+        collision_allowed=tuple((a, b) for a, b in allowed),
     )
 
 

@@ -184,6 +184,20 @@ class Robot:
         return self._definition.description
 
     @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model of the joints this robot moves (on a tree-shaped robot or with
+        locked joints, the reduced model). Shared: read it, never modify it (for collision
+        geometry built on it, :mod:`pendant.workcell.collision`)."""
+        return self._definition.model
+
+    @property
+    def collision_allowed(self) -> tuple[tuple[str, str], ...]:
+        """Pairs of link names the robot.toml's ``[collision] allowed`` exempts from
+        self-collision checks."""
+        spec = self._definition.spec
+        return spec.collision_allowed if spec is not None else ()
+
+    @property
     def urdf_path(self) -> Path | None:
         """The URDF the model was built from, or None."""
         return self._definition.urdf_path
