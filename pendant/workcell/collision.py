@@ -71,6 +71,11 @@ class Clearance:
     pairs."""
     pair: tuple[str, str] | None
     """The names (link, object, or ``tool``) of the closest pair, or None with no pairs."""
+    cell_distance: float = float("inf")
+    """[m] the smallest signed distance over the pairs with a cell object (link-object and
+    tool-object: those the cell's margin is for); +inf with none."""
+    cell_pair: tuple[str, str] | None = None
+    """The names of the closest pair with a cell object (the object second), or None."""
     per_pair: dict[tuple[str, str], float] = field(default_factory=dict, repr=False)
     """[m] the smallest signed distance of every checked pair of names."""
 
@@ -103,6 +108,8 @@ class CollisionModel:
         names: list[str],
         weights: np.ndarray,
         excluded: dict[tuple[str, str], str],
+        n_robot: int,
+        tool_index: int | None,
     ):
         self._robot = robot
         self._model = robot.model
@@ -112,6 +119,10 @@ class CollisionModel:
             (names[p.first], names[p.second]) for p in geom.collisionPairs
         ]  # per pair index
         self._weights = weights  # (npairs, nv): the speed bound of each pair per |dq_j|
+        objects = {i for i in range(n_robot, geom.ngeoms) if i != tool_index}
+        self._with_object = np.array(
+            [p.first in objects or p.second in objects for p in geom.collisionPairs], bool
+        )  # per pair: a link or the tool against a cell object (the margin's pairs)
         self._excluded = excluded
         self._scratch = _Scratch(self._model, geom)
 
@@ -202,7 +213,7 @@ class CollisionModel:
             excluded.setdefault((names[p.first], names[p.second]), "touching at home")
             geom.removeCollisionPair(p)
         weights = _speed_weights(model, geom)
-        return cls(robot, geom, names, weights, excluded)
+        return cls(robot, geom, names, weights, excluded, n_robot, tool_index)
 
     # ------------------------------------------------------------------ what it holds
     @property
@@ -233,14 +244,19 @@ class CollisionModel:
         s = self._scratch
         pin.computeDistances(self._model, s.data, self._geom, s.geom, q)
         per_pair: dict[tuple[str, str], float] = {}
-        best, best_pair = float("inf"), None
-        for key, r in zip(self._pairs, s.geom.distanceResults, strict=True):
+        inf = float("inf")
+        best, best_pair, cell, cell_pair = inf, None, inf, None
+        for key, r, with_object in zip(
+            self._pairs, s.geom.distanceResults, self._with_object, strict=True
+        ):
             d = r.min_distance
-            if d < per_pair.get(key, float("inf")):
+            if d < per_pair.get(key, inf):
                 per_pair[key] = d
             if d < best:
                 best, best_pair = d, key
-        return Clearance(float(best), best_pair, per_pair)
+            if with_object and d < cell:
+                cell, cell_pair = d, key
+        return Clearance(float(best), best_pair, float(cell), cell_pair, per_pair)
 
     def collides(self, q) -> bool:
         """Whether some checked pair touches or penetrates at `q` (stops at the first)."""
@@ -249,10 +265,12 @@ class CollisionModel:
         return bool(pin.computeCollisions(self._model, s.data, self._geom, s.geom, q, True))
 
     def swept_clear(self, q0, q1, margin: float = 0.0) -> tuple[bool, float | None]:
-        """Whether the straight joint motion from `q0` to `q1` keeps every pair farther apart
-        than `margin` [m]: ``(True, None)``, or ``(False, t)`` with ``t`` in [0, 1] the first
-        time some pair comes within ``margin`` (to :data:`CONTACT_TOLERANCE`). By
-        conservative advancement (the module's docstring): nothing slips between samples."""
+        """Whether the straight joint motion from `q0` to `q1` keeps the arm and the tool
+        farther than `margin` [m] from every cell object, and the arm's own pairs apart:
+        ``(True, None)``, or ``(False, t)`` with ``t`` in [0, 1] the first time a pair comes
+        within its margin (to :data:`CONTACT_TOLERANCE`; `margin` for the pairs with an
+        object, 0 for the arm's own). By conservative advancement (the module's docstring):
+        nothing slips between samples."""
         q0 = self._robot.check_q(q0, "q0")
         q1 = self._robot.check_q(q1, "q1")
         npairs = len(self._pairs)
@@ -261,6 +279,7 @@ class CollisionModel:
         rate = self._weights @ np.abs(q1 - q0)  # [m per unit t], per pair
         s = self._scratch
         model, geom, gdata = self._model, self._geom, s.geom
+        margins = np.where(self._with_object, float(margin), 0.0)
         safe_until = np.zeros(npairs)
         dq = q1 - q0
         t = 0.0
@@ -279,7 +298,7 @@ class CollisionModel:
                 due = np.flatnonzero(safe_until <= t)
                 dist = [pin.computeDistance(geom, gdata, int(k)).min_distance for k in due]
             for k, d in zip(due, dist, strict=True):
-                gap = d - margin
+                gap = d - margins[k]
                 if gap <= CONTACT_TOLERANCE:
                     return False, t
                 safe_until[k] = t + gap / rate[k] if rate[k] > 0 else np.inf
