@@ -6,6 +6,7 @@ Measured, as the median of --repeat runs:
 
 * one query at random configurations: ``distances(q)`` (every pair, signed, in C++), and
   ``collides(q)`` (stops at the first contact), in microseconds;
+* ``sweep(Q)`` along each statement's samples (every pair keeps its budget across samples);
 * the 100-instruction benchmark program of ``benchmarks/check_speed.py``: its check
   (``check_program``, in process) without a cell, beside the time to sweep the whole planned
   motion through the cell with ``swept_clear`` between consecutive samples (every --stride-th
@@ -119,6 +120,16 @@ def main(argv=None) -> int:
     plan = plan_program(load_program(bench), robot)
     samples = np.vstack([seg.trajectory.q for seg in plan.segments])
     print(f"check of the 100-instruction program, no cell: {t_check * 1e3:.1f} ms")
+    times = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        ok_all = all(cell.sweep(seg.trajectory.q, 0.01)[0] for seg in plan.segments)
+        times.append(time.perf_counter() - t0)
+    t = statistics.median(times)
+    print(
+        f"sweep(Q) through 10 boxes, each statement's {len(samples)} samples in all: "
+        f"{t * 1e3:7.1f} ms = {t / t_check:4.2f} x the check ({'clear' if ok_all else 'contact'})"
+    )
     for stride in args.stride:
         Qs = samples[::stride]
         if not np.array_equal(Qs[-1], samples[-1]):

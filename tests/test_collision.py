@@ -225,3 +225,26 @@ def test_object_named_like_a_link_is_refused(ur5):
     clash = CellObject("forearm_link", Shape("sphere", radius=0.1), at(1, 1, 1))
     with pytest.raises(InvalidInputError, match="forearm_link"):
         CollisionModel.build(ur5, CellSpec(objects=(clash,)))
+
+
+def test_sweep_along_samples_finds_the_sheet_in_the_right_interval(ur5):
+    """A polyline of samples through the sheet, none touching it: the first contact is in
+    the interval that the sweeps of one interval at a time find it in, at the same time;
+    the samples stopped short of the sheet are clear."""
+    q0 = ur5.home + np.array([-25, 0, 0, 0, 0, 0]) * DEG
+    q1 = ur5.home + np.array([25, 0, 0, 0, 0, 0]) * DEG
+    cm = _sheet_model(ur5, (q0 + q1) / 2)
+    ts = np.array([0, 0.2, 0.35, 0.65, 0.8, 1])
+    Q = q0 + ts[:, None] * (q1 - q0)  # all clear
+    assert not any(cm.collides(q) for q in Q)
+    ok, s = cm.sweep(Q)
+    assert not ok
+    i = int(s)
+    assert i == 2  # from 0.35 to 0.65 of the way
+    first = next(k for k in range(len(Q) - 1) if not cm.swept_clear(Q[k], Q[k + 1])[0])
+    assert i == first
+    assert s - i == pytest.approx(cm.swept_clear(Q[i], Q[i + 1])[1], abs=1e-3)
+    assert cm.sweep(Q[: i + 1]) == (True, None)
+    assert cm.sweep(Q[:1]) == (True, None)
+    _, t = cm.swept_clear(q0, q1)
+    assert ts[i] + (s - i) * (ts[i + 1] - ts[i]) == pytest.approx(t, abs=1e-3)

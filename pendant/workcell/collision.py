@@ -273,35 +273,69 @@ class CollisionModel:
         nothing slips between samples."""
         q0 = self._robot.check_q(q0, "q0")
         q1 = self._robot.check_q(q1, "q1")
+        return self.sweep(np.array([q0, q1]), margin)
+
+    def sweep(self, Q, margin: float = 0.0) -> tuple[bool, float | None]:
+        """:meth:`swept_clear` along the polyline through the samples `Q` (m, n) [rad or m]:
+        ``(True, None)``, or ``(False, s)`` with ``s`` the first contact as a fractional
+        sample index (``i + t``: t of the way from ``Q[i]`` to ``Q[i + 1]``).
+
+        Each pair keeps its budget across samples (the distance it had when last computed,
+        less the bound of the motion since), so a pair far from contact is computed once for
+        a whole trajectory, however many samples it has."""
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim != 2 or Q.shape[1] != self._robot.dof or len(Q) == 0:
+            raise InvalidInputError(
+                f"Q must be (m, {self._robot.dof}) joint values, got shape {Q.shape}",
+                argument="Q",
+            )
+        for i in (0, len(Q) - 1):
+            self._robot.check_q(Q[i], "Q")
+        if not np.all(np.isfinite(Q)):
+            raise InvalidInputError("Q must be finite", argument="Q")
         npairs = len(self._pairs)
         if npairs == 0:
             return True, None
-        rate = self._weights @ np.abs(q1 - q0)  # [m per unit t], per pair
+        # cum[k, i]: the bound on how far pair k can have approached from Q[0] to Q[i] [m]
+        steps = np.abs(np.diff(Q, axis=0))
+        cum = np.zeros((npairs, len(Q)))
+        np.cumsum(self._weights @ steps.T, axis=1, out=cum[:, 1:])
+        margins = np.where(self._with_object, float(margin), 0.0)
         s = self._scratch
         model, geom, gdata = self._model, self._geom, s.geom
-        margins = np.where(self._with_object, float(margin), 0.0)
-        safe_until = np.zeros(npairs)
-        dq = q1 - q0
-        t = 0.0
+        last = len(Q) - 1
+        due_at = np.zeros(npairs)  # fractional sample index where each pair is due
         first = True
         while True:
-            t = float(safe_until.min())
-            if t >= 1.0:
+            pos = float(due_at.min())
+            if pos > last:
                 return True, None
-            pin.updateGeometryPlacements(model, s.data, geom, gdata, q0 + t * dq)
-            if first:  # all pairs are due at t = 0: one call in C++
+            i = min(int(pos), last - 1) if last > 0 else 0
+            t = pos - i
+            q = Q[i] + t * (Q[i + 1] - Q[i]) if last > 0 else Q[0]
+            pin.updateGeometryPlacements(model, s.data, geom, gdata, q)
+            if first:  # every pair is due at the start: one call in C++
                 pin.computeDistances(geom, gdata)
                 due = range(npairs)
-                dist = [gdata.distanceResults[k].min_distance for k in due]
+                dist = [r.min_distance for r in gdata.distanceResults]
                 first = False
             else:
-                due = np.flatnonzero(safe_until <= t)
+                due = np.flatnonzero(due_at <= pos)
                 dist = [pin.computeDistance(geom, gdata, int(k)).min_distance for k in due]
             for k, d in zip(due, dist, strict=True):
                 gap = d - margins[k]
                 if gap <= CONTACT_TOLERANCE:
-                    return False, t
-                safe_until[k] = t + gap / rate[k] if rate[k] > 0 else np.inf
+                    return False, pos
+                row = cum[k]
+                if last == 0:
+                    due_at[k] = np.inf
+                    continue
+                target = row[i] + t * (row[i + 1] - row[i]) + gap
+                j = int(np.searchsorted(row, target, side="left"))
+                if j > last:
+                    due_at[k] = np.inf
+                else:  # row[j - 1] < target <= row[j]
+                    due_at[k] = j - 1 + (target - row[j - 1]) / (row[j] - row[j - 1])
 
 
 # ---------------------------------------------------------------------- building blocks
