@@ -248,3 +248,20 @@ def test_sweep_along_samples_finds_the_sheet_in_the_right_interval(ur5):
     assert cm.sweep(Q[:1]) == (True, None)
     _, t = cm.swept_clear(q0, q1)
     assert ts[i] + (s - i) * (ts[i + 1] - ts[i]) == pytest.approx(t, abs=1e-3)
+
+
+def test_a_mesh_object_is_as_far_as_the_same_box(tmp_path, ur5):
+    """A cell mesh (an STL box, scaled) is loaded by coal and kept exact: its distance to
+    the arm is the primitive box's."""
+    import trimesh
+
+    path = tmp_path / "block.stl"
+    trimesh.creation.box(extents=(0.1, 0.2, 0.05)).export(path)
+    pose = at(0.4, 0.2, 0.15)
+    mesh = CellObject("block", Shape("mesh", mesh=path, scale=(2.0, 2.0, 2.0)), pose)
+    box = CellObject("block", Shape("box", size=(0.2, 0.4, 0.1)), pose)
+    q = ur5.home + np.array([10, 20, -15, 5, 0, 0]) * DEG
+    d_mesh = CollisionModel.build(ur5, CellSpec(objects=(mesh,))).distances(q).per_pair
+    d_box = CollisionModel.build(ur5, CellSpec(objects=(box,))).distances(q).per_pair
+    for link in ("forearm_link", "wrist_1_link", "wrist_2_link"):
+        assert d_mesh[(link, "block")] == pytest.approx(d_box[(link, "block")], abs=1e-6)

@@ -30,7 +30,16 @@ For a link-link pair only the joints that move one link and not the other count 
 move both rigidly together). A pair at distance ``d`` at time s with bound rate ``B`` cannot
 come within ``margin`` before ``s + (d - margin) / B``: conservative advancement steps each
 pair to that time, evaluating only the pairs that are due, until t = 1 (clear) or a pair is
-within ``margin + CONTACT_TOLERANCE`` (the first contact time, found from the left).
+within ``margin + CONTACT_TOLERANCE`` (the first contact time, found from the left). Along a
+polyline of samples (:meth:`CollisionModel.sweep`) each pair keeps its budget across the
+samples: its distance when last computed, less the bound of the motion since, summed over
+the intervals crossed; so the cost is set by how close the pairs come, not by the number of
+samples. Between two samples the motion is taken as the chord in joint space (a PTP's own
+path; for a LIN or CIRC the samples are one control period apart).
+
+**Margin.** The cell's margin is for the pairs with a cell object (link-object,
+tool-object: :attr:`Clearance.cell_distance`); the arm's own pairs are checked for contact
+only (a link's hull is, by design, millimetres from its neighbours' hulls).
 
 Thread safety like the :class:`~pendant.kinematics.Robot`: the model is immutable once built,
 and every thread has its own Pinocchio and geometry data.
@@ -304,38 +313,39 @@ class CollisionModel:
         s = self._scratch
         model, geom, gdata = self._model, self._geom, s.geom
         last = len(Q) - 1
+        if last == 0:
+            Q = np.vstack([Q, Q])  # one sample: a motion that stays there
+            cum = np.hstack([cum, cum])
+            last = 1
         due_at = np.zeros(npairs)  # fractional sample index where each pair is due
-        first = True
+        update, distance = pin.updateGeometryPlacements, pin.computeDistance
+        data = s.data
+        pos = 0.0
+        update(model, data, geom, gdata, Q[0])
+        pin.computeDistances(geom, gdata)  # every pair is due at the start: one call in C++
+        due = range(npairs)
+        dist = [r.min_distance for r in gdata.distanceResults]
         while True:
-            pos = float(due_at.min())
-            if pos > last:
-                return True, None
-            i = min(int(pos), last - 1) if last > 0 else 0
+            i = min(int(pos), last - 1)
             t = pos - i
-            q = Q[i] + t * (Q[i + 1] - Q[i]) if last > 0 else Q[0]
-            pin.updateGeometryPlacements(model, s.data, geom, gdata, q)
-            if first:  # every pair is due at the start: one call in C++
-                pin.computeDistances(geom, gdata)
-                due = range(npairs)
-                dist = [r.min_distance for r in gdata.distanceResults]
-                first = False
-            else:
-                due = np.flatnonzero(due_at <= pos)
-                dist = [pin.computeDistance(geom, gdata, int(k)).min_distance for k in due]
             for k, d in zip(due, dist, strict=True):
                 gap = d - margins[k]
                 if gap <= CONTACT_TOLERANCE:
                     return False, pos
                 row = cum[k]
-                if last == 0:
-                    due_at[k] = np.inf
-                    continue
                 target = row[i] + t * (row[i + 1] - row[i]) + gap
-                j = int(np.searchsorted(row, target, side="left"))
+                j = int(row.searchsorted(target))
                 if j > last:
                     due_at[k] = np.inf
                 else:  # row[j - 1] < target <= row[j]
                     due_at[k] = j - 1 + (target - row[j - 1]) / (row[j] - row[j - 1])
+            pos = float(due_at.min())
+            if pos > last:
+                return True, None
+            i = min(int(pos), last - 1)
+            update(model, data, geom, gdata, Q[i] + (pos - i) * (Q[i + 1] - Q[i]))
+            due = (due_at <= pos).nonzero()[0]
+            dist = [distance(geom, gdata, int(k)).min_distance for k in due]
 
 
 # ---------------------------------------------------------------------- building blocks
