@@ -265,3 +265,18 @@ def test_a_mesh_object_is_as_far_as_the_same_box(tmp_path, ur5):
     d_box = CollisionModel.build(ur5, CellSpec(objects=(box,))).distances(q).per_pair
     for link in ("forearm_link", "wrist_1_link", "wrist_2_link"):
         assert d_mesh[(link, "block")] == pytest.approx(d_box[(link, "block")], abs=1e-6)
+
+
+def test_the_speed_bound_holds_between_random_configurations(ur5, table_cell):
+    """The bound conservative advancement rests on: no pair's distance changes by more than
+    its weights times |Δq| (UR5: one geometry per link, so pairs of names are pairs)."""
+    rng = np.random.default_rng(3)
+    weights = dict(zip(table_cell.pairs, table_cell.speed_weights, strict=True))
+    for _ in range(40):
+        q0 = ur5.home + rng.uniform(-1.5, 1.5, 6)
+        q1 = q0 + rng.uniform(-0.3, 0.3, 6) * rng.integers(0, 2, 6)
+        d0, d1 = table_cell.distances(q0).per_pair, table_cell.distances(q1).per_pair
+        for pair, w in weights.items():
+            if d0[pair] > 0 and d1[pair] > 0:  # signed depths inside are EPA's estimates
+                # GJK's own tolerance (its answer depends on its warm start by ~1e-6 m)
+                assert abs(d1[pair] - d0[pair]) <= w @ np.abs(q1 - q0) + 1e-5, pair

@@ -128,6 +128,7 @@ class CollisionModel:
             (names[p.first], names[p.second]) for p in geom.collisionPairs
         ]  # per pair index
         self._weights = weights  # (npairs, nv): the speed bound of each pair per |dq_j|
+        self._weights.setflags(write=False)
         objects = {i for i in range(n_robot, geom.ngeoms) if i != tool_index}
         self._with_object = np.array(
             [p.first in objects or p.second in objects for p in geom.collisionPairs], bool
@@ -234,6 +235,12 @@ class CollisionModel:
         """The checked pairs of names, one per pair of geometries (a link of several
         geometries appears more than once)."""
         return tuple(self._pairs)
+
+    @property
+    def speed_weights(self) -> np.ndarray:
+        """(len(pairs), n): the bound on how fast each pair can approach, per unit |Δq_j|
+        of each joint [m/rad or m/m] (the module's docstring). Read-only."""
+        return self._weights
 
     @property
     def excluded(self) -> dict[tuple[str, str], str]:
@@ -413,34 +420,59 @@ def _bounding_sphere(g: coal.CollisionGeometry) -> tuple[np.ndarray, float]:
     return np.array(g.aabb_center, float), float(g.aabb_radius)
 
 
+def _stroke(model: pin.Model, j: int) -> float:
+    """[m] how far prismatic joint `j` can move its child from its placement (0: revolute)."""
+    jm = model.joints[j]
+    if not jm.shortname().startswith("JointModelP"):
+        return 0.0
+    lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+    return float(max(abs(lo), abs(hi)))
+
+
+def _reach(model: pin.Model, o: pin.GeometryObject, upto: int) -> float:
+    """[m] a bound, for every configuration, on the distance of any point of `o` from the
+    origin of joint `upto` (an ancestor of its joint, or 0: the world's origin)."""
+    c, radius = _bounding_sphere(o.geometry)
+    reach = float(np.linalg.norm(o.placement.act(c))) + radius  # from its own joint's origin
+    j = o.parentJoint
+    while j != upto and j > 0:
+        reach += float(np.linalg.norm(model.jointPlacements[j].translation)) + _stroke(model, j)
+        j = model.parents[j]
+    return reach
+
+
+def _chain_length(model: pin.Model, j: int, upto: int) -> float:
+    """[m] a bound on the distance between the origins of joint `j` and of its ancestor
+    `upto` (0: the world's origin), for every configuration."""
+    length = 0.0
+    while j != upto and j > 0:
+        length += float(np.linalg.norm(model.jointPlacements[j].translation)) + _stroke(model, j)
+        j = model.parents[j]
+    return length
+
+
 def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
     """(npairs, nv): for each pair, the bound on how fast its two geometries approach each
-    other per unit |Δq_j| of each joint (the module's docstring)."""
-    nv = model.nv
-    per_geom = np.zeros((geom.ngeoms, nv))
-    supports = []
-    for i, o in enumerate(geom.geometryObjects):
-        n = o.parentJoint
-        support = [j for j in model.supports[n] if j > 0]
-        supports.append(set(support))
-        if not support:
-            continue
-        c, radius = _bounding_sphere(o.geometry)
-        reach = float(np.linalg.norm(o.placement.act(c))) + radius  # from joint n's origin
-        for j in reversed(support):  # from the link's own joint back to the root
-            jm = model.joints[j]
-            prismatic = jm.shortname().startswith("JointModelP")
-            per_geom[i, jm.idx_v] = 1.0 if prismatic else reach
-            reach += float(np.linalg.norm(model.jointPlacements[j].translation))
-            if prismatic:
-                reach += max(
-                    abs(model.lowerPositionLimit[jm.idx_q]), abs(model.upperPositionLimit[jm.idx_q])
-                )
-    weights = np.zeros((len(geom.collisionPairs), nv))
+    other per unit |Δq_j| of each joint (the module's docstring): for a joint moving one of
+    them and not the other, 1 (prismatic) or the smaller of the two geometries' distances
+    from its axis (revolute: turning A about the axis moves it against B as turning B back
+    about the same axis would)."""
+    objects = geom.geometryObjects
+    supports = [[j for j in model.supports[o.parentJoint] if j > 0] for o in objects]
+    weights = np.zeros((len(geom.collisionPairs), model.nv))
     for k, p in enumerate(geom.collisionPairs):
         a, b = p.first, p.second
-        only_a = [model.joints[j].idx_v for j in supports[a] - supports[b]]
-        only_b = [model.joints[j].idx_v for j in supports[b] - supports[a]]
-        weights[k, only_a] += per_geom[a, only_a]
-        weights[k, only_b] += per_geom[b, only_b]
+        common = set(supports[a]) & set(supports[b])
+        c = max(common) if common else 0
+        for mover, other in ((a, b), (b, a)):
+            for j in supports[mover]:
+                if j in common:
+                    continue  # moves both rigidly together
+                v = model.joints[j].idx_v
+                if _stroke(model, j) or model.joints[j].shortname().startswith("JointModelP"):
+                    weights[k, v] += 1.0
+                    continue
+                own = _reach(model, objects[mover], j)
+                theirs = _reach(model, objects[other], c) + _chain_length(model, j, c)
+                weights[k, v] += min(own, theirs)
     return weights
