@@ -5,6 +5,8 @@ shape, and the thin sheet that a sampled check would miss (conservative advancem
 from __future__ import annotations
 
 import math
+from importlib import metadata
+from pathlib import Path
 
 import coal
 import numpy as np
@@ -280,3 +282,39 @@ def test_the_speed_bound_holds_between_random_configurations(ur5, table_cell):
             if d0[pair] > 0 and d1[pair] > 0:  # signed depths inside are EPA's estimates
                 # GJK's own tolerance (its answer depends on its warm start by ~1e-6 m)
                 assert abs(d1[pair] - d0[pair]) <= w @ np.abs(q1 - q0) + 1e-5, pair
+
+
+def test_a_tree_robots_held_branch_is_where_the_full_model_puts_it():
+    """Baxter, reduced to one arm: the geometry of every link (the other arm's, held at its
+    locked values, included) is placed as on the full model, and home is clear."""
+    import pinocchio as pin
+
+    from pendant.kinematics.catalog import package_search_path
+
+    baxter = Robot.load(
+        Path(str(metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share")))
+        / "example-robot-data/robots/baxter_description/urdf/baxter.urdf"
+    )
+    cm = CollisionModel.build(baxter)
+    assert not cm.collides(baxter.home)
+    ok, _ = cm.swept_clear(baxter.home, baxter.home)
+    assert ok
+    full = pin.buildModelFromUrdf(str(baxter.urdf_path))
+    q = pin.neutral(full)
+    values = {**baxter.locked_joints, **dict(zip(baxter.joint_names, baxter.home, strict=True))}
+    for name, v in values.items():
+        q[full.joints[full.getJointId(name)].idx_q] = v
+    dirs = [str(p) for p in package_search_path(baxter.urdf_path)]
+    full_geom = pin.buildGeomFromUrdf(full, str(baxter.urdf_path), pin.COLLISION, package_dirs=dirs)
+    full_data = pin.GeometryData(full_geom)
+    pin.updateGeometryPlacements(full, full.createData(), full_geom, full_data, q)
+    geom = cm.geometry_model
+    data = pin.GeometryData(geom)
+    pin.updateGeometryPlacements(baxter.model, baxter.model.createData(), geom, data, baxter.home)
+    where = {o.name: full_data.oMg[i] for i, o in enumerate(full_geom.geometryObjects)}
+    checked = 0
+    for i, o in enumerate(geom.geometryObjects):
+        if o.name in where:
+            assert np.allclose(data.oMg[i].homogeneous, where[o.name].homogeneous, atol=1e-12)
+            checked += 1
+    assert checked >= 30 and any(o.name.startswith("right_") for o in geom.geometryObjects)

@@ -12,8 +12,9 @@ from coal's mesh loader). The tool's shape rides on its frame.
 
 **Pairs.** Link-object and tool-object pairs, and link-link and tool-link pairs except:
 geometry on the same joint or on joints that are parent and child (adjacent links), pairs
-that touch (distance <= 0) in the robot's home pose, the robot.toml's ``[collision]
-allowed`` pairs and the cell's :attr:`~pendant.workcell.spec.CellSpec.allowed_pairs`.
+that touch in the robot's home pose (distance <= :data:`CONTACT_TOLERANCE`), the
+robot.toml's ``[collision] allowed`` pairs and the cell's
+:attr:`~pendant.workcell.spec.CellSpec.allowed_pairs`.
 Objects are never checked against each other (they do not move).
 
 **Nothing slips between samples** (:meth:`CollisionModel.swept_clear`). Between two
@@ -119,6 +120,7 @@ class CollisionModel:
         excluded: dict[tuple[str, str], str],
         n_robot: int,
         tool_index: int | None,
+        skipped: list[str],
     ):
         self._robot = robot
         self._model = robot.model
@@ -134,6 +136,7 @@ class CollisionModel:
             [p.first in objects or p.second in objects for p in geom.collisionPairs], bool
         )  # per pair: a link or the tool against a cell object (the margin's pairs)
         self._excluded = excluded
+        self._skipped = tuple(skipped)
         self._scratch = _Scratch(self._model, geom)
 
     # ------------------------------------------------------------------ building
@@ -186,8 +189,6 @@ class CollisionModel:
         objects = [i for i in range(geom.ngeoms) if i >= n_robot and i != tool_index]
         allowed = {frozenset(p) for p in (*robot.collision_allowed, *cell.allowed_pairs)}
         excluded: dict[tuple[str, str], str] = {}
-        for g in skipped:
-            excluded.setdefault((g, ""), "no usable geometry")
         candidates = []
         for a in moving_robot:
             for b in objects:
@@ -216,14 +217,14 @@ class CollisionModel:
         touching = []
         for k in self_pairs:
             r = pin.computeDistance(geom, gdata, k)
-            if r.min_distance <= 0.0:
+            if r.min_distance <= CONTACT_TOLERANCE:
                 touching.append(k)
         for k in reversed(touching):
             p = geom.collisionPairs[k]
             excluded.setdefault((names[p.first], names[p.second]), "touching at home")
             geom.removeCollisionPair(p)
         weights = _speed_weights(model, geom)
-        return cls(robot, geom, names, weights, excluded, n_robot, tool_index)
+        return cls(robot, geom, names, weights, excluded, n_robot, tool_index, skipped)
 
     # ------------------------------------------------------------------ what it holds
     @property
@@ -235,6 +236,11 @@ class CollisionModel:
         """The checked pairs of names, one per pair of geometries (a link of several
         geometries appears more than once)."""
         return tuple(self._pairs)
+
+    @property
+    def links_without_geometry(self) -> tuple[str, ...]:
+        """Links whose mesh files are missing or unreadable (so not checked), by name."""
+        return self._skipped
 
     @property
     def speed_weights(self) -> np.ndarray:
