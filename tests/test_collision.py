@@ -318,3 +318,24 @@ def test_a_tree_robots_held_branch_is_where_the_full_model_puts_it():
             assert np.allclose(data.oMg[i].homogeneous, where[o.name].homogeneous, atol=1e-12)
             checked += 1
     assert checked >= 30 and any(o.name.startswith("right_") for o in geom.geometryObjects)
+
+
+def test_pairs_touching_at_home_are_not_checked(ur5):
+    """A big tool ball around the flange touches wrist_1 at home: that pair is left out,
+    while the ball against the table is still checked."""
+    ball = ToolShape("tool0", Shape("sphere", radius=0.12), np.eye(4))
+    cm = CollisionModel.build(ur5, CellSpec(objects=(TABLE,), tool=ball, allowed_pairs=ON_TABLE))
+    assert cm.excluded[("wrist_1_link", TOOL)] == "touching at home"
+    assert ("wrist_1_link", TOOL) not in cm.pairs and (TOOL, "table") in cm.pairs
+    assert not cm.collides(ur5.home)
+
+
+def test_queries_from_several_threads_agree_with_one(ur5, table_cell):
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(5)
+    Q = [ur5.home + rng.uniform(-1, 1, 6) for _ in range(60)]
+    alone = [table_cell.distances(q).distance for q in Q]
+    with ThreadPoolExecutor(4) as pool:
+        together = list(pool.map(lambda q: table_cell.distances(q).distance, Q))
+    assert together == pytest.approx(alone, abs=1e-5)
