@@ -173,7 +173,7 @@ def _read_robot_toml(toml: Path) -> RobotSpec:
         )
     ):
         raise RobotLoadError(
-            f'{toml}: [collision] allowed must be a list of pairs of link names, e.g. '
+            f"{toml}: [collision] allowed must be a list of pairs of link names, e.g. "
             f'[["upper_arm_link", "base_link"]]',
             spec=name,
         )
