@@ -163,6 +163,42 @@ def main(argv=None) -> int:
         format_text([ProgramReport(str(bench), "ur5", plan.findings, plan.cycle_time)])
         inproc.append(time.perf_counter() - t0)
     beyond = statistics.median(inproc)
+    # the same program in a cell of 10 objects (a table under the arm, nine boxes around the
+    # work space, as in benchmarks/collision_speed.py): every motion swept against it
+    cell = tmp / "cell10.toml"
+    boxes = [
+        (-450, 450, 200),
+        (-450, -450, 200),
+        (-550, 0, 500),
+        (100, 650, 150),
+        (100, -650, 150),
+        (850, 400, 100),
+        (850, -400, 100),
+        (900, 0, 600),
+        (0, 0, 1300),
+    ]
+    cell.write_text(
+        'margin = 10\n[[object]]\nname = "table"\nshape = "box"\nsize = [1600, 1600, 40]\n'
+        "pose = [200, 0, -20, 0, 0, 0]\n"
+        + "".join(
+            f'[[object]]\nname = "box{k}"\nshape = "box"\nsize = [200, 200, 200]\n'
+            f"pose = [{x}, {y}, {z}, 0, 0, 0]\n"
+            for k, (x, y, z) in enumerate(boxes)
+        )
+    )
+    in_cell = tmp / "bench100_cell.pnd"
+    in_cell.write_text(bench.read_text().replace("ROBOT ur5\n", "ROBOT ur5\nCELL cell10.toml\n", 1))
+    cell_plan = plan_program(load_program(in_cell), robot)
+    assert cell_plan.ok and cell_plan.cell is not None and len(cell_plan.cell.objects) == 10, [
+        f for f in cell_plan.findings if f.severity == "error"
+    ]
+    with_cell = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        plan = plan_program(load_program(in_cell), robot)
+        format_text([ProgramReport(str(in_cell), "ur5", plan.findings, plan.cycle_time)])
+        with_cell.append(time.perf_counter() - t0)
+    with_cell = statistics.median(with_cell)
     paired = []
     for _ in range(args.repeat):
         paired.append(
@@ -196,6 +232,12 @@ def main(argv=None) -> int:
     )
     print(
         row.format("  the same as a difference of command runs (noisier)", f"{paired * 1e3:.0f} ms")
+    )
+    print(
+        row.format(
+            f"  in a cell of 10 objects (in-process; {with_cell / beyond:.2f}x, bar 2x)",
+            f"{with_cell * 1e3:.0f} ms",
+        )
     )
     print(
         row.format(

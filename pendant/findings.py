@@ -32,6 +32,10 @@ CODES: dict[str, str] = {
     "internal-error": "the check itself went wrong (a bug in pendant, or the process checking "
     "the program was killed or ran out of memory): the program is unusable input until it is "
     "checked again",
+    "collision": "a link or the tool touches an object of the cell, or two links of the arm "
+    "touch, somewhere along a motion",
+    "clearance": "along a motion the arm or the tool comes closer to an object of the cell "
+    "than the cell's margin",
     "unknown-robot": "the ROBOT statement names a robot that cannot be loaded",
     "unknown-frame": "TOOL or BASE names a frame that is not defined",
     "cell": "the CELL file cannot be read or is not a valid cell",

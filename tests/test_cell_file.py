@@ -297,12 +297,8 @@ def test_pendant_check_with_a_cell(tmp_path):
         "objects": 3,
     }
     assert "cell" not in plain
-    # until the planner checks collisions, the check says so rather than look like it did
-    assert any("collision and clearance checks are not made yet" in n for n in with_cell["notes"])
-    assert not any("collision" in n for n in plain["notes"])
     r = _check("ok.pnd", cwd=tmp_path)
     assert "[robot ur5] [cell cells/table.toml: 3 objects]" in r.stdout, r.stdout
-    assert "ok.pnd: note: CELL cells/table.toml: the cell is read, but collision" in r.stdout
 
 
 def test_pendant_check_output_without_a_cell_is_unchanged(tmp_path):

@@ -73,13 +73,17 @@ def test_ur5_over_a_table(ur5, table_cell):
     assert (c.cell_pair, c.cell_distance) == (c.pair, c.distance)
 
 
-def test_the_base_on_the_table_is_a_collision_unless_allowed(ur5):
+def test_the_base_on_the_table_is_not_checked_and_allowed_pairs_are_not_either(ur5):
     cm = CollisionModel.build(ur5, CellSpec(objects=(TABLE,)))
-    assert ("base_link", "table") in cm.pairs
-    assert ("base_link", "table") in cm.distances(ur5.home).per_pair
-    allowed = CollisionModel.build(ur5, CellSpec(objects=(TABLE,), allowed_pairs=ON_TABLE))
-    assert ("base_link", "table") not in allowed.pairs
-    assert allowed.excluded[("base_link", "table")] == "allowed"
+    # no joint moves the base: it stands where it is mounted, on the table
+    assert ("base_link", "table") not in cm.pairs
+    assert cm.excluded[("base_link", "table")] == "fixed to the base"
+    assert ("shoulder_link", "table") in cm.pairs
+    allowed = CollisionModel.build(
+        ur5, CellSpec(objects=(TABLE,), allowed_pairs=(("shoulder_link", "table"),))
+    )
+    assert ("shoulder_link", "table") not in allowed.pairs
+    assert allowed.excluded[("shoulder_link", "table")] == "allowed"
 
 
 def test_self_collision_of_a_folded_ur5(ur5):

@@ -184,20 +184,9 @@ def check_program(
         robot_spec_of(program, robot_spec),
         plan.findings,
         cycle_time_s=plan.cycle_time if planned and not stopped else None,
-        notes=robot.notes + _cell_notes(plan),
+        notes=robot.notes,
         cell=_cell_of(plan),
     )
-
-
-CELL_NOT_CHECKED = (
-    "the cell is read, but collision and clearance checks are not made yet: this check says "
-    "nothing about collisions"
-)
-"""What a check says of a program with a CELL until the collision checks are in the planner."""
-
-
-def _cell_notes(plan) -> tuple[str, ...]:
-    return () if plan.cell is None else (f"CELL {cell_path(plan.program)}: {CELL_NOT_CHECKED}",)
 
 
 def _cell_of(plan) -> tuple[str, int] | None:

@@ -44,6 +44,7 @@ from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
 from ..workcell import CellSpec
 from ..workcell.file import load_cell
+from .contact import cell_findings
 from .resolve import resolve_position, resolve_target
 
 __all__ = [
@@ -318,6 +319,21 @@ def cell_of(program: Program) -> tuple[CellSpec | None, list[Finding]]:
     return cell, findings
 
 
+def _collision_model(program: Program, robot: Robot, cell: CellSpec | None):
+    """(the collision model of `robot` in `cell`, None) — (None, None) without a cell — or
+    (None, a 'cell' error at the CELL line) when the cell cannot be built for this robot (a
+    tool shape on a frame it does not have)."""
+    if cell is None:
+        return None, None
+    from ..workcell.collision import CollisionModel
+
+    try:
+        return CollisionModel.build(robot, cell), None
+    except PendantError as exc:
+        st = program.cell
+        return None, Finding("cell", "error", str(exc), line=st.line, col=st.col)
+
+
 def plan_program(
     program: Program,
     robot: Robot,
@@ -369,6 +385,12 @@ def plan_program(
         # parse errors: the statements we have may not be what the author meant; a wrong
         # TOOL: every pose would be off; a broken cell: nothing could be checked against it
         return ProgramPlan(program, robot, (), tuple(_sorted(findings)), q0, complete=False)
+    collision_model, model_error = _collision_model(program, robot, cell)
+    if model_error is not None:
+        findings.append(model_error)
+        return ProgramPlan(
+            program, robot, (), tuple(_sorted(findings)), q0, complete=False, cell=cell
+        )
     budget = _Budget(limits or PlanningLimits())
     segments: list[Segment] = []
     try:
@@ -396,6 +418,13 @@ def plan_program(
             seg = _failed(robot, q, st, exc.finding)
         except _LimitReached as exc:
             seg, complete = _failed(robot, q, st, exc.finding), False
+        if collision_model is not None:
+            touching = [
+                f.at(line=st.line, col=st.col)
+                for f in cell_findings(collision_model, seg, cell.margin)
+            ]
+            if touching:
+                seg = replace(seg, findings=seg.findings + tuple(touching))
         new = [f for f in seg.findings if f not in reported]
         findings += new
         budget.errors += sum(f.severity == "error" for f in new)

@@ -10,7 +10,9 @@ distance (the penetration depth when negative, by EPA) in microseconds. Cell obj
 primitives (``Box``, ``Cylinder``, ``Sphere``); a cell mesh is kept exact (``BVHModelOBBRSS``
 from coal's mesh loader). The tool's shape rides on its frame.
 
-**Pairs.** Link-object and tool-object pairs, and link-link and tool-link pairs except:
+**Pairs.** Link-object and tool-object pairs (but for the links no joint moves: the base
+stands where it is mounted, on the table or the floor), and link-link and tool-link pairs
+except:
 geometry on the same joint or on joints that are parent and child (adjacent links), pairs
 that touch in the robot's home pose (distance <= :data:`CONTACT_TOLERANCE`), the
 robot.toml's ``[collision] allowed`` pairs and the cell's
@@ -192,6 +194,10 @@ class CollisionModel:
         candidates = []
         for a in moving_robot:
             for b in objects:
+                if geom.geometryObjects[a].parentJoint == 0:
+                    # no joint moves it: the base stands where it is mounted (on the table)
+                    excluded.setdefault((names[a], names[b]), "fixed to the base")
+                    continue
                 candidates.append((a, b, False))
         for ia, a in enumerate(moving_robot):
             for b in moving_robot[ia + 1 :]:
