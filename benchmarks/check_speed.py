@@ -116,6 +116,17 @@ def median_wall(cmd, repeat) -> float:
     return statistics.median(times)
 
 
+def in_process(path: Path, robot, repeat: int) -> float:
+    """Median time [s] of what a check does after start-up: read, parse, plan, report."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        plan = plan_program(load_program(path), robot)
+        format_text([ProgramReport(str(path), "ur5", plan.findings, plan.cycle_time)])
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -156,13 +167,7 @@ def main(argv=None) -> int:
     # beyond start-up, two ways: in-process, exactly the work after it (read, parse, plan,
     # report; the robot loaded), and as the difference of paired command runs (noisier)
     robot = Robot.load("ur5")
-    inproc = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        plan = plan_program(load_program(bench), robot)
-        format_text([ProgramReport(str(bench), "ur5", plan.findings, plan.cycle_time)])
-        inproc.append(time.perf_counter() - t0)
-    beyond = statistics.median(inproc)
+    beyond = in_process(bench, robot, args.repeat)
     # the same program in a cell of 10 objects (a table under the arm, nine boxes around the
     # work space, as in benchmarks/collision_speed.py): every motion swept against it
     cell = tmp / "cell10.toml"
@@ -192,13 +197,7 @@ def main(argv=None) -> int:
     assert cell_plan.ok and cell_plan.cell is not None and len(cell_plan.cell.objects) == 10, [
         f for f in cell_plan.findings if f.severity == "error"
     ]
-    with_cell = []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        plan = plan_program(load_program(in_cell), robot)
-        format_text([ProgramReport(str(in_cell), "ur5", plan.findings, plan.cycle_time)])
-        with_cell.append(time.perf_counter() - t0)
-    with_cell = statistics.median(with_cell)
+    with_cell = in_process(in_cell, robot, args.repeat)
     paired = []
     for _ in range(args.repeat):
         paired.append(
