@@ -14,6 +14,7 @@ import functools
 import threading
 import time
 import traceback
+import warnings
 from collections import deque
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -123,12 +124,15 @@ class Ui:
         targets = [c for c in targets if c.client_id in clients]
         for c in targets:
             try:
-                c.add_notification(
-                    title,
-                    body,
-                    color=_COLORS.get(level, "blue"),
-                    auto_close_seconds=_AUTO_CLOSE.get(level, 5.0),
-                )
+                with warnings.catch_warnings():
+                    # it may still go between the check above and the send: not a problem
+                    warnings.filterwarnings("ignore", "Queued a .* on a closed connection")
+                    c.add_notification(
+                        title,
+                        body,
+                        color=_COLORS.get(level, "blue"),
+                        auto_close_seconds=_AUTO_CLOSE.get(level, 5.0),
+                    )
             except Exception:  # a browser that just went away
                 pass
 
