@@ -100,12 +100,14 @@ print(json.dumps({
 """
 
 
-def probe(pythonpath: Path, cwd: Path) -> dict:
+def run_json(code: str, pythonpath: Path, cwd: Path) -> dict:
+    """Run `code` with only `pythonpath` for pendant (no PENDANT_ROBOT_PATH) in `cwd`; what it
+    printed, as JSON."""
     env = {k: v for k, v in os.environ.items() if k != "PENDANT_ROBOT_PATH"}
     env["PYTHONPATH"] = str(pythonpath)
     # -I would drop the site-packages of the dependencies; -P keeps cwd off sys.path
     proc = subprocess.run(
-        [sys.executable, "-P", "-c", PROBE],
+        [sys.executable, "-P", "-c", code],
         cwd=cwd,
         env=env,
         capture_output=True,
@@ -114,6 +116,10 @@ def probe(pythonpath: Path, cwd: Path) -> dict:
     )
     assert proc.returncode == 0, proc.stderr
     return json.loads(proc.stdout)
+
+
+def probe(pythonpath: Path, cwd: Path) -> dict:
+    return run_json(PROBE, pythonpath, cwd)
 
 
 def test_the_installed_wheel_finds_the_same_robots_and_examples_as_the_checkout(site, tmp_path):
@@ -150,17 +156,7 @@ print(json.dumps({"folder": str(folder), "name": name, "again": [str(again[0]), 
 
 
 def test_serve_without_a_program_copies_the_examples_out_of_site_packages(site, tmp_path):
-    env = dict(os.environ, PYTHONPATH=str(site))
-    proc = subprocess.run(
-        [sys.executable, "-P", "-c", SERVE_DEFAULT],
-        cwd=tmp_path,
-        env=env,
-        capture_output=True,
-        text=True,
-        check=False,
-    )
-    assert proc.returncode == 0, proc.stderr
-    out = json.loads(proc.stdout)
+    out = run_json(SERVE_DEFAULT, site, tmp_path)
     folder = tmp_path.resolve() / "programs"
     assert out["folder"] == str(folder) and out["name"] == "demo_ur5.pnd"
     examples = sorted(p.name for p in (ROOT / "programs").glob("*.pnd"))

@@ -43,6 +43,7 @@ from ..motion import (
 from ..motion.checks import sample_kinematics
 from ..units import format_joint_value, pose_from_mm_deg
 from ..workcell import CellSpec
+from ..workcell.collision import CollisionModel
 from ..workcell.file import load_cell
 from .contact import cell_findings
 from .resolve import resolve_position, resolve_target
@@ -325,8 +326,6 @@ def _collision_model(program: Program, robot: Robot, cell: CellSpec | None):
     tool shape on a frame it does not have)."""
     if cell is None:
         return None, None
-    from ..workcell.collision import CollisionModel
-
     try:
         return CollisionModel.build(robot, cell), None
     except PendantError as exc:

@@ -8,16 +8,12 @@ The tests run wherever /usr/bin/chromium exists. Without it they are skipped, ex
 from __future__ import annotations
 
 import os
-import re
-import signal
-import socket
-import subprocess
-import sys
 import tempfile
-import time
 from pathlib import Path
 
 import pytest
+
+from tests.support.serve import ServeProcess
 
 CHROMIUM = "/usr/bin/chromium"
 CHROMIUM_ARGS = [
@@ -56,84 +52,27 @@ def browser_or_skip():
         pytest.skip(reason)
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 BROWSER_ENABLE_TIMEOUT = 15.0
 """[s] The enabling switch's deadman of the pendants the browser tests start."""
 
 
-class PendantServer:
-    """``pendant serve PROGRAM`` in a subprocess; stopped by its own pid."""
+class PendantServer(ServeProcess):
+    """``pendant serve PROGRAM`` on 127.0.0.1 in a subprocess, stopped by its own pid.
+
+    A software-rendered page on a loaded machine delays its hold ticks by seconds: the
+    enabling switch's deadman is not what these tests time (a release and a closed page stop
+    at once; tests/test_web_enabling.py times the deadman on an injected clock), so it is
+    :data:`BROWSER_ENABLE_TIMEOUT` here."""
 
     def __init__(self, program: Path, *, meshes: str = "collision", robot: str | None = None):
-        self.program = program
-        self.port = free_port()
-        # a software-rendered page on a loaded machine delays its hold ticks by seconds: the
-        # enabling switch's deadman is not what these tests time (a release and a closed page
-        # stop at once; tests/test_web_enabling.py times the deadman on an injected clock)
-        env = dict(
-            os.environ,
-            PENDANT_MESHES=meshes,
-            PYTHONUNBUFFERED="1",
-            PENDANT_ENABLE_TIMEOUT=str(BROWSER_ENABLE_TIMEOUT),
+        super().__init__(
+            program,
+            host="127.0.0.1",
+            env={"PENDANT_ENABLE_TIMEOUT": str(BROWSER_ENABLE_TIMEOUT)},
+            timeout=READY_TIMEOUT,
+            meshes=meshes,
+            robot=robot,
         )
-        cmd = [
-            sys.executable,
-            "-m",
-            "pendant",
-            "serve",
-            str(program),
-            "--host",
-            "127.0.0.1",
-            "--port",
-            str(self.port),
-        ]
-        if robot:
-            cmd += ["--robot", robot]
-        self.t_start = time.perf_counter()
-        self.proc = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env
-        )
-        self.output: list[str] = []
-        self.ready_after = None
-        deadline = time.monotonic() + READY_TIMEOUT
-        while time.monotonic() < deadline:
-            line = self.proc.stdout.readline()
-            if not line:
-                break
-            self.output.append(line)
-            m = re.search(r"ready at http://[^:]+:(\d+)/", line)
-            if m:
-                self.port = int(m.group(1))
-                self.ready_after = time.perf_counter() - self.t_start
-                break
-        if self.ready_after is None:
-            self.stop()
-            raise RuntimeError("pendant serve did not start:\n" + "".join(self.output))
-        import threading
-
-        threading.Thread(target=self._drain, daemon=True).start()
-
-    def _drain(self) -> None:
-        for line in self.proc.stdout:
-            self.output.append(line)
-
-    @property
-    def url(self) -> str:
-        return f"http://127.0.0.1:{self.port}/"
-
-    def stop(self) -> None:
-        if self.proc.poll() is None:
-            os.kill(self.proc.pid, signal.SIGTERM)
-            try:
-                self.proc.wait(10)
-            except subprocess.TimeoutExpired:
-                os.kill(self.proc.pid, signal.SIGKILL)
-                self.proc.wait(5)
 
 
 @pytest.fixture(scope="module")

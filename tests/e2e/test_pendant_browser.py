@@ -119,7 +119,7 @@ IDLE = "document.querySelector('#pendant-activity')?.innerText.includes('IDLE')"
 
 # ---------------------------------------------------------------- the session
 def test_page_opens_with_the_mode_indicator(page, server, shots):
-    assert server.ready_after < 10.0, "".join(server.output)
+    assert server.ready_after < 10.0, server.output()
     mode = page.locator("#pendant-mode")
     mode.wait_for(timeout=TIMEOUT)
     assert "T1" in mode.inner_text() and "250 mm/s" in mode.inner_text()

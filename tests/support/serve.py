@@ -40,21 +40,36 @@ def non_loopback_address() -> str | None:
 
 
 class ServeProcess:
-    """``pendant serve PROGRAM --host HOST --port 0`` (collision meshes), once it has printed
-    that it is ready.
+    """``pendant serve PROGRAM --host HOST --port 0``, once it has printed that it is ready.
 
     Args:
         program: The program file.
         host: The interface to bind.
         env: Extra environment variables (``PENDANT_TOKEN``).
         timeout: For the ready line [s].
+        meshes: ``PENDANT_MESHES``: the robot's collision meshes (light, for software
+            rendering) or its visual ones.
+        robot: ``--robot``, or None for the program's.
     """
 
-    def __init__(self, program: Path, *, host: str, env: dict | None = None, timeout: float = 60.0):
-        environ = dict(os.environ, PENDANT_MESHES="collision", PYTHONUNBUFFERED="1")
+    def __init__(
+        self,
+        program: Path,
+        *,
+        host: str,
+        env: dict | None = None,
+        timeout: float = 60.0,
+        meshes: str = "collision",
+        robot: str | None = None,
+    ):
+        self.program = program
+        environ = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
         environ.pop("PENDANT_TOKEN", None)
         environ.update(env or {})
         cmd = [sys.executable, "-m", "pendant", "serve", str(program), "--host", host]
+        if robot:
+            cmd += ["--robot", robot]
+        t_start = time.perf_counter()
         self.proc = subprocess.Popen(
             [*cmd, "--port", "0"],
             stdout=subprocess.PIPE,
@@ -66,6 +81,8 @@ class ServeProcess:
         """Everything the server printed (stdout and stderr)."""
         self.url: str | None = None
         """The address it printed when ready."""
+        self.ready_after: float | None = None
+        """[s] from the start of the process to its ready line."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             line = self.proc.stdout.readline()
@@ -75,6 +92,7 @@ class ServeProcess:
             m = READY.search(line)
             if m:
                 self.url = m.group(1)
+                self.ready_after = time.perf_counter() - t_start
                 break
         if self.url is None:
             self.stop()
