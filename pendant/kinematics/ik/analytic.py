@@ -48,21 +48,15 @@ class ClosedFormSolver(IkSolver):
         self._chain = numeric.chain
         self._model = numeric.chain.model
         self._frame_id = numeric.chain.frame_id
-        self._limits = closed_form.limits(joints.lower_list, joints.upper_list, joints.seed_weights)
+        self._limits = closed_form.limits(
+            joints.lower_exact, joints.upper_exact, joints.seed_weights, slack=1e-9
+        )
 
     def solve(self, T, seed, *, restarts: int = 0, max_iterations: int = 0):
-        j = self.joints
         q = self.closed_form.nearest(T, seed.tolist(), self._limits)
         if q is None:
             return None
-        # the limits were widened by 1e-9 for the search: clamp back onto them (no strict=:
-        # it costs 0.15 us, a tenth of the verification below)
-        q = np.array(
-            [
-                lo if v < lo else hi if v > hi else v
-                for v, lo, hi in zip(q, j.lower_exact, j.upper_exact)  # noqa: B905
-            ]
-        )
+        q = np.array(q)
         # verified by one Pinocchio FK (NumericSolver.verified, inlined: this is the hot
         # path): sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
         model, data = self._model, self._chain.data

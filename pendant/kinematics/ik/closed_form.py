@@ -80,6 +80,7 @@ answer by forward kinematics (:class:`~pendant.kinematics.ik.analytic.ClosedForm
 from __future__ import annotations
 
 import math
+import sys
 from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
@@ -201,20 +202,35 @@ class ClosedFormIK:
             a *= self._sign48
         return (_PI - np.fmod(self._wrap48 - a, _TAU)).reshape(8, 6)  # see _finish
 
-    def limits(self, lower, upper, weights) -> tuple:
+    def limits(self, lower, upper, weights, *, slack: float = 1e-9) -> tuple:
         """The joint limits and distance weights as :meth:`nearest` takes them (made once
         by the caller: preparing them on every call cost 0.65 us).
 
         Args:
             lower, upper, weights: sequences of 6 floats [rad]; the distance to a seed is
                 ``sum((w_i (q_i - seed_i))^2)``.
+            slack: [rad] A joint value up to this beyond a limit counts as within it (and is
+                returned clamped onto the limit).
         """
         home, sign = self.q_home.tolist(), self.q_sign.tolist()
-        return tuple(zip(home, sign, lower, upper, weights, strict=True))
+        return tuple(
+            (h, s, lo - slack, hi + slack, w, lo, hi)
+            for h, s, lo, hi, w in zip(home, sign, lower, upper, weights, strict=True)
+        )
 
     def nearest(self, T_base_tcp: np.ndarray, seed, limits: tuple) -> list[float] | None:
         """The solution nearest `seed` within the limits, each joint shifted by whole turns
         to be nearest its seed value; None when no branch fits the limits.
+
+        The same answer as :meth:`nearest_enumerated`, bit for bit (ties go to the lower
+        branch index), by a branch-and-bound search instead of all eight branches: the
+        distance ``sum((w_i (q_i - seed_i))^2)`` is a sum of one term per joint, and each
+        joint depends only on the first choices (spherical wrist: joint 1 on the shoulder,
+        2 and 3 on the elbow, 4 to 6 on the wrist; UR: 1 on the shoulder, 5 and 6 on the
+        wrist, 2 to 4 on the elbow), so the terms known after a choice bound every branch
+        below it. The nearer option is tried first and a choice whose bound exceeds the
+        best branch found is not computed: from a nearby seed, one branch and the cheap
+        first joints of a few others (about a quarter of the arithmetic).
 
         Plain Python on floats (the fast path of single-pose IK: numpy's per-call cost on
         8 x 6 arrays is larger than the arithmetic).
@@ -223,6 +239,14 @@ class ClosedFormIK:
             seed: 6 floats [rad].
             limits: From :meth:`limits`.
         """
+        front = self._front(T_base_tcp)
+        if front is None:
+            return None
+        return self._search(front, seed, limits)
+
+    def nearest_enumerated(self, T_base_tcp: np.ndarray, seed, limits: tuple):
+        """What :meth:`nearest` gives, from all eight branches of :meth:`solutions` (each
+        computed, shifted and compared): the reference the search is tested against."""
         out = self._angles(T_base_tcp)
         if out is None:
             return None
@@ -233,8 +257,7 @@ class ClosedFormIK:
                 continue
             d = 0.0
             q = []
-            # no strict=: a keyword makes zip() slower, and this is the hot path of IK
-            for angle, s0, (home, sign, lo, hi, w) in zip(row, seed, limits):  # noqa: B905
+            for angle, s0, (home, sign, lo, hi, w, _, _) in zip(row, seed, limits, strict=True):
                 v = home + sign * angle
                 v += _TAU * round((s0 - v) / _TAU)
                 if v < lo:
@@ -252,7 +275,9 @@ class ClosedFormIK:
                 q.append(v)
             else:
                 best, best_d = q, d
-        return best
+        if best is None:
+            return None
+        return [min(max(v, lim[5]), lim[6]) for v, lim in zip(best, limits, strict=True)]
 
     def solutions_batch(self, T_base_tcp: np.ndarray) -> np.ndarray:
         """All IK branches of N TCP poses, vectorised (no Python loop over N).
@@ -419,6 +444,52 @@ class ClosedFormIK:
 
     # --- shared internals ---------------------------------------------------------------------
 
+    def _front(self, T_base_tcp: np.ndarray) -> tuple | None:
+        """What every branch of one pose shares (the start of :meth:`_angles`, the same
+        arithmetic): (wx, wy, wz, cb, sb, cr, sr, a00, ..., a22), or None when the target is
+        beyond the reach, not finite, or the shoulder equation has no solution."""
+        (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2, kk) = self._s[:16]
+        if type(T_base_tcp) is not np.ndarray:
+            T_base_tcp = np.asarray(T_base_tcp, dtype=float)
+        if self._rot is not None:
+            if self._beyond_reach(T_base_tcp):  # before the rotation, which could overflow
+                return None
+            T_base_tcp = self._rot @ T_base_tcp
+        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+        if px * px + py * py + pz * pz > self._far2:  # inf when it overflows: far too
+            return None
+        wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0
+        wy = r10 * t0 + r11 * t1 + r12 * t2 + py - pb1
+        wz = r20 * t0 + r21 * t1 + r22 * t2 + pz - pb2
+        rw = sqrt(wx * wx + wy * wy)
+        if rw > 0.0:
+            cb = wy / rw
+            sb = -wx / rw
+            cr = kk / rw
+        elif rw == 0.0:
+            cb, sb, cr = 1.0, 0.0, (0.0 if kk == 0.0 else 2.0)
+        else:
+            return None
+        if cr > 1.0 or cr < -1.0:
+            if not -_ONE_UP <= cr <= _ONE_UP:
+                return None
+            cr = 1.0 if cr > 0.0 else -1.0
+        return (
+            wx, wy, wz, cb, sb, cr, sqrt((1.0 - cr) * (1.0 + cr)),
+            r00 * k00 + r01 * k10 + r02 * k20,
+            r00 * k01 + r01 * k11 + r02 * k21,
+            r00 * k02 + r01 * k12 + r02 * k22,
+            r10 * k00 + r11 * k10 + r12 * k20,
+            r10 * k01 + r11 * k11 + r12 * k21,
+            r10 * k02 + r11 * k12 + r12 * k22,
+            r20 * k00 + r21 * k10 + r22 * k20,
+            r20 * k01 + r21 * k11 + r22 * k21,
+            r20 * k02 + r21 * k12 + r22 * k22,
+        )  # fmt: skip
+
+    def _search(self, front: tuple, seed, limits: tuple) -> list[float] | None:  # pragma: no cover
+        raise NotImplementedError  # overridden
+
     def _beyond_reach(self, T: np.ndarray) -> bool:
         x, y, z = T[:3, 3].tolist()
         return math.hypot(x, y, z) > self._far
@@ -477,6 +548,36 @@ def _cos_sin_batch(x: np.ndarray):
     c = np.clip(x, -1.0, 1.0)
     c[~(np.abs(x) <= _ONE_UP)] = np.nan
     return c, np.sqrt((1.0 - c) * (1.0 + c))
+
+
+_INF = math.inf
+_BIG = sys.float_info.max  # the bound before any branch is found: inf is above it
+_BOUND_SLACK = 1.0 + 1e-12  # a partial sum in another order may round above the full sum
+
+
+def _fit(angle: float, s0: float, lim: tuple) -> tuple[float, float]:
+    """The joint value of a canonical `angle` [rad] shifted by whole turns to be nearest the
+    seed value `s0` within the limits, clamped onto them, and its distance term
+    ``(w (v - s0))^2`` before the clamp; (NaN, inf) when no turn is within them. The
+    arithmetic of :meth:`ClosedFormIK.nearest_enumerated`, with its final clamp."""
+    home, sign, lo, hi, w, lo_x, hi_x = lim
+    v = home + sign * angle
+    k = (s0 - v) / _TAU
+    if not -0.5 < k < 0.5:  # round(k) is 0 otherwise
+        v += _TAU * round(k)
+    if lo_x <= v <= hi_x:  # within the limits: the common case
+        e = (v - s0) * w
+        return v, e * e
+    if v < lo:
+        v += _TAU
+        if v > hi:
+            return _NAN, _INF
+    elif v > hi:
+        v -= _TAU
+        if v < lo:
+            return _NAN, _INF
+    e = (v - s0) * w
+    return min(max(v, lo_x), hi_x), e * e
 
 
 class _SphericalWristIK(ClosedFormIK):
@@ -570,6 +671,90 @@ class _SphericalWristIK(ClosedFormIK):
                 )  # fmt: skip
                 k += 12
         return out
+
+    def _search(self, front, seed, limits):
+        (wx, wy, wz, cb, sb, cr, sr, a00, a01, a02, a10, a11, a12, a20, a21, a22) = front
+        p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv = self._s[16:25]
+        q1s, q2s, q3s, q4s, q5s, q6s = seed
+        L1, L2, L3, L4, L5, L6 = limits
+        best, best_d, best_i, bound = None, _INF, 8, _BIG
+        shoulders = []
+        for sh, srs in ((0, sr), (1, -sr)):
+            c1 = cb * cr - sb * srs
+            s1 = sb * cr + cb * srs
+            v1, t1 = _fit(atan2(s1, c1), q1s, L1)
+            shoulders.append((t1, sh, c1, s1, v1))
+        if shoulders[1][0] < shoulders[0][0]:
+            shoulders.reverse()
+        for t1, sh, c1, s1, v1 in shoulders:
+            if t1 > bound:
+                break
+            # joints 2, 3: the two-link arm to the wrist centre (as in _angles)
+            dx = c1 * wx + s1 * wy - p2x
+            dz = wz - p2z
+            r = (dx * dx + dz * dz - cc) * inv
+            if r > 1.0 or r < -1.0:
+                if not -_ONE_UP <= r <= _ONE_UP:
+                    continue
+                r = 1.0 if r > 0.0 else -1.0
+            se = sqrt((1.0 - r) * (1.0 + r))
+            ge = atan2(se, r)
+            bx = v0x + r * m1
+            bz = v0z + r * m2
+            ex = se * m2
+            ez = se * m1
+            elbows = []
+            for el, yx, yz, phi3 in (
+                (0, bx + ex, bz - ez, phi0 + ge),
+                (1, bx - ex, bz + ez, phi0 - ge),
+            ):
+                v3, t3 = _fit(phi3, q3s, L3)
+                elbows.append((t1 + t3, el, yx, yz, phi3, v3, t3))
+            if elbows[1][0] < elbows[0][0]:
+                elbows.reverse()
+            x00 = c1 * a00 + s1 * a10
+            x01 = c1 * a01 + s1 * a11
+            x02 = c1 * a02 + s1 * a12
+            x10 = c1 * a10 - s1 * a00
+            x11 = c1 * a11 - s1 * a01
+            x12 = c1 * a12 - s1 * a02
+            for p13, el, yx, yz, phi3, v3, t3 in elbows:
+                if p13 > bound:
+                    break
+                phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+                v2, t2 = _fit(phi2, q2s, L2)
+                p = p13 + t2
+                if p > bound:
+                    continue
+                # joints 4, 5, 6: the X-Y-X split (as in _angles), then the flipped wrist
+                phi23 = phi2 + phi3
+                c23 = cos(phi23)
+                s23 = sin(phi23)
+                n20 = s23 * x00 + c23 * a20
+                a = atan2(x10, -n20)
+                ca = cos(a)
+                sa = sin(a)
+                b = atan2(sqrt(x10 * x10 + n20 * n20), c23 * x00 - s23 * a20)
+                c = atan2(
+                    -(ca * x12 + sa * (s23 * x02 + c23 * a22)),
+                    ca * x11 + sa * (s23 * x01 + c23 * a21),
+                )
+                v5, t5 = _fit(b, q5s, L5)
+                v5f, t5f = _fit(-b, q5s, L5)
+                wrists = ((t5, 0, a, v5, c), (t5f, 1, a + _PI, v5f, c + _PI))
+                if t5f < t5:
+                    wrists = wrists[::-1]
+                for t5, wr, a4, v5, a6 in wrists:
+                    if p + t5 > bound:
+                        break
+                    v4, t4 = _fit(a4, q4s, L4)
+                    v6, t6 = _fit(a6, q6s, L6)
+                    d = t1 + t2 + t3 + t4 + t5 + t6  # joint order, as nearest_enumerated
+                    i = 4 * sh + 2 * el + wr
+                    if d <= bound and (d < best_d or (d == best_d and i < best_i)):
+                        best, best_d, best_i = [v1, v2, v3, v4, v5, v6], d, i
+                        bound = d * _BOUND_SLACK
+        return best
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz, elbow_signs, wrists):
         # (N, shoulder, elbow)
@@ -693,6 +878,87 @@ class _URIK(ClosedFormIK):
                 out[i : i + 6] = (phi1, phi2, phi3, a - phi2 - phi3, b, c)
             k += 24
         return out
+
+    def _search(self, front, seed, limits):
+        (wx, wy, wz, cb, sb, cr, sr, a00, a01, a02, a10, a11, a12, a20, a21, a22) = front
+        p2x, p2z, v0x, v0z, m1, m2, phi0, cc, inv, dlx, dlz = self._s[16:27]
+        q1s, q2s, q3s, q4s, q5s, q6s = seed
+        L1, L2, L3, L4, L5, L6 = limits
+        best, best_d, best_i, bound = None, _INF, 8, _BIG
+        shoulders = []
+        for sh, srs in ((0, sr), (1, -sr)):
+            c1 = cb * cr - sb * srs
+            s1 = sb * cr + cb * srs
+            v1, t1 = _fit(atan2(s1, c1), q1s, L1)
+            shoulders.append((t1, sh, c1, s1, v1))
+        if shoulders[1][0] < shoulders[0][0]:
+            shoulders.reverse()
+        for t1, sh, c1, s1, v1 in shoulders:
+            if t1 > bound:
+                break
+            # joints 5, 6 and a = angle 2 + 3 + 4: the Y-Z-Y split (as in _angles)
+            x00 = c1 * a00 + s1 * a10
+            x01 = c1 * a01 + s1 * a11
+            x02 = c1 * a02 + s1 * a12
+            rho = sqrt(x01 * x01 + a21 * a21)
+            b = atan2(rho, c1 * a11 - s1 * a01)
+            xw = c1 * wx + s1 * wy - p2x
+            if rho > _RHO_SINGULAR:
+                a = atan2(a21, -x01)
+                ca = cos(a)
+                sa = sin(a)
+                c = atan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22)
+                wrists = ((a, b, c, ca, sa), (a + _PI, -b, c + _PI, -ca, -sa))
+            else:
+                wrists = _ur_singular_wrists(xw, wz - p2z, b, x00, x02, a20, a22, dlx, dlz, cc)
+            options = []
+            for wr, (a, b, c, ca, sa) in enumerate(wrists):
+                v5, t5 = _fit(b, q5s, L5)
+                options.append((t1 + t5, wr, a, c, ca, sa, v5, t5))
+            if options[1][0] < options[0][0]:
+                options.reverse()
+            for p15, wr, a, c, ca, sa, v5, t5 in options:
+                if p15 > bound:
+                    break
+                v6, t6 = _fit(c, q6s, L6)
+                p = p15 + t6
+                if p > bound:
+                    continue
+                # joints 2, 3, 4: the two-link arm to the axis-4 point (as in _angles)
+                dx = xw + ca * dlx + sa * dlz
+                dz = wz - p2z - sa * dlx + ca * dlz
+                r = (dx * dx + dz * dz - cc) * inv
+                if r > 1.0 or r < -1.0:
+                    if not -_ONE_UP <= r <= _ONE_UP:
+                        continue
+                    r = 1.0 if r > 0.0 else -1.0
+                se = sqrt((1.0 - r) * (1.0 + r))
+                ge = atan2(se, r)
+                bx = v0x + r * m1
+                bz = v0z + r * m2
+                ex = se * m2
+                ez = se * m1
+                elbows = []
+                for el, yx, yz, phi3 in (
+                    (0, bx + ex, bz - ez, phi0 + ge),
+                    (1, bx - ex, bz + ez, phi0 - ge),
+                ):
+                    v3, t3 = _fit(phi3, q3s, L3)
+                    elbows.append((t3, el, yx, yz, phi3, v3))
+                if elbows[1][0] < elbows[0][0]:
+                    elbows.reverse()
+                for t3, el, yx, yz, phi3, v3 in elbows:
+                    if p + t3 > bound:
+                        break
+                    phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+                    v2, t2 = _fit(phi2, q2s, L2)
+                    v4, t4 = _fit(a - phi2 - phi3, q4s, L4)
+                    d = t1 + t2 + t3 + t4 + t5 + t6  # joint order, as nearest_enumerated
+                    i = 4 * sh + 2 * el + wr
+                    if d <= bound and (d < best_d or (d == best_d and i < best_i)):
+                        best, best_d, best_i = [v1, v2, v3, v4, v5, v6], d, i
+                        bound = d * _BOUND_SLACK
+        return best
 
     def _batch_rest(self, phi1, X0, X1, X2, xw, wz, elbow_signs, wrists):
         dlx, dlz = self._s[25], self._s[26]
