@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["check_q", "check_transform", "check_twist", "TWIST_ROWS"]
+__all__ = ["check_q", "check_transform", "check_transform_floats", "check_twist", "TWIST_ROWS"]
 
 TWIST_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 """Names of the six rows of a twist and of a Jacobian [m/s, rad/s]."""
@@ -38,8 +38,9 @@ def check_q(q, dof: int, joint_names: Sequence[str], argument: str = "q") -> np.
                 f"expected shape ({dof},) (joints {', '.join(joint_names)}), got shape {a.shape}",
                 argument=argument,
             )
-    # one dot product is non-finite exactly when a value is NaN or inf (or absurdly large)
-    if not math.isfinite(float(a @ a)):
+    # one dot product is non-finite exactly when a value is NaN or inf (or absurdly large);
+    # a.dot(a), not a @ a: 0.4 us less on a short vector
+    if not math.isfinite(float(a.dot(a))):
         raise InvalidInputError(f"values must be finite, got {a.tolist()}", argument=argument)
     return a
 
@@ -51,6 +52,16 @@ def check_transform(T, argument: str) -> np.ndarray:
         InvalidInputError: another shape, non-finite values, a last row other than
             (0, 0, 0, 1), a rotation part that is not orthonormal (1e-6) or a reflection.
     """
+    return check_transform_floats(T, argument)[0]
+
+
+def check_transform_floats(T, argument: str) -> tuple[np.ndarray, list[float]]:
+    """:func:`check_transform`, also giving the 16 entries of the transform row by row as
+    floats (what the fast paths compute with; the check has them anyway).
+
+    Raises:
+        InvalidInputError: as :func:`check_transform`.
+    """
     if type(T) is np.ndarray and T.dtype == np.float64:
         a = T
     else:
@@ -61,10 +72,11 @@ def check_transform(T, argument: str) -> np.ndarray:
     if a.shape != (4, 4):
         raise InvalidInputError(f"expected a 4x4 transform, got shape {a.shape}", argument=argument)
     # plain floats: a dozen scalar checks cost less than one numpy call each
-    (r00, r01, r02, x), (r10, r11, r12, y), (r20, r21, r22, z), last = a.tolist()
+    flat = a.ravel().tolist()
+    r00, r01, r02, x, r10, r11, r12, y, r20, r21, r22, z, l0, l1, l2, l3 = flat
     if not all(map(math.isfinite, (r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z))):
         raise InvalidInputError("values must be finite", argument=argument)
-    if last != [0.0, 0.0, 0.0, 1.0]:
+    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
         raise InvalidInputError("the last row must be (0, 0, 0, 1)", argument=argument)
     c0 = (r00 * r00 + r10 * r10 + r20 * r20, r00 * r01 + r10 * r11 + r20 * r21)
     c1 = (r01 * r01 + r11 * r11 + r21 * r21, r01 * r02 + r11 * r12 + r21 * r22)
@@ -81,7 +93,7 @@ def check_transform(T, argument: str) -> np.ndarray:
     )
     if det < 0:
         raise InvalidInputError("the rotation part is a reflection (det < 0)", argument=argument)
-    return a
+    return a, flat
 
 
 def check_twist(v, task_rows: Sequence[int], argument: str) -> np.ndarray:

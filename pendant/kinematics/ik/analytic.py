@@ -53,7 +53,10 @@ class ClosedFormSolver(IkSolver):
         )
 
     def solve(self, T, seed, *, restarts: int = 0, max_iterations: int = 0):
-        q = self.closed_form.nearest(T, seed.tolist(), self._limits)
+        return self.solve_floats(T, T.ravel().tolist(), seed)
+
+    def solve_floats(self, T, floats, seed, *, restarts: int = 0, max_iterations: int = 0):
+        q = self.closed_form.nearest(floats, seed.tolist(), self._limits)
         if q is None:
             return None
         q = np.array(q)
@@ -62,7 +65,7 @@ class ClosedFormSolver(IkSolver):
         model, data = self._model, self._chain.data
         _forward_kinematics(model, data, q)
         h = _frame_placement(model, data, self._frame_id).homogeneous
-        if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+        if _dist(h.ravel().tolist(), floats) <= POSITION_TOLERANCE:
             return q
         if self.numeric.residual(q, T) is not None:
             return q

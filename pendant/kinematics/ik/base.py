@@ -93,6 +93,19 @@ class IkSolver(ABC):
         """The solution within limits nearest `seed` (joint distance weighted by 1/velocity
         limit), or None. `restarts` and `max_iterations` bound a numeric search."""
 
+    def solve_floats(
+        self,
+        T: np.ndarray,
+        floats: list[float],
+        seed: np.ndarray,
+        *,
+        restarts: int,
+        max_iterations: int,
+    ) -> np.ndarray | None:
+        """:meth:`solve` given also the 16 entries of `T` row by row as floats (which the
+        caller's check of `T` made: a closed form computes with them)."""
+        return self.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+
     @abstractmethod
     def solutions(self, T: np.ndarray, *, seeds: int) -> list[np.ndarray]:
         """Every distinct solution within limits (all branches of a closed form; those found

@@ -236,6 +236,7 @@ class ClosedFormIK:
         8 x 6 arrays is larger than the arithmetic).
 
         Args:
+            T_base_tcp: (4, 4) pose [m], or its 16 entries row by row as floats.
             seed: 6 floats [rad].
             limits: From :meth:`limits`.
         """
@@ -444,18 +445,26 @@ class ClosedFormIK:
 
     # --- shared internals ---------------------------------------------------------------------
 
-    def _front(self, T_base_tcp: np.ndarray) -> tuple | None:
+    def _front(self, T_base_tcp) -> tuple | None:
         """What every branch of one pose shares (the start of :meth:`_angles`, the same
         arithmetic): (wx, wy, wz, cb, sb, cr, sr, a00, ..., a22), or None when the target is
-        beyond the reach, not finite, or the shoulder equation has no solution."""
+        beyond the reach, not finite, or the shoulder equation has no solution. The pose is
+        a (4, 4) array or its 16 entries row by row as floats."""
         (pb0, pb1, pb2, k00, k01, k02, k10, k11, k12, k20, k21, k22, t0, t1, t2, kk) = self._s[:16]
-        if type(T_base_tcp) is not np.ndarray:
+        if type(T_base_tcp) is list:
+            flat = T_base_tcp
+        else:
             T_base_tcp = np.asarray(T_base_tcp, dtype=float)
+            flat = None
         if self._rot is not None:
+            if flat is not None:
+                T_base_tcp = np.array(flat).reshape(4, 4)
             if self._beyond_reach(T_base_tcp):  # before the rotation, which could overflow
                 return None
-            T_base_tcp = self._rot @ T_base_tcp
-        (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz), _ = T_base_tcp.tolist()
+            flat = (self._rot @ T_base_tcp).ravel().tolist()
+        elif flat is None:
+            flat = T_base_tcp.ravel().tolist()
+        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = flat[:12]
         if px * px + py * py + pz * pz > self._far2:  # inf when it overflows: far too
             return None
         wx = r00 * t0 + r01 * t1 + r02 * t2 + px - pb0
