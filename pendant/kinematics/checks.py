@@ -71,20 +71,27 @@ def check_transform_floats(T, argument: str) -> tuple[np.ndarray, list[float]]:
             raise InvalidInputError("expected a 4x4 transform", argument=argument) from exc
     if a.shape != (4, 4):
         raise InvalidInputError(f"expected a 4x4 transform, got shape {a.shape}", argument=argument)
-    # plain floats: a dozen scalar checks cost less than one numpy call each
+    # plain floats: a dozen scalar checks cost less than one numpy call each. The rotation
+    # entries' finiteness is implied when the rotation checks pass (NaN or inf fails every
+    # comparison); only a failing pose is asked which message applies.
     flat = a.ravel().tolist()
     r00, r01, r02, x, r10, r11, r12, y, r20, r21, r22, z, l0, l1, l2, l3 = flat
-    if not all(map(math.isfinite, (r00, r01, r02, r10, r11, r12, r20, r21, r22, x, y, z))):
+    if not (x - x == 0.0 and y - y == 0.0 and z - z == 0.0):  # NaN or inf
         raise InvalidInputError("values must be finite", argument=argument)
     if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
+        _refuse_non_finite(flat, argument)
         raise InvalidInputError("the last row must be (0, 0, 0, 1)", argument=argument)
-    c0 = (r00 * r00 + r10 * r10 + r20 * r20, r00 * r01 + r10 * r11 + r20 * r21)
-    c1 = (r01 * r01 + r11 * r11 + r21 * r21, r01 * r02 + r11 * r12 + r21 * r22)
-    c2 = (r02 * r02 + r12 * r12 + r22 * r22, r02 * r00 + r12 * r10 + r22 * r20)
-    if (
-        max(abs(c0[0] - 1), abs(c1[0] - 1), abs(c2[0] - 1), abs(c0[1]), abs(c1[1]), abs(c2[1]))
-        > 1e-6
+    # each |.| <= 1e-6 by chained comparisons (no abs() and max() calls: the hot path of IK)
+    tol = 1e-6
+    if not (
+        -tol <= r00 * r00 + r10 * r10 + r20 * r20 - 1.0 <= tol
+        and -tol <= r01 * r01 + r11 * r11 + r21 * r21 - 1.0 <= tol
+        and -tol <= r02 * r02 + r12 * r12 + r22 * r22 - 1.0 <= tol
+        and -tol <= r00 * r01 + r10 * r11 + r20 * r21 <= tol
+        and -tol <= r01 * r02 + r11 * r12 + r21 * r22 <= tol
+        and -tol <= r02 * r00 + r12 * r10 + r22 * r20 <= tol
     ):
+        _refuse_non_finite(flat, argument)
         raise InvalidInputError("the rotation part is not a rotation matrix", argument=argument)
     det = (
         r00 * (r11 * r22 - r12 * r21)
@@ -94,6 +101,11 @@ def check_transform_floats(T, argument: str) -> tuple[np.ndarray, list[float]]:
     if det < 0:
         raise InvalidInputError("the rotation part is a reflection (det < 0)", argument=argument)
     return a, flat
+
+
+def _refuse_non_finite(flat: list[float], argument: str) -> None:
+    if not all(map(math.isfinite, flat[:12])):
+        raise InvalidInputError("values must be finite", argument=argument)
 
 
 def check_twist(v, task_rows: Sequence[int], argument: str) -> np.ndarray:
