@@ -127,7 +127,7 @@ def _nearest_reference(robot, T, seed):
     return best, best_d
 
 
-@pytest.mark.parametrize("name", ["ur5", "irb120", "kr6_r900", "ur10"])
+@pytest.mark.parametrize("name", ["ur5", "irb120", "kr6_r900", "ur3", "ur10"])
 def test_single_pose_ik_is_the_nearest_branch(name):
     robot = Robot.load(name)
     rng = np.random.default_rng(5)
@@ -247,3 +247,160 @@ def test_numeric_newton_reaches_pinocchios_pose(name):
         if robot.full_pose:
             assert np.abs(robot.fk(q)[:3, :3] - T[:3, :3]).max() <= 1e-6
     assert solved >= 36
+
+
+CLOSED_FORM_SHIPPED = [n for n in ROBOTS if Robot.load(n).closed_form_family is not None]
+
+
+def test_every_closed_form_robot_is_searched():
+    assert {"ur5", "irb120", "kr6_r900", "ur3", "ur10"} <= set(CLOSED_FORM_SHIPPED)
+
+
+def _singular_poses(robot, rng, n):
+    """Poses at or next to the singularities of the closed form: wrist (q5 = 0 or 1e-9
+    away), elbow stretched (the canonical elbow angle at its two-link arm's zero), and the
+    shoulder (the wrist point at the distance of the shoulder offset from axis 1, where the
+    two shoulder solutions meet)."""
+    cf = robot.solver.closed_form
+    lo = np.maximum(robot.lower_limits, -2 * np.pi)
+    hi = np.minimum(robot.upper_limits, 2 * np.pi)
+    Q = rng.uniform(lo, hi, size=(n, 6))
+    Q[0::4, 4] = 0.0
+    Q[1::4, 4] = rng.choice([-1e-9, 1e-9, 1e-7], size=len(Q[1::4]))
+    Q[2::4, 2] = cf.q_home[2] + cf.q_sign[2] * cf._s[22]  # phi3 = phi0: stretched elbow
+    poses = [robot.fk(q) for q in Q]
+    # the shoulder: move the point the shoulder equation reaches to rw = |kk| (the same
+    # orientation); T = (R, p) with w = R_B^T (R t + p) - R_B^T p_B in the canonical frame
+    RB, pB = cf.base_rotation, cf.base_origin
+    t, kk = np.array(cf._s[12:15]), abs(cf._s[15])
+    for T in list(poses[3::4]):
+        for r in (kk, kk + 1e-10, max(kk - 1e-10, 0.0)):
+            Tc = np.eye(4)
+            Tc[:3, :3] = RB.T @ T[:3, :3]
+            Tc[:3, 3] = RB.T @ (T[:3, 3] - pB)
+            w = Tc[:3, :3] @ t + Tc[:3, 3] - np.array(cf._s[0:3])
+            rw = math.hypot(w[0], w[1])
+            scale = r / rw if rw > 0 else 0.0
+            shift = np.array([w[0] * (scale - 1.0), w[1] * (scale - 1.0), 0.0])
+            T2 = T.copy()
+            T2[:3, 3] = T[:3, 3] + RB @ shift
+            poses.append(T2)
+    return poses
+
+
+@pytest.mark.parametrize("name", CLOSED_FORM_SHIPPED)
+def test_the_nearest_branch_search_equals_the_enumeration(name):
+    """ClosedFormIK.nearest (branch and bound) gives the same list of floats as the
+    enumeration of all eight branches, or None with it: random poses, singular ones, seeds
+    1 mrad to half a turn away, random, at the limits and just beyond them."""
+    robot = Robot.load(name)
+    cf = robot.solver.closed_form
+    limits = robot.solver._limits
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 7)
+    lo_l, hi_l = robot.lower_limits, robot.upper_limits
+    lo = np.maximum(lo_l, -2 * np.pi)
+    hi = np.minimum(hi_l, 2 * np.pi)
+    Q = rng.uniform(lo, hi, size=(600, 6))
+    poses = [robot.fk(q) for q in Q] + _singular_poses(robot, rng, 200)
+    found = none = 0
+    for k, T in enumerate(poses):
+        q_true = Q[k] if k < len(Q) else rng.uniform(lo, hi)
+        kind = k % 6
+        if kind == 0:
+            seed = q_true + rng.uniform(-1e-3, 1e-3, 6)
+        elif kind == 1:
+            seed = q_true + rng.uniform(-0.05, 0.05, 6)
+        elif kind == 2:
+            seed = q_true + rng.uniform(-3.2, 3.2, 6)
+        elif kind == 3:
+            seed = rng.uniform(lo, hi)
+        elif kind == 4:  # at a limit, exactly or within the 1e-9 slack
+            seed = np.where(rng.random(6) < 0.5, lo_l, hi_l)
+            seed = seed + rng.choice([0.0, -1e-9, 1e-9, -5e-10], size=6)
+        else:  # between the limits and a turn: whole turns and one-sided fits decide
+            seed = np.where(rng.random(6) < 0.5, lo + 0.01, hi - 0.01)
+        seed = seed.tolist()
+        fast = cf.nearest(T, seed, limits)
+        ref = cf.nearest_enumerated(T, seed, limits)
+        assert fast == ref, (k, fast, ref)
+        # the floats the Robot hands on give the same answer as the array
+        assert cf.nearest(T.ravel().tolist(), seed, limits) == fast
+        if fast is None:
+            none += 1
+        else:
+            found += 1
+            assert all(lo_x <= v <= hi_x for v, (*_, lo_x, hi_x) in zip(fast, limits, strict=True))
+    assert found > 600
+    assert none < len(poses) // 3
+
+
+@pytest.mark.parametrize("name", CLOSED_FORM_SHIPPED)
+def test_robot_ik_returns_the_enumerations_choice_verified(name):
+    """Robot.ik (checks, the search, one Pinocchio FK) returns the enumeration's choice
+    when it verifies, and refuses like before what has no solution within the limits."""
+    from pendant import UnreachableError
+
+    robot = Robot.load(name)
+    cf = robot.solver.closed_form
+    limits = robot.solver._limits
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 9)
+    for k, q_true in enumerate(_random_q(robot, 150, rng)):
+        T = robot.fk(q_true)
+        d = (1e-3, 0.05, 3.0)[k % 3]
+        seed = np.clip(q_true + rng.uniform(-d, d, 6), robot.lower_limits, robot.upper_limits)
+        ref = cf.nearest_enumerated(T, seed.tolist(), limits)
+        assert ref is not None
+        q = robot.ik(T, seed)
+        assert q.tolist() == ref
+        assert np.abs(robot.fk(q) - T).max() <= 1e-6
+    T = robot.fk(robot.home)
+    T[:3, 3] += [10.0, 0.0, 0.0]
+    with pytest.raises(UnreachableError):
+        robot.ik(T, robot.home)
+
+
+def test_the_transform_check_keeps_its_messages():
+    from pendant import InvalidInputError
+    from pendant.kinematics.checks import check_transform, check_transform_floats
+
+    T = np.eye(4)
+    T[:3, 3] = [0.3, -0.2, 0.1]
+    a, floats = check_transform_floats(T, "T")
+    assert a is T and floats == T.ravel().tolist()
+    assert check_transform(T.tolist(), "T").tolist() == T.tolist()
+
+    def message(B):
+        with pytest.raises(InvalidInputError) as info:
+            check_transform(B, "T")
+        return str(info.value)
+
+    for idx in [(0, 0), (1, 2), (2, 1), (0, 3), (2, 3)]:
+        for bad in (np.nan, np.inf, -np.inf):
+            B = T.copy()
+            B[idx] = bad
+            assert "values must be finite" in message(B)
+            B[3, 0] = 1.0  # a wrong last row too: the non-finite value is named first
+            assert "values must be finite" in message(B)
+    B = T.copy()
+    B[3] = [0.0, 0.0, 0.0, 2.0]
+    assert "last row" in message(B)
+    B = T.copy()
+    B[0, 0] = 1.0 + 2e-6
+    assert "not a rotation matrix" in message(B)
+    B = T.copy()
+    B[0, 1] = 2e-6
+    assert "not a rotation matrix" in message(B)
+    B = T.copy()
+    B[0, 0] = 1.0 + 4e-7  # |column|^2 - 1 within 1e-6
+    check_transform(B, "T")
+    B = T.copy()
+    B[0, 0] = 1e200  # finite but absurd: not a rotation
+    assert "not a rotation matrix" in message(B)
+    B = T.copy()
+    B[:3, 3] = [1e308, -1e308, 1e308]  # far, not invalid
+    check_transform(B, "T")
+    B = T.copy()
+    B[2, 2] = -1.0
+    assert "reflection" in message(B)
+    assert "4x4" in message(np.eye(3))
+    assert "4x4" in message("no")
