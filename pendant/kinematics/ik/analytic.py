@@ -2,6 +2,11 @@
 form (:mod:`pendant.kinematics.ik.closed_form`): joint limits, the branch nearest a seed,
 and branch following along a path.
 
+The branch nearest a seed is found by a branch-and-bound search over the closed form's sign
+choices (:meth:`ClosedFormIK.nearest`: from a nearby seed one branch and the first joints of
+the others, about 5 us; the same answer as enumerating all eight), on the floats that the
+pose's check made (:meth:`solve_floats`).
+
 Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
 single pose (about 1 us), the closed form's vectorised product of exponentials for a path
 (with the Jacobians, which the path result hands on: about 0.6 us a sample). Where the
@@ -30,7 +35,8 @@ _dist = math.dist
 
 
 class ClosedFormSolver(IkSolver):
-    """Closed-form IK (every branch in about 10 us) within the joint limits.
+    """Closed-form IK (the nearest branch in about 5 us, every branch in about 6 us) within
+    the joint limits.
 
     Args:
         closed_form: The recognised closed form of the TCP.
