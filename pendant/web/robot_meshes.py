@@ -11,21 +11,17 @@ axes (no yourdfpy scene-graph update). That is about five times cheaper than
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 import numpy as np
-import trimesh
 import viser
 
-from ..errors import RobotLoadError
 from ..kinematics import Robot
-from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
 from ..transforms import quaternion_from_rotation
+from .robot_drawing import RobotDrawing, UrdfJoint, load_drawing, scene_name
 
 __all__ = ["RobotMeshes", "GhostArm", "TINT_COLORS"]
 
@@ -55,7 +51,7 @@ class RobotMeshes:
 
     Args:
         server: The viser server.
-        robot: The robot (its URDF is loaded with yourdfpy).
+        robot: The robot (its URDF's drawing: :func:`~pendant.web.robot_drawing.load_drawing`).
         root: Scene name of the robot's root frame (created here).
         geometry: 'visual' (the URDF's visual meshes) or 'collision' (its collision meshes,
             much lighter, used by the browser tests); falls back to the visual meshes when the
@@ -94,50 +90,22 @@ class RobotMeshes:
         self._shown: dict[str, str] | None = None  # per link: its tint now (None: untinted)
         self._q: np.ndarray | None = None
         self._joints: list[_Joint] = []
-        self._source = None
+        self._drawing: RobotDrawing | None = None
         self._light = None
         if robot.urdf_path is None:
             return
         path = Path(robot.urdf_path)
-        collision = geometry == "collision"
-        asked: list[str] = []  # the mesh URIs yourdfpy asked for, the last one last
-        handler = partial(_resolve, urdf_path=path, spec=robot.name, asked=asked)
-        urdf = _load_urdf(
-            path,
-            asked,
-            robot.name,
-            build_scene_graph=not collision,
-            load_meshes=not collision,
-            build_collision_scene_graph=collision,
-            load_collision_meshes=collision,
-            # one mesh per collision element, as for the visual meshes (yourdfpy's default
-            # joins them per link through trimesh's deprecated Scene.dump(concatenate=True))
-            force_collision_mesh=False,
-            filename_handler=handler,
-        )
-        scene = urdf.collision_scene if collision else urdf.scene
-        if collision and (scene is None or not scene.geometry):
-            urdf = _load_urdf(
-                path,
-                asked,
-                robot.name,
-                build_scene_graph=True,
-                load_meshes=True,
-                filename_handler=handler,
-            )
-            scene, collision = urdf.scene, False
-        self._joints = _joints(urdf, robot)
-        self._source = (urdf, scene, collision)  # for ghost copies (:meth:`ghost`)
-        self._frames.append(self._build(urdf, scene, root, collision=collision, color=None))
+        drawing = load_drawing(path, robot.name, geometry)
+        if geometry == "collision" and not drawing.meshes:
+            drawing = load_drawing(path, robot.name, "visual")
+        self._joints = _joints(drawing.joints, robot)
+        self._drawing = drawing  # for ghost copies (:meth:`ghost`)
+        self._frames.append(self._build(drawing, root, color=None))
         if tint:
             self._tint_frame = server.scene.add_frame(
                 root + "_tint", show_axes=False, visible=False
             )
-            self._frames.append(
-                self._build(
-                    urdf, scene, root + "_tint", collision=collision, color=TINT_COLORS["warning"]
-                )
-            )
+            self._frames.append(self._build(drawing, root + "_tint", color=TINT_COLORS["warning"]))
         self.set_q(robot.home)
 
     # ------------------------------------------------------------ building
@@ -149,77 +117,48 @@ class RobotMeshes:
         once for every copy."""
         frame = self._server.scene.add_frame(root, show_axes=False, visible=False)
         frames, meshes = [], []
-        source = self._light_source()
-        if source is not None:
-            urdf, scene, collision = source
-            frames = self._build(
-                urdf, scene, root, collision=collision, color=color, opacity=opacity, out=meshes
-            )
+        drawing = self._light_drawing()
+        if drawing is not None:
+            frames = self._build(drawing, root, color=color, opacity=opacity, out=meshes)
         return GhostArm(self, frame, frames, [m for _, m in meshes])
 
-    def _light_source(self):
-        """(urdf, scene, collision) of the lightest geometry of the robot: the collision
-        meshes (loaded at the first call), else the drawn ones; None without a URDF."""
-        if self._source is None or self._source[2]:
-            return self._source
+    def _light_drawing(self) -> RobotDrawing | None:
+        """The drawing of the lightest geometry of the robot: the collision meshes (read at
+        the first call), else the drawn ones; None without a URDF."""
+        if self._drawing is None or self._drawing.collision:
+            return self._drawing
         if self._light is None:
-            path = Path(self._robot.urdf_path)
-            asked: list[str] = []
-            handler = partial(_resolve, urdf_path=path, spec=self._robot.name, asked=asked)
-            urdf = _load_urdf(
-                path,
-                asked,
-                self._robot.name,
-                build_scene_graph=False,
-                load_meshes=False,
-                build_collision_scene_graph=True,
-                load_collision_meshes=True,
-                force_collision_mesh=False,
-                filename_handler=handler,
-            )
-            scene = urdf.collision_scene
-            ok = scene is not None and any(
-                isinstance(m, trimesh.Trimesh) for m in scene.geometry.values()
-            )
-            self._light = (urdf, scene, True) if ok else self._source
+            light = load_drawing(Path(self._robot.urdf_path), self._robot.name, "collision")
+            self._light = light if light.meshes else self._drawing
         return self._light
 
-    def _build(
-        self, urdf, scene, root: str, *, collision: bool, color, opacity=None, out=None
-    ) -> list:
-        from viser.extras._urdf import _viser_name_from_frame
-
-        frames = []
-        for j in self._joints:
-            name = _viser_name_from_frame(scene, j.child, root)
-            frames.append(
-                self._server.scene.add_frame(
-                    name, show_axes=False, wxyz=j.origin_wxyz, position=j.origin_position
-                )
+    def _build(self, drawing: RobotDrawing, root: str, *, color, opacity=None, out=None) -> list:
+        frames = [
+            self._server.scene.add_frame(
+                scene_name(root, name),
+                show_axes=False,
+                wxyz=j.origin_wxyz,
+                position=j.origin_position,
             )
-        for node, mesh in scene.geometry.items():
-            if not isinstance(mesh, trimesh.Trimesh):
-                continue
-            parent = scene.graph.transforms.parents[node]
-            T = urdf.get_transform(node, parent, collision_geometry=collision)
-            name = _viser_name_from_frame(scene, node, root)
-            placed = mesh.copy()
-            placed.apply_transform(T)
-            link = _link_of(scene, node)
+            for j, name in zip(self._joints, drawing.frames, strict=True)
+        ]
+        for mesh in drawing.meshes:
+            name = scene_name(root, mesh.name)
             if color is None:
-                self._meshes.append((link, self._server.scene.add_mesh_trimesh(name, placed)))
+                # the GLB of trimesh's export, as add_mesh_trimesh sends it
+                self._meshes.append((mesh.link, self._server.scene.add_glb(name, mesh.glb)))
             else:
                 handle = self._server.scene.add_mesh_simple(
                     name,
-                    np.asarray(placed.vertices, dtype=np.float32),
-                    np.asarray(placed.faces, dtype=np.uint32),
+                    mesh.vertices,
+                    mesh.faces,
                     color=color,
                     opacity=opacity,
                     flat_shading=False,
                     cast_shadow=opacity is None,
                     receive_shadow=opacity is None,
                 )
-                (self._tint_meshes if out is None else out).append((link, handle))
+                (self._tint_meshes if out is None else out).append((mesh.link, handle))
         return frames
 
     # ------------------------------------------------------------ posing
@@ -348,44 +287,6 @@ class GhostArm:
                 m.color = color
 
 
-def _link_of(scene, node: str) -> str:
-    """The URDF link a mesh node of yourdfpy's scene hangs from."""
-    parents = scene.graph.transforms.parents
-    return parents.get(node, node)
-
-
-def _resolve(fname: str, *, urdf_path: Path, spec: str, asked: list[str]) -> str:
-    """The file yourdfpy is to read for mesh URI `fname`, once it is known to be a mesh file
-    pendant reads (a missing one is returned as it is: yourdfpy leaves it out)."""
-    asked.append(fname)
-    p = resolve_package_uri(fname, urdf_path)
-    why = mesh_file_problem(p)
-    if why not in (None, "not found"):
-        raise RobotLoadError(
-            f"{urdf_path}: mesh {fname} resolves to {os.path.realpath(p)}, which {why} "
-            f"({MESH_RULE})",
-            spec=spec,
-        )
-    return str(p)
-
-
-def _load_urdf(path: Path, asked: list[str], spec: str, **options):
-    """yourdfpy's URDF with its meshes; a mesh that trimesh cannot parse is a
-    RobotLoadError naming it (the last one asked for), not the parser's exception."""
-    import yourdfpy
-
-    try:
-        return yourdfpy.URDF.load(path, **options)
-    except RobotLoadError:
-        raise
-    except Exception as exc:
-        mesh = f"mesh {asked[-1]}" if asked else "its geometry"
-        raise RobotLoadError(
-            f"{path}: {mesh} cannot be read: {type(exc).__name__}: {str(exc)[:200]}",
-            spec=spec,
-        ) from exc
-
-
 def _qmul(a, b) -> tuple[float, float, float, float]:
     aw, ax, ay, az = a
     bw, bx, by, bz = b
@@ -397,24 +298,23 @@ def _qmul(a, b) -> tuple[float, float, float, float]:
     )
 
 
-def _joints(urdf, robot: Robot) -> list[_Joint]:
+def _joints(joints: tuple[UrdfJoint, ...], robot: Robot) -> list[_Joint]:
     index = {n: i for i, n in enumerate(robot.joint_names)}
     locked = _locked_values(robot)
     out = []
-    for j in urdf.joint_map.values():
-        origin = np.eye(4) if j.origin is None else np.asarray(j.origin, dtype=float)
+    for j in joints:
+        origin = j.origin
         axis = np.array([1.0, 0.0, 0.0]) if j.axis is None else np.asarray(j.axis, dtype=float)
         axis = axis / max(float(np.linalg.norm(axis)), 1e-12)
         kind = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}.get(
-            j.type, "fixed"
+            j.kind, "fixed"
         )
-        if j.type not in ("revolute", "continuous", "prismatic", "fixed"):
-            warnings.warn(f"{j.name}: {j.type} joints are drawn fixed", stacklevel=2)
+        if j.kind not in ("revolute", "continuous", "prismatic", "fixed"):
+            warnings.warn(f"{j.name}: {j.kind} joints are drawn fixed", stacklevel=2)
         source, mult, offset = index.get(j.name), 1.0, 0.0
-        if j.mimic is not None and j.mimic.joint in index:
-            source = index[j.mimic.joint]
-            mult = float(j.mimic.multiplier if j.mimic.multiplier is not None else 1.0)
-            offset = float(j.mimic.offset if j.mimic.offset is not None else 0.0)
+        if j.mimic is not None and j.mimic[0] in index:
+            source = index[j.mimic[0]]
+            mult, offset = j.mimic[1], j.mimic[2]
         if source is None and kind != "fixed":
             # a joint the robot model locked: draw it at its locked value
             value = locked.get(j.name, 0.0)

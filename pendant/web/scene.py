@@ -13,9 +13,9 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 import viser
 
 from ..cell.branches import PointBranches
@@ -23,6 +23,9 @@ from ..kinematics import Robot, Singularity
 from ..transforms import quaternion_from_rotation, rotation_from_quaternion
 from ..workcell import CellSpec, Shape
 from .robot_meshes import TINT_COLORS, GhostArm, RobotMeshes
+
+if TYPE_CHECKING:
+    import trimesh
 
 __all__ = [
     "SceneView",
@@ -139,6 +142,8 @@ def path_indices(n: int) -> np.ndarray:
 def shape_mesh(shape: Shape) -> trimesh.Trimesh:
     """A triangle mesh of a cell shape [m], in the shape's own frame (a box, a cylinder along
     its z, centred; a sphere; a mesh file, scaled)."""
+    import trimesh  # 0.6 s of imports (scipy, networkx): only for a cell, not at every start
+
     if shape.kind == "box":
         return trimesh.creation.box(extents=np.asarray(shape.size, float))
     if shape.kind == "cylinder":

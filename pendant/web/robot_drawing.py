@@ -1,0 +1,392 @@
+"""What the 3D scene draws of a robot's URDF, read once and kept in a cache on disk.
+
+A :class:`RobotDrawing` is the URDF's joints, the scene name of every joint's child frame and
+every mesh placed in its link's frame, as viser is sent it: the GLB of the mesh with its
+materials (the robot's own colours) and its vertices and faces (the tinted and translucent
+copies). Building one needs yourdfpy and trimesh (with pycollada for COLLADA meshes): their
+imports alone take 0.6 s (scipy, networkx) and the UR5's meshes 0.25 s more, most of
+``pendant serve``'s start. So a drawing is written to a cache file the first time and read
+back from it afterwards, with neither library imported.
+
+The cache file is named by a hash of the URDF's path and content, the geometry drawn and
+pendant's version, and records every mesh file the URDF names with a hash of its content: a
+changed URDF is another file; an edited, added or removed mesh file is noticed at the next
+read and the drawing built again. Files are written atomically (a temporary file renamed),
+the folder is kept under :data:`CACHE_LIMIT` bytes (the least recently used files go first),
+a file that cannot be read is built again and overwritten, and a folder that cannot be
+written only means building every time.
+
+The folder is ``$PENDANT_CACHE_DIR`` (empty or ``off``: no cache), else
+``$XDG_CACHE_HOME/pendant``, else ``~/.cache/pendant``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..errors import RobotLoadError
+from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
+
+__all__ = [
+    "CACHE_ENV",
+    "CACHE_LIMIT",
+    "DrawnMesh",
+    "RobotDrawing",
+    "UrdfJoint",
+    "cache_dir",
+    "load_drawing",
+    "scene_name",
+]
+
+CACHE_ENV = "PENDANT_CACHE_DIR"
+"""Environment variable naming the cache folder (empty or ``off``: no cache)."""
+CACHE_LIMIT = 256 * 1024 * 1024
+"""Most bytes the cache folder keeps [B] (a UR5's visual drawing is about 4 MB)."""
+_FORMAT = 1  # of the cache files; raise it when their content changes
+_SUFFIX = ".drawing.npz"
+
+
+@dataclass(frozen=True)
+class UrdfJoint:
+    """A joint of the URDF, as written there."""
+
+    name: str
+    kind: str
+    """The URDF's type: 'revolute', 'continuous', 'prismatic', 'fixed', ..."""
+    child: str
+    """The child link."""
+    origin: np.ndarray
+    """(4, 4) child frame in the parent link's frame at q = 0 [m]."""
+    axis: np.ndarray | None
+    """(3,) axis in the joint frame, None when the URDF gives none."""
+    mimic: tuple[str, float, float] | None
+    """(joint, multiplier, offset) of a mimic joint, None otherwise."""
+
+
+@dataclass(frozen=True)
+class DrawnMesh:
+    """One mesh of a link, in that link's frame."""
+
+    name: str
+    """Its scene name below the robot's root, e.g. ``base_link/shoulder_link/shoulder.dae``."""
+    link: str
+    """The link it belongs to."""
+    glb: bytes
+    """The mesh with its materials as binary glTF (what ``add_mesh_trimesh`` sends)."""
+    vertices: np.ndarray
+    """(N, 3) float32 vertices [m]."""
+    faces: np.ndarray
+    """(M, 3) uint32 vertex indices of the triangles."""
+
+
+@dataclass(frozen=True)
+class RobotDrawing:
+    """The joints and meshes of a URDF the scene draws (:func:`load_drawing`)."""
+
+    joints: tuple[UrdfJoint, ...]
+    frames: tuple[str, ...]
+    """Per joint, the scene name of its child frame below the robot's root."""
+    meshes: tuple[DrawnMesh, ...]
+    collision: bool
+    """Whether the meshes are the URDF's collision geometry (else its visual geometry)."""
+
+
+def scene_name(root: str, name: str) -> str:
+    """The scene name of `name` (a path below the robot's root, empty for the root link)
+    under the root node `root` (as :class:`viser.extras.ViserUrdf` names them)."""
+    if not name:
+        return root
+    return name if root == "/" else f"{root}/{name}"
+
+
+def cache_dir() -> Path | None:
+    """The cache folder (not created here), None when caching is off."""
+    value = os.environ.get(CACHE_ENV)
+    if value is not None:
+        return None if value.strip() in ("", "off") else Path(value)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "pendant"
+
+
+def load_drawing(urdf_path: Path, spec: str, geometry: str) -> RobotDrawing:
+    """The drawing of the URDF at `urdf_path` with its 'visual' or 'collision' meshes, from
+    the cache when it holds a current one, else built (and cached).
+
+    A URDF without meshes of that geometry gives a drawing without meshes.
+
+    Raises:
+        RobotLoadError: a mesh of the URDF is not a mesh file pendant reads (see
+            :func:`~pendant.kinematics.catalog.mesh_file_problem`) or cannot be parsed; the
+            message names the URDF and the mesh. (A missing mesh is left out.)
+    """
+    if geometry not in ("visual", "collision"):
+        raise ValueError(f"geometry must be 'visual' or 'collision', got {geometry!r}")
+    urdf_path = Path(os.path.abspath(urdf_path))
+    folder = cache_dir()
+    file = None
+    if folder is not None:
+        try:
+            text = urdf_path.read_bytes()
+        except OSError:
+            text = None  # yourdfpy says why below
+        if text is not None:
+            key = hashlib.sha256(
+                f"{_FORMAT}\0{__version__}\0{geometry}\0{urdf_path}\0".encode() + text
+            ).hexdigest()
+            file = folder / f"{key[:40]}{_SUFFIX}"
+            cached = _read(file, urdf_path, spec)
+            if cached is not None:
+                return cached
+    drawing, files = _build(urdf_path, spec, geometry)
+    if file is not None:
+        _write(file, drawing, files)
+    return drawing
+
+
+# ------------------------------------------------------------------ the cache
+def _file_hash(path: str) -> str:
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def _checked(uri: str, urdf_path: Path, spec: str) -> str:
+    """The file mesh URI `uri` names, once it is known to be a mesh file pendant reads (a
+    missing one is returned as it is: it is left out of the drawing)."""
+    p = resolve_package_uri(uri, urdf_path)
+    why = mesh_file_problem(p)
+    if why not in (None, "not found"):
+        raise RobotLoadError(
+            f"{urdf_path}: mesh {uri} resolves to {os.path.realpath(p)}, which {why} ({MESH_RULE})",
+            spec=spec,
+        )
+    return str(p)
+
+
+def _read(file: Path, urdf_path: Path, spec: str) -> RobotDrawing | None:
+    """The drawing in cache file `file` if it is readable and its mesh files are those it
+    was built from, else None."""
+    try:
+        with np.load(file, allow_pickle=False) as data:
+            meta = json.loads(bytes(data["meta"]).decode())
+            if meta.get("format") != _FORMAT:
+                return None
+            for uri, path, digest in meta["files"]:
+                if _checked(uri, urdf_path, spec) != path:
+                    return None
+                exists = os.path.isfile(path)
+                if exists != (digest is not None) or (exists and _file_hash(path) != digest):
+                    return None
+            joints = tuple(
+                UrdfJoint(
+                    j["name"],
+                    j["kind"],
+                    j["child"],
+                    np.array(j["origin"], dtype=float).reshape(4, 4),
+                    None if j["axis"] is None else np.array(j["axis"], dtype=float),
+                    None if j["mimic"] is None else (j["mimic"][0], *map(float, j["mimic"][1:])),
+                )
+                for j in meta["joints"]
+            )
+            meshes = []
+            for i, (name, link) in enumerate(meta["meshes"]):
+                vertices, faces = data[f"v{i}"], data[f"f{i}"]
+                if vertices.dtype != np.float32 or faces.dtype != np.uint32:
+                    return None
+                if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.shape[1:] != (3,):
+                    return None
+                if faces.size and int(faces.max()) >= len(vertices):
+                    return None
+                meshes.append(DrawnMesh(name, link, data[f"g{i}"].tobytes(), vertices, faces))
+            drawing = RobotDrawing(
+                joints, tuple(meta["frames"]), tuple(meshes), bool(meta["collision"])
+            )
+            if len(drawing.frames) != len(joints):
+                return None
+    except RobotLoadError:
+        raise
+    except Exception:  # noqa: BLE001  (missing, truncated, corrupt, another format: rebuild)
+        return None
+    try:
+        os.utime(file)  # recently used: kept when the folder is trimmed
+    except OSError:
+        pass
+    return drawing
+
+
+def _write(file: Path, drawing: RobotDrawing, files: list) -> None:
+    """Write `drawing` to cache file `file` atomically; nothing when that fails."""
+    meta = {
+        "format": _FORMAT,
+        "collision": drawing.collision,
+        "files": files,
+        "frames": list(drawing.frames),
+        "joints": [
+            {
+                "name": j.name,
+                "kind": j.kind,
+                "child": j.child,
+                "origin": j.origin.ravel().tolist(),
+                "axis": None if j.axis is None else j.axis.tolist(),
+                "mimic": None if j.mimic is None else list(j.mimic),
+            }
+            for j in drawing.joints
+        ],
+        "meshes": [[m.name, m.link] for m in drawing.meshes],
+    }
+    arrays = {"meta": np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8)}
+    for i, m in enumerate(drawing.meshes):
+        arrays[f"g{i}"] = np.frombuffer(m.glb, dtype=np.uint8)
+        arrays[f"v{i}"] = m.vertices
+        arrays[f"f{i}"] = m.faces
+    tmp = None
+    try:
+        file.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=file.parent, prefix=".tmp-", suffix=_SUFFIX)
+        with os.fdopen(fd, "wb") as f:
+            np.savez(f, **arrays)
+        os.replace(tmp, file)
+        tmp = None
+        _trim(file.parent, keep=file)
+    except OSError:
+        pass  # a read-only or full folder: no cache, the drawing is built every time
+    finally:
+        if tmp is not None:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _trim(folder: Path, *, keep: Path, limit: int | None = None) -> None:
+    """Remove the least recently used cache files until the folder holds at most `limit`
+    bytes (:data:`CACHE_LIMIT`); `keep` stays."""
+    limit = CACHE_LIMIT if limit is None else limit
+    entries = []
+    for p in folder.glob(f"*{_SUFFIX}"):
+        try:
+            st = p.stat()
+        except OSError:
+            continue
+        entries.append((st.st_mtime, st.st_size, p))
+    total = sum(size for _, size, _ in entries)
+    for _, size, p in sorted(entries, key=lambda e: e[0]):
+        if total <= limit:
+            break
+        if p == keep:
+            continue
+        try:
+            p.unlink()
+            total -= size
+        except OSError:
+            pass
+
+
+# ------------------------------------------------------------------ building
+def _build(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, list]:
+    """The drawing, built with yourdfpy and trimesh, and the mesh files it was built from:
+    [uri, path, content hash or None when missing] each."""
+    import trimesh
+
+    collision = geometry == "collision"
+    asked: list[str] = []  # the mesh URIs yourdfpy asked for, the last one last
+
+    def handler(fname: str) -> str:
+        asked.append(fname)
+        return _checked(fname, urdf_path, spec)
+
+    urdf = _load_urdf(
+        urdf_path,
+        asked,
+        spec,
+        build_scene_graph=not collision,
+        load_meshes=not collision,
+        build_collision_scene_graph=collision,
+        load_collision_meshes=collision,
+        # one mesh per collision element, as for the visual meshes (yourdfpy's default
+        # joins them per link through trimesh's deprecated Scene.dump(concatenate=True))
+        force_collision_mesh=False,
+        filename_handler=handler,
+    )
+    scene = urdf.collision_scene if collision else urdf.scene
+    joints = []
+    for j in urdf.joint_map.values():
+        mimic = None
+        if j.mimic is not None:
+            mimic = (
+                j.mimic.joint,
+                float(j.mimic.multiplier if j.mimic.multiplier is not None else 1.0),
+                float(j.mimic.offset if j.mimic.offset is not None else 0.0),
+            )
+        joints.append(
+            UrdfJoint(
+                j.name,
+                j.type,
+                j.child,
+                np.eye(4) if j.origin is None else np.array(j.origin, dtype=float),
+                None if j.axis is None else np.array(j.axis, dtype=float),
+                mimic,
+            )
+        )
+    frames: list[str] = []
+    meshes: list[DrawnMesh] = []
+    if scene is not None:
+        parents = scene.graph.transforms.parents
+        base = scene.graph.base_frame
+
+        def path(node: str) -> str:
+            names = []
+            while node != base:
+                names.append(node)
+                node = parents[node]
+            return "/".join(names[::-1])
+
+        frames = [path(j.child) for j in joints]
+        for node, mesh in scene.geometry.items():
+            if not isinstance(mesh, trimesh.Trimesh):
+                continue
+            parent = parents[node]
+            placed = mesh.copy()
+            placed.apply_transform(urdf.get_transform(node, parent, collision_geometry=collision))
+            with io.BytesIO() as buffer:  # as viser's add_mesh_trimesh does
+                placed.export(buffer, file_type="glb")
+                glb = buffer.getvalue()
+            meshes.append(
+                DrawnMesh(
+                    path(node),
+                    parents.get(node, node),
+                    glb,
+                    np.asarray(placed.vertices, dtype=np.float32),
+                    np.asarray(placed.faces, dtype=np.uint32),
+                )
+            )
+    files = []
+    for uri in dict.fromkeys(asked):
+        p = _checked(uri, urdf_path, spec)
+        files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
+    return RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision), files
+
+
+def _load_urdf(path: Path, asked: list[str], spec: str, **options):
+    """yourdfpy's URDF with its meshes; a mesh that trimesh cannot parse is a
+    RobotLoadError naming it (the last one asked for), not the parser's exception."""
+    import yourdfpy
+
+    try:
+        return yourdfpy.URDF.load(path, **options)
+    except RobotLoadError:
+        raise
+    except Exception as exc:
+        mesh = f"mesh {asked[-1]}" if asked else "its geometry"
+        raise RobotLoadError(
+            f"{path}: {mesh} cannot be read: {type(exc).__name__}: {str(exc)[:200]}",
+            spec=spec,
+        ) from exc
