@@ -4,6 +4,10 @@
 
 1. ``pendant serve`` ready: from starting the process to its "ready" line, and to the first
    HTTP answer (UR5 with its visual meshes, as an operator runs it). Bar: <= 1 s (issue #15).
+   Timed with the robot's drawing cached (pendant/web/robot_drawing.py), as at every start
+   but the first; the first, with an empty cache (trimesh and yourdfpy loaded), is printed
+   beside. The bytecode of pendant must exist, as for an installed package: with
+   ``PYTHONDONTWRITEBYTECODE`` set, every start compiles pendant again (about 0.3 s).
 2. Jog: a websocket client (tests.support.wire.RawClient, viser's own protocol) drags the
    first joint's slider at 20 values a second, as the browser does; measured: the robot
    updates sent back per second, the latency from a slider message to the next robot pose
@@ -53,10 +57,12 @@ J1_FRAME = "/shoulder_link"  # the first joint's child frame, under /robot/
 ROBOT_PREFIX = "/robot/"
 
 
-def start_server(program: Path, meshes: str = "visual"):
+def start_server(program: Path, meshes: str = "visual", cache: Path | None = None):
     import os
 
     env = dict(os.environ, PENDANT_MESHES=meshes, PYTHONUNBUFFERED="1")
+    if cache is not None:
+        env["PENDANT_CACHE_DIR"] = str(cache)
     t0 = time.perf_counter()
     proc = subprocess.Popen(
         [sys.executable, "-m", "pendant", "serve", str(program), "--port", "0"],
@@ -88,17 +94,20 @@ def stop_server(proc) -> None:
         proc.kill()
 
 
-def bench_ready(program: Path, repeat: int) -> None:
+def bench_ready(program: Path, repeat: int, cache: Path) -> None:
+    proc, _, cold_ready, cold_http = start_server(program, cache=cache)  # fills the cache
+    stop_server(proc)
     ready, http = [], []
     for _ in range(repeat):
-        proc, _, t_ready, t_http = start_server(program)
+        proc, _, t_ready, t_http = start_server(program, cache=cache)
         ready.append(t_ready)
         http.append(t_http)
         stop_server(proc)
     print(
         f"serve ready:   median {statistics.median(ready):.2f} s, max {max(ready):.2f} s "
         f"(first HTTP answer: median {statistics.median(http):.2f} s) over {repeat} starts "
-        f"[bar <= 1 s]"
+        f"[bar <= 1 s]; the first start, empty cache: {cold_ready:.2f} s "
+        f"(HTTP {cold_http:.2f} s)"
     )
 
 
@@ -260,8 +269,8 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory(prefix="pendant-bench-") as d:
         program = Path(d) / "bench.pnd"
         program.write_text(PROGRAM, encoding="utf-8")
-        bench_ready(program, args.repeat)
-        proc, port, _, _ = start_server(program)
+        bench_ready(program, args.repeat, Path(d) / "cache")
+        proc, port, _, _ = start_server(program, cache=Path(d) / "cache")
         try:
             bench_jog(port)
             bench_replay(port)

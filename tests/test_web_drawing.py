@@ -292,3 +292,39 @@ def test_a_start_with_a_warm_cache_imports_neither_trimesh_nor_yourdfpy(tmp_path
     assert "trimesh" in runs[0]["heavy"]  # a miss builds with trimesh
     assert runs[1]["heavy"] == []
     assert runs[0]["meshes"] == runs[1]["meshes"] > 0
+
+
+def test_a_browser_connecting_to_a_warm_start_receives_the_whole_robot(tmp_path, monkeypatch, ur5):
+    """`pendant serve` with the visual meshes, its drawing from the cache: a client that
+    connects as soon as it is ready gets every mesh of the robot, the GLBs a cold build
+    makes, under the robot's root."""
+    from tests.support.serve import ServeProcess
+    from tests.support.wire import RawClient
+
+    program = tmp_path / "programs" / "demo_ur5.pnd"
+    program.parent.mkdir()
+    shutil.copyfile(ROOT / "programs" / "demo_ur5.pnd", program)
+    env = {CACHE_ENV: str(tmp_path / "cache")}
+    ServeProcess(program, host="127.0.0.1", meshes="visual", env=env, timeout=120).stop()
+    assert cache_files(tmp_path / "cache")  # the first start filled the cache
+    monkeypatch.setenv(CACHE_ENV, "off")
+    cold = load_drawing(Path(ur5.urdf_path), "ur5", "visual")
+    expected = {f"/robot/{m.name}": m.glb for m in cold.meshes}
+    server = ServeProcess(program, host="127.0.0.1", meshes="visual", env=env, timeout=120)
+    try:
+        assert "ready" in server.output()
+        client = RawClient(server.port, origin=f"http://127.0.0.1:{server.port}")
+        try:
+            got = {}
+
+            def robot_glb(m):
+                if m.get("type") == "GlbMessage" and m["name"] in expected:
+                    got[m["name"]] = m["props"]["glb_data"]
+                return len(got) == len(expected)
+
+            client.wait_for(robot_glb, timeout=60)
+        finally:
+            client.close()
+    finally:
+        server.stop()
+    assert got == expected
