@@ -237,6 +237,15 @@ def test_an_edited_urdf_is_another_drawing(cache, builds, irb120_copy):
     assert len(cache_files(cache)) == 2
 
 
+def test_other_library_versions_are_another_drawing(cache, builds, monkeypatch, irb120_copy):
+    assert "trimesh-" in robot_drawing._versions()  # as installed here
+    load_drawing(irb120_copy, "irb120", "visual")
+    monkeypatch.setattr(robot_drawing, "_versions", lambda: "0.1.0;1.1.1;trimesh-99.0")
+    load_drawing(irb120_copy, "irb120", "visual")
+    assert len(builds) == 2
+    assert len(cache_files(cache)) == 2
+
+
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
 def test_a_cached_mesh_that_became_a_fifo_is_refused_without_reading_it(cache, builds, irb120_copy):
     load_drawing(irb120_copy, "irb120", "visual")

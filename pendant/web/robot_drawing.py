@@ -8,13 +8,14 @@ imports alone take 0.6 s (scipy, networkx) and the UR5's meshes 0.25 s more, mos
 ``pendant serve``'s start. So a drawing is written to a cache file the first time and read
 back from it afterwards, with neither library imported.
 
-The cache file is named by a hash of the URDF's path and content, the geometry drawn and
-pendant's version, and records every mesh file the URDF names with a hash of its content: a
-changed URDF is another file; an edited, added or removed mesh file is noticed at the next
-read and the drawing built again. Files are written atomically (a temporary file renamed),
-the folder is kept under :data:`CACHE_LIMIT` bytes (the least recently used files go first),
-a file that cannot be read is built again and overwritten, and a folder that cannot be
-written only means building every time.
+The cache file is named by a hash of the URDF's path and content, the geometry drawn and the
+versions of pendant, viser and the libraries that build a drawing, and records every mesh
+file the URDF names with a hash of its content: a changed URDF is another file; an edited,
+added or removed mesh file is noticed at the next read and the drawing built again. Files
+are written atomically (a temporary file renamed), the folder is kept under
+:data:`CACHE_LIMIT` bytes (the least recently used files go first), a file that cannot be
+read is built again and overwritten, and a folder that cannot be written only means
+building every time.
 
 The folder is ``$PENDANT_CACHE_DIR`` (empty or ``off``: no cache), else
 ``$XDG_CACHE_HOME/pendant``, else ``~/.cache/pendant``.
@@ -139,8 +140,9 @@ def load_drawing(urdf_path: Path, spec: str, geometry: str) -> RobotDrawing:
         except OSError:
             text = None  # yourdfpy says why below
         if text is not None:
+            versions = _versions()
             key = hashlib.sha256(
-                f"{_FORMAT}\0{__version__}\0{geometry}\0{urdf_path}\0".encode() + text
+                f"{_FORMAT}\0{versions}\0{geometry}\0{urdf_path}\0".encode() + text
             ).hexdigest()
             file = folder / f"{key[:40]}{_SUFFIX}"
             cached = _read(file, urdf_path, spec)
@@ -153,6 +155,37 @@ def load_drawing(urdf_path: Path, spec: str, geometry: str) -> RobotDrawing:
 
 
 # ------------------------------------------------------------------ the cache
+_BUILDERS = (("trimesh", "trimesh"), ("yourdfpy", "yourdfpy"), ("collada", "pycollada"))
+"""(module, distribution) of the libraries a drawing is built with."""
+
+
+def _versions() -> str:
+    """pendant's and viser's versions and the installed builders' (read from their
+    ``.dist-info`` folders: importing them is what the cache saves)."""
+    import importlib.util
+
+    import viser
+
+    out = [__version__, viser.__version__]
+    for module, dist in _BUILDERS:
+        spec = importlib.util.find_spec(module)
+        if spec is None or not spec.origin:
+            out.append(f"{dist}: none")
+            continue
+        folder = os.path.dirname(os.path.dirname(spec.origin))
+        prefix = dist.lower() + "-"
+        try:
+            names = sorted(
+                n
+                for n in os.listdir(folder)
+                if n.lower().startswith(prefix) and n.endswith(".dist-info")
+            )
+        except OSError:
+            names = []
+        out.append(",".join(names) or f"{dist}: {spec.origin}")
+    return ";".join(out)
+
+
 def _file_hash(path: str) -> str:
     with open(path, "rb") as f:
         return hashlib.sha256(f.read()).hexdigest()
