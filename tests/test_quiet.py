@@ -11,6 +11,7 @@ import viser
 
 from pendant import Robot
 from pendant.kinematics.catalog import available_robots
+from pendant.web.robot_drawing import CACHE_ENV
 from pendant.web.robot_meshes import RobotMeshes
 
 
@@ -32,7 +33,8 @@ def test_loading_every_robot_warns_of_nothing():
 # UR5 and Panda (meshes of example-robot-data), IRB 120 (STL meshes of its own folder)
 @pytest.mark.parametrize("name", ["ur5", "panda", "irb120"])
 @pytest.mark.parametrize("geometry", ["visual", "collision"])
-def test_drawing_a_robot_with_its_meshes_warns_of_nothing(server, name, geometry):
+def test_drawing_a_robot_with_its_meshes_warns_of_nothing(server, monkeypatch, name, geometry):
+    monkeypatch.setenv(CACHE_ENV, "off")  # built with yourdfpy and trimesh, not read back
     robot = Robot.load(name)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
