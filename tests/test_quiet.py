@@ -11,7 +11,7 @@ import viser
 
 from pendant import Robot
 from pendant.kinematics.catalog import available_robots
-from pendant.web.robot_drawing import CACHE_ENV
+from pendant.web.cache import CACHE_ENV
 from pendant.web.robot_meshes import RobotMeshes
 
 

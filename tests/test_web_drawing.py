@@ -18,8 +18,10 @@ import viser
 
 from pendant import Robot
 from pendant.errors import RobotLoadError
+from pendant.web import cache as web_cache
 from pendant.web import robot_drawing
-from pendant.web.robot_drawing import CACHE_ENV, cache_dir, load_drawing
+from pendant.web.cache import CACHE_ENV, cache_dir
+from pendant.web.robot_drawing import load_drawing
 from pendant.web.robot_meshes import RobotMeshes
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -76,7 +78,7 @@ def assert_same_drawing(a, b) -> None:
 
 
 def cache_files(folder: Path) -> list[Path]:
-    return sorted(folder.glob("*.drawing.npz"))
+    return sorted(folder.glob("*.drawing.pcache"))
 
 
 # ---------------------------------------------------------------- hit and miss
@@ -261,11 +263,29 @@ def test_the_cache_folder_is_kept_under_its_limit(cache, builds, monkeypatch, ir
     load_drawing(urdf, "rr_planar", "visual")
     (first,) = cache_files(cache)
     os.utime(first, (1, 1))  # long unused
-    monkeypatch.setattr(robot_drawing, "CACHE_LIMIT", first.stat().st_size + 1)
+    monkeypatch.setattr(web_cache, "CACHE_LIMIT", first.stat().st_size + 1)
     load_drawing(irb120_copy, "irb120", "visual")
     files = cache_files(cache)
     assert len(files) == 1 and files[0] != first  # the old one went, the new one stayed
     assert not list(cache.glob(".tmp-*"))  # no temporary file left behind
+
+
+def test_trimming_removes_only_pendants_files(tmp_path):
+    folder = tmp_path / "shared"
+    folder.mkdir()
+    theirs = folder / "notes.txt"
+    theirs.write_bytes(b"x" * 1000)
+    old, new = folder / "a.drawing.pcache", folder / "b.drawing.pcache"
+    old.write_bytes(b"x" * 1000)
+    new.write_bytes(b"x" * 1000)
+    os.utime(old, (1, 1))
+    stale = folder / ".tmp-dead.pcache"  # left by a process that died writing it
+    stale.write_bytes(b"x")
+    os.utime(stale, (1, 1))
+    web_cache.trim(folder, keep=new, limit=1500)
+    assert sorted(p.name for p in folder.iterdir()) == ["b.drawing.pcache", "notes.txt"]
+    with pytest.raises(ValueError, match="pcache"):
+        web_cache.write_atomically(folder / "notes.txt", lambda f: f.write(b""))
 
 
 # ---------------------------------------------------------------- the start

@@ -1,5 +1,6 @@
 """viser's icons read from one open archive (pendant.web.icons): the same SVG text as
-viser's own reader, for every icon the pendant draws, and viser's own error otherwise."""
+viser's own reader, for every icon the pendant draws, and viser's own error otherwise; kept
+in the cache folder, read back without opening the archive, a bad cache file ignored."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 import viser
 
 from pendant.web import icons
+from pendant.web.cache import SUFFIX
 
 viser_icons = importlib.import_module("viser._icons")
 gui_api = importlib.import_module("viser._gui_api")
@@ -33,3 +35,33 @@ def test_an_unknown_icon_fails_as_in_viser():
         viser_icons.svg_from_icon("no-such-icon")
     with pytest.raises(KeyError):
         gui_api.svg_from_icon("no-such-icon")
+
+
+def test_icons_are_read_back_from_the_cache_without_the_archive(tmp_path):
+    archive = viser_icons.ICONS_DIR / "tabler-icons.zip"
+    original = viser_icons.svg_from_icon
+    file = tmp_path / f"icons{SUFFIX}"
+    names = (viser.Icon.PLAYER_PLAY, viser.Icon.MAP_PIN)
+    first = icons.icon_reader(archive, original, file)
+    assert [first(n) for n in names] == [original(n) for n in names]
+    assert file.exists()
+
+    def no_viser(name):
+        raise AssertionError(f"{name} read again")
+
+    # a missing archive: only the cache can answer
+    again = icons.icon_reader(tmp_path / "no-such.zip", no_viser, file)
+    assert [again(n) for n in names] == [original(n) for n in names]
+
+
+@pytest.mark.parametrize("content", [b"", b"not json", b"[1, 2]", b'{"map-pin": 3}'])
+def test_a_bad_icon_cache_is_ignored_and_rewritten(tmp_path, content):
+    archive = viser_icons.ICONS_DIR / "tabler-icons.zip"
+    original = viser_icons.svg_from_icon
+    file = tmp_path / f"icons{SUFFIX}"
+    file.write_bytes(content)
+    reader = icons.icon_reader(archive, original, file)
+    assert reader(viser.Icon.MAP_PIN) == original(viser.Icon.MAP_PIN)
+    assert icons.icon_reader(tmp_path / "no.zip", original, file)(viser.Icon.MAP_PIN) == (
+        original(viser.Icon.MAP_PIN)
+    )

@@ -690,7 +690,10 @@ def serve_main(args) -> int:
         host=host, port=free_port(host, port), label="pendant", verbose=False
     )
     try:
-        app = PendantApp(server, robot, store, name, geometry=geometry, host=host, token=token)
+        # the page's first state in one go: a browser that connects meanwhile gets all of it
+        # at once, and the event loop is woken once, not once for each of ~350 messages
+        with server.atomic():
+            app = PendantApp(server, robot, store, name, geometry=geometry, host=host, token=token)
         app.controller.enable_timeout = enable_timeout
     except BaseException:
         server.stop()

@@ -12,13 +12,8 @@ The cache file is named by a hash of the URDF's path and content, the geometry d
 versions of pendant, viser and the libraries that build a drawing, and records every mesh
 file the URDF names with a hash of its content: a changed URDF is another file; an edited,
 added or removed mesh file is noticed at the next read and the drawing built again. Files
-are written atomically (a temporary file renamed), the folder is kept under
-:data:`CACHE_LIMIT` bytes (the least recently used files go first), a file that cannot be
-read is built again and overwritten, and a folder that cannot be written only means
-building every time.
-
-The folder is ``$PENDANT_CACHE_DIR`` (empty or ``off``: no cache), else
-``$XDG_CACHE_HOME/pendant``, else ``~/.cache/pendant``.
+are kept in the cache folder of :mod:`pendant.web.cache` (``PENDANT_CACHE_DIR``); a file
+that cannot be read is built again and overwritten.
 """
 
 from __future__ import annotations
@@ -27,7 +22,6 @@ import hashlib
 import io
 import json
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,24 +30,18 @@ import numpy as np
 from .. import __version__
 from ..errors import RobotLoadError
 from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
+from .cache import SUFFIX, cache_dir, touch, write_atomically
 
 __all__ = [
-    "CACHE_ENV",
-    "CACHE_LIMIT",
     "DrawnMesh",
     "RobotDrawing",
     "UrdfJoint",
-    "cache_dir",
     "load_drawing",
     "scene_name",
 ]
 
-CACHE_ENV = "PENDANT_CACHE_DIR"
-"""Environment variable naming the cache folder (empty or ``off``: no cache)."""
-CACHE_LIMIT = 256 * 1024 * 1024
-"""Most bytes the cache folder keeps [B] (a UR5's visual drawing is about 4 MB)."""
 _FORMAT = 1  # of the cache files; raise it when their content changes
-_SUFFIX = ".drawing.npz"
+_SUFFIX = ".drawing" + SUFFIX  # numpy's .npz inside
 
 
 @dataclass(frozen=True)
@@ -107,15 +95,6 @@ def scene_name(root: str, name: str) -> str:
     if not name:
         return root
     return name if root == "/" else f"{root}/{name}"
-
-
-def cache_dir() -> Path | None:
-    """The cache folder (not created here), None when caching is off."""
-    value = os.environ.get(CACHE_ENV)
-    if value is not None:
-        return None if value.strip() in ("", "off") else Path(value)
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "pendant"
 
 
 def load_drawing(urdf_path: Path, spec: str, geometry: str) -> RobotDrawing:
@@ -248,10 +227,7 @@ def _read(file: Path, urdf_path: Path, spec: str) -> RobotDrawing | None:
         raise
     except Exception:  # noqa: BLE001  (missing, truncated, corrupt, another format: rebuild)
         return None
-    try:
-        os.utime(file)  # recently used: kept when the folder is trimmed
-    except OSError:
-        pass
+    touch(file)
     return drawing
 
 
@@ -280,47 +256,7 @@ def _write(file: Path, drawing: RobotDrawing, files: list) -> None:
         arrays[f"g{i}"] = np.frombuffer(m.glb, dtype=np.uint8)
         arrays[f"v{i}"] = m.vertices
         arrays[f"f{i}"] = m.faces
-    tmp = None
-    try:
-        file.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=file.parent, prefix=".tmp-", suffix=_SUFFIX)
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **arrays)
-        os.replace(tmp, file)
-        tmp = None
-        _trim(file.parent, keep=file)
-    except OSError:
-        pass  # a read-only or full folder: no cache, the drawing is built every time
-    finally:
-        if tmp is not None:
-            try:
-                os.unlink(tmp)
-            except OSError:
-                pass
-
-
-def _trim(folder: Path, *, keep: Path, limit: int | None = None) -> None:
-    """Remove the least recently used cache files until the folder holds at most `limit`
-    bytes (:data:`CACHE_LIMIT`); `keep` stays."""
-    limit = CACHE_LIMIT if limit is None else limit
-    entries = []
-    for p in folder.glob(f"*{_SUFFIX}"):
-        try:
-            st = p.stat()
-        except OSError:
-            continue
-        entries.append((st.st_mtime, st.st_size, p))
-    total = sum(size for _, size, _ in entries)
-    for _, size, p in sorted(entries, key=lambda e: e[0]):
-        if total <= limit:
-            break
-        if p == keep:
-            continue
-        try:
-            p.unlink()
-            total -= size
-        except OSError:
-            pass
+    write_atomically(file, lambda f: np.savez(f, **arrays))
 
 
 # ------------------------------------------------------------------ building
