@@ -1,0 +1,474 @@
+"""Closed-form inverse kinematics of a redundant 7R arm whose first three axes meet in one
+point (the shoulder S) and whose fifth and sixth axes meet in another (the wrist point W),
+the seventh joint's value given: the geometry of the Franka Emika Panda (He and Liu 2021,
+"Analytical inverse kinematics for Franka Emika Panda", where the 7th joint is the free
+parameter), recognised here from any model's axes, not from a robot's name.
+
+In product-of-exponentials form, T(q) = E1(q1) ... E7(q7) M with Ei a rotation about axis i
+(at q = 0). With q7 fixed, G = T M^-1 E7(-q7) = E1 ... E6 is known, and
+
+- E1..E3 keep S and E5, E6 keep W, so |G W - S| = |E4(q4) W - S|: q4 from one distance
+  (Paden-Kahan subproblem 3, two roots);
+- E5(q5) E6(q6) (G^-1 S - W) = E4(-q4) S - W: two rotations about axes meeting in W
+  (subproblem 2, two roots);
+- E1 E2 E3 = G E6^-1 E5^-1 E4^-1 is a rotation about S: subproblem 2 on the direction of
+  axis 3 gives q1, q2 (two roots), subproblem 1 gives q3.
+
+That is eight branches for each q7, in plain float arithmetic (a single pose is a few tens of
+microseconds in Python; numpy's per-call overhead would dominate 3-vectors). What a branch
+returns is exact up to rounding; the solver verifies every answer by forward kinematics.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..joints import Joints
+from .base import POSITION_TOLERANCE, IkPathResult, IkSolver
+from .numeric import NumericSolver
+
+__all__ = ["RedundantSolver", "ShoulderWristIK", "recognise_redundant"]
+
+_forward_kinematics = pin.forwardKinematics
+_frame_placement = pin.updateFramePlacement
+_dist = math.dist
+
+_TOL_GEOMETRY = 1e-8  # structural checks: parallel, intersections [m]
+_TOL_VERIFY = 1e-9  # pose agreement with Pinocchio [m, -]
+_N_VERIFY = 40  # random configurations checked by recognise_redundant
+_SLACK = 1e-12  # |cos| up to 1 + this is clipped (a pose on a branch boundary)
+_REVOLUTE = frozenset(("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"))
+_TWO_PI = 2.0 * math.pi
+_atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
+
+
+def _rot(w, c, s, v):
+    """v rotated about the unit axis w by the angle of cosine c and sine s (Rodrigues)."""
+    w0, w1, w2 = w
+    v0, v1, v2 = v
+    k = (w0 * v0 + w1 * v1 + w2 * v2) * (1.0 - c)
+    return (
+        v0 * c + (w1 * v2 - w2 * v1) * s + w0 * k,
+        v1 * c + (w2 * v0 - w0 * v2) * s + w1 * k,
+        v2 * c + (w0 * v1 - w1 * v0) * s + w2 * k,
+    )
+
+
+def _angle(w, u, v):
+    """The angle rotating u onto v about the unit axis w (subproblem 1; u and v at the same
+    height along w and the same distance from it)."""
+    w0, w1, w2 = w
+    u0, u1, u2 = u
+    v0, v1, v2 = v
+    det = w0 * (u1 * v2 - u2 * v1) + w1 * (u2 * v0 - u0 * v2) + w2 * (u0 * v1 - u1 * v0)
+    dot = u0 * v0 + u1 * v1 + u2 * v2 - (w0 * u0 + w1 * u1 + w2 * u2) * (w0 * v0 + w1 * v1 + w2 * v2)
+    return _atan2(det, dot)
+
+
+class _TwoAxes:
+    """Subproblem 2 for two fixed unit axes a, b through one point: the pairs (ta, tb) with
+    Ra(ta) Rb(tb) x = y for vectors x, y from that point (|x| = |y|)."""
+
+    __slots__ = ("a", "b", "c", "n", "inv", "inv_n2")
+
+    def __init__(self, a, b):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        self.a, self.b = tuple(a.tolist()), tuple(b.tolist())
+        self.c = float(a @ b)
+        n = np.cross(a, b)
+        self.n = tuple(n.tolist())
+        self.inv = 1.0 / (1.0 - self.c**2)
+        self.inv_n2 = 1.0 / float(n @ n)
+
+    def solve(self, x, y):
+        """[(ta, tb), ...]: two pairs, one when the two coincide, none when no rotation pair
+        takes x to y."""
+        a, b, c, n = self.a, self.b, self.c, self.n
+        ay = a[0] * y[0] + a[1] * y[1] + a[2] * y[2]
+        bx = b[0] * x[0] + b[1] * x[1] + b[2] * x[2]
+        alpha = (ay - c * bx) * self.inv
+        beta = (bx - c * ay) * self.inv
+        g2 = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) - alpha * alpha - beta * beta
+        g2 = (g2 - 2.0 * alpha * beta * c) * self.inv_n2
+        if g2 < 0.0:
+            if g2 < -_SLACK * (1.0 + abs(alpha) + abs(beta)):
+                return []
+            g2 = 0.0
+        gammas = (0.0,) if g2 == 0.0 else (_sqrt(g2), -_sqrt(g2))
+        out = []
+        for g in gammas:
+            z = (
+                alpha * a[0] + beta * b[0] + g * n[0],
+                alpha * a[1] + beta * b[1] + g * n[1],
+                alpha * a[2] + beta * b[2] + g * n[2],
+            )
+            out.append((_angle(a, z, y), _angle(b, x, z)))
+        return out
+
+
+class ShoulderWristIK:
+    """The eight branches of a 7R arm with a spherical shoulder (axes 1-3 meet in S) and
+    axes 5, 6 meeting in W, for a given value of joint 7 (see the module docstring).
+
+    Built by :func:`recognise_redundant` from a Pinocchio model; immutable."""
+
+    family = "spherical-shoulder-7r"
+
+    def __init__(self, w, r, M, S, W):
+        self.w = [tuple(x.tolist()) for x in w]
+        """The unit axis directions (7, 3) in the base frame at q = 0."""
+        self.r = [tuple(x.tolist()) for x in r]
+        """A point of each axis [m]."""
+        self.M = np.array(M, dtype=float)
+        """T_base_tcp at q = 0."""
+        self.S = tuple(S.tolist())
+        self.W = tuple(W.tolist())
+        Minv = np.linalg.inv(self.M)
+        self._RMinv = Minv[:3, :3].ravel().tolist()
+        self._pMinv = Minv[:3, 3].tolist()
+        self._RM = self.M[:3, :3].ravel().tolist()
+        self._pM = self.M[:3, 3].tolist()
+        # q4: |R4(t) u + r4 - S| = d  <=>  rho cos(t - phi) = C0 - d^2 / 2
+        w4 = w[3]
+        u = W - r[3]
+        v = S - r[3]
+        h = float(w4 @ u - w4 @ v)
+        up = u - (w4 @ u) * w4
+        vp = v - (w4 @ v) * w4
+        A = float(up @ vp)
+        B = float(np.cross(w4, up) @ vp)
+        self._rho = math.hypot(A, B)
+        self._phi = math.atan2(B, A)
+        self._C0 = 0.5 * (h * h + float(up @ up) + float(vp @ vp))
+        self._v4 = tuple(v.tolist())  # S - r4
+        self._wrist = _TwoAxes(w[4], w[5])
+        self._shoulder = _TwoAxes(w[0], w[1])
+        # a direction across axis 3 (for q3 by subproblem 1)
+        across = np.cross(w[2], w[1])
+        self._across = tuple((across / np.linalg.norm(across)).tolist())
+
+    def branches(self, T: np.ndarray, q7: float) -> list[list[float]]:
+        """Up to eight joint vectors (angles in (-pi, pi], the seventh `q7`) putting the TCP
+        at `T` (4x4); fewer where a branch does not exist (beyond the arm's reach)."""
+        out: list[list[float]] = []
+        Tl = T.tolist()
+        for q4, q56, rest in self._stages(Tl, q7):
+            for q5, q6, R5 in q56:
+                for q1, q2, q3 in rest(q4, q5, q6, R5):
+                    out.append([q1, q2, q3, q4, q5, q6, q7])
+        return out
+
+    def _stages(self, Tl, q7):
+        """Generator of (q4, [(q5, q6, data)], rest) for the pose rows `Tl` and `q7`."""
+        w, r = self.w, self.r
+        S, W = self.S, self.W
+        c7, s7 = math.cos(q7), math.sin(q7)
+        (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2) = Tl[0], Tl[1], Tl[2]
+        m = self._RMinv
+        pm = self._pMinv
+        # R_G = R_T R_Minv R7(-q7); G X = R_T (Minv (E7(-q7) X)) + p_T
+        # W' = E7(-q7) W
+        r7 = r[6]
+        d = _rot(w[6], c7, -s7, (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2]))
+        d = (d[0] + r7[0], d[1] + r7[1], d[2] + r7[2])
+        d = (
+            m[0] * d[0] + m[1] * d[1] + m[2] * d[2] + pm[0],
+            m[3] * d[0] + m[4] * d[1] + m[5] * d[2] + pm[1],
+            m[6] * d[0] + m[7] * d[1] + m[8] * d[2] + pm[2],
+        )
+        gw0 = R00 * d[0] + R01 * d[1] + R02 * d[2] + p0 - S[0]
+        gw1 = R10 * d[0] + R11 * d[1] + R12 * d[2] + p1 - S[1]
+        gw2 = R20 * d[0] + R21 * d[1] + R22 * d[2] + p2 - S[2]
+        cos4 = (self._C0 - 0.5 * (gw0 * gw0 + gw1 * gw1 + gw2 * gw2)) / self._rho
+        if cos4 > 1.0 or cos4 < -1.0:
+            if abs(cos4) > 1.0 + _SLACK:
+                return
+            cos4 = 1.0 if cos4 > 0.0 else -1.0
+        a4 = _acos(cos4)
+        # p = G^-1 S = E7(q7) (M (T^-1 S)), as a vector from W
+        e = (S[0] - p0, S[1] - p1, S[2] - p2)
+        e = (
+            R00 * e[0] + R10 * e[1] + R20 * e[2],
+            R01 * e[0] + R11 * e[1] + R21 * e[2],
+            R02 * e[0] + R12 * e[1] + R22 * e[2],
+        )
+        M_, pM = self._RM, self._pM
+        e = (
+            M_[0] * e[0] + M_[1] * e[1] + M_[2] * e[2] + pM[0] - r7[0],
+            M_[3] * e[0] + M_[4] * e[1] + M_[5] * e[2] + pM[1] - r7[1],
+            M_[6] * e[0] + M_[7] * e[1] + M_[8] * e[2] + pM[2] - r7[2],
+        )
+        e = _rot(w[6], c7, s7, e)
+        x = (e[0] + r7[0] - W[0], e[1] + r7[1] - W[1], e[2] + r7[2] - W[2])
+        # the rotation part of G: columns R_T R_Minv R7(-q7) applied to a vector v
+        RG = (
+            (R00 * m[0] + R01 * m[3] + R02 * m[6]),
+            (R00 * m[1] + R01 * m[4] + R02 * m[7]),
+            (R00 * m[2] + R01 * m[5] + R02 * m[8]),
+            (R10 * m[0] + R11 * m[3] + R12 * m[6]),
+            (R10 * m[1] + R11 * m[4] + R12 * m[7]),
+            (R10 * m[2] + R11 * m[5] + R12 * m[8]),
+            (R20 * m[0] + R21 * m[3] + R22 * m[6]),
+            (R20 * m[1] + R21 * m[4] + R22 * m[7]),
+            (R20 * m[2] + R21 * m[5] + R22 * m[8]),
+        )
+        w7, w4, w5, w6 = w[6], w[3], w[4], w[5]
+        r4, v4 = r[3], self._v4
+        axis3, across = w[2], self._across
+        shoulder, wrist = self._shoulder, self._wrist
+        w1, w2 = w[0], w[1]
+
+        def rest(q4, q5, q6, _):
+            """(q1, q2, q3) for the given q4, q5, q6."""
+            c4, s4 = math.cos(q4), math.sin(q4)
+            c5, s5 = math.cos(q5), math.sin(q5)
+            c6, s6 = math.cos(q6), math.sin(q6)
+            found = []
+            # Rg v = R_G R6(-q6) R5(-q5) R4(-q4) v
+            vs = []
+            for v in (axis3, across):
+                v = _rot(w4, c4, -s4, v)
+                v = _rot(w5, c5, -s5, v)
+                v = _rot(w6, c6, -s6, v)
+                v = _rot(w7, c7, -s7, v)
+                vs.append(
+                    (
+                        RG[0] * v[0] + RG[1] * v[1] + RG[2] * v[2],
+                        RG[3] * v[0] + RG[4] * v[1] + RG[5] * v[2],
+                        RG[6] * v[0] + RG[7] * v[1] + RG[8] * v[2],
+                    )
+                )
+            y3, ya = vs
+            for q1, q2 in shoulder.solve(axis3, y3):
+                v = _rot(w1, math.cos(q1), -math.sin(q1), ya)
+                v = _rot(w2, math.cos(q2), -math.sin(q2), v)
+                found.append((q1, q2, _angle(axis3, across, v)))
+            return found
+
+        roots = (self._phi + a4, self._phi - a4) if a4 > 0.0 else (self._phi,)
+        for q4 in roots:
+            q4 = (q4 + math.pi) % _TWO_PI - math.pi
+            # y = E4(-q4) S - W
+            yv = _rot(w4, math.cos(q4), -math.sin(q4), v4)
+            y = (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
+            q56 = [(q5, q6, None) for q5, q6 in wrist.solve(x, y)]
+            yield q4, q56, rest
+
+    def forward(self, q) -> np.ndarray:
+        """T_base_tcp (4x4) at `q` by the product of exponentials (for the checks)."""
+        T = np.eye(4)
+        for i in range(7):
+            E = np.eye(4)
+            R = pin.exp3(np.asarray(self.w[i]) * q[i])
+            E[:3, :3] = R
+            E[:3, 3] = np.asarray(self.r[i]) - R @ np.asarray(self.r[i])
+            T = T @ E
+        return T @ self.M
+
+
+def _is_7r_chain(model, frame_id) -> bool:
+    if model.njoints != 8 or model.nq != 7 or model.nv != 7:
+        return False
+    for j in range(1, 8):
+        joint = model.joints[j]
+        if joint.nq != 1 or joint.nv != 1 or joint.shortname() not in _REVOLUTE:
+            return False
+        if model.parents[j] != j - 1 or joint.idx_q != j - 1 or joint.idx_v != j - 1:
+            return False
+    if not 0 <= int(frame_id) < model.nframes:
+        return False
+    return model.frames[int(frame_id)].parentJoint == 7
+
+
+def _axes(model, data, frame_id):
+    """Joint axes at q = 0 in the base frame: unit directions (7, 3), points (7, 3), TCP."""
+    q = np.zeros(7)
+    pin.computeJointJacobians(model, data, q)
+    M = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
+    dirs, pts = np.empty((7, 3)), np.empty((7, 3))
+    for j in range(1, 8):
+        col = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[:, j - 1]
+        lin, ang = col[:3], col[3:]
+        p = data.oMi[j].translation.copy()
+        if abs(np.linalg.norm(ang) - 1.0) > 1e-12 or np.linalg.norm(lin - np.cross(p, ang)) > 1e-9:
+            return None
+        dirs[j - 1] = ang / np.linalg.norm(ang)
+        pts[j - 1] = p
+    return dirs, pts, M
+
+
+def _meet(p1, d1, p2, d2):
+    """The point where the lines (p1, d1) and (p2, d2) meet, or None (parallel or skew)."""
+    n = np.cross(d1, d2)
+    nn = float(n @ n)
+    if nn < _TOL_GEOMETRY**2:
+        return None
+    t = float(np.cross(p2 - p1, d2) @ n) / nn
+    s = float(np.cross(p2 - p1, d1) @ n) / nn
+    a, b = p1 + t * d1, p2 + s * d2
+    return 0.5 * (a + b) if np.linalg.norm(a - b) < _TOL_GEOMETRY else None
+
+
+def _on_line(x, p, d) -> bool:
+    v = x - p
+    return float(np.linalg.norm(v - (v @ d) * d)) < _TOL_GEOMETRY
+
+
+def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | None:
+    """The closed form of a 7R serial arm with axes 1-3 meeting in one point and axes 5, 6 in
+    another (the seventh joint given), read from `model` at q = 0 for the TCP frame
+    `frame_id` and verified against Pinocchio's forward kinematics at random configurations
+    (every branch reproduces the pose within 1e-9, one of them is the sampled q); None for
+    any other geometry. Never raises for an unknown geometry."""
+    try:
+        if not _is_7r_chain(model, frame_id):
+            return None
+        data = model.createData()
+        axes = _axes(model, data, frame_id)
+        if axes is None:
+            return None
+        w, r, M = axes
+        S = _meet(r[0], w[0], r[1], w[1])
+        W = _meet(r[4], w[4], r[5], w[5])
+        if S is None or W is None or not _on_line(S, r[2], w[2]):
+            return None
+        if np.linalg.norm(np.cross(w[1], w[2])) < 1e-6:
+            return None
+        # q4 is read from |W - S|: neither may lie on axis 4
+        if _on_line(S, r[3], w[3]) or _on_line(W, r[3], w[3]):
+            return None
+        ik = ShoulderWristIK(w, r, M, S, W)
+        return ik if _verify(model, data, frame_id, ik) else None
+    except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
+        return None
+
+
+def _verify(model, data, frame_id, ik: ShoulderWristIK) -> bool:
+    """Check ``ik`` against Pinocchio at _N_VERIFY random configurations (fixed seed)."""
+    rng = np.random.default_rng(20261215)
+    for q in rng.uniform(-3.0, 3.0, size=(_N_VERIFY, 7)):
+        pin.forwardKinematics(model, data, q)
+        T = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
+        if not np.abs(ik.forward(q) - T).max() <= _TOL_VERIFY:
+            return False
+        rows = ik.branches(T, float(q[6]))
+        if not rows:
+            return False
+        best = math.inf
+        for row in rows:
+            pin.forwardKinematics(model, data, np.array(row))
+            Tb = pin.updateFramePlacement(model, data, frame_id).homogeneous
+            if not np.abs(Tb - T).max() <= 1e-8:
+                return False
+            diff = (np.array(row) - q + math.pi) % _TWO_PI - math.pi
+            best = min(best, float(np.abs(diff).max()))
+        # one branch is the sample itself, unless the sample is (nearly) singular
+        J = pin.computeFrameJacobian(model, data, q, frame_id, pin.ReferenceFrame.LOCAL)
+        if np.linalg.svd(J[:, :6], compute_uv=False)[-1] > 1e-3 and best > 1e-6:
+            return False
+    return True
+
+
+class RedundantSolver(IkSolver):
+    """:class:`ShoulderWristIK` within the joint limits, the numeric solver behind it.
+
+    From a seed, joint 7 is held at the seed's value (clipped into its limits) and the branch
+    nearest the seed among the eight is returned: from a nearby seed that is the solution
+    next to it, from any seed one with the seventh joint where the seed has it. When no
+    branch is within the limits there, joint 7 is swept outward from the seed's value in
+    steps of :attr:`SWEEP_STEP` and the first value with a solution within the limits is
+    taken (its nearest branch). Where the sweep finds none (a solution set narrower than the
+    step, or a numerical corner), the numeric solver decides from the seed. Every answer is
+    verified by one Pinocchio forward kinematics; an answer that misses the tolerance is
+    polished by Newton from it.
+
+    Paths (:meth:`solve_path`) and :meth:`solutions` are the numeric solver's: Newton from the
+    previous sample moves joint 7 as the path needs, continuously.
+    """
+
+    SWEEP_STEP = 0.05
+    """[rad] Step of the joint-7 sweep when the seed's value has no solution."""
+
+    def __init__(self, shoulder_wrist: ShoulderWristIK, joints: Joints, numeric: NumericSolver):
+        self.redundant = shoulder_wrist
+        self.family = shoulder_wrist.family
+        self.joints = joints
+        self.numeric = numeric
+        self.reach = numeric.reach
+        self._chain = numeric.chain
+        self._model = numeric.chain.model
+        self._frame_id = numeric.chain.frame_id
+        self._lower = joints.lower_exact
+        self._upper = joints.upper_exact
+        self._w = joints.seed_weights
+
+    # ---------------------------------------------------------------- IkSolver
+    def solve(self, T, seed, *, restarts: int = 50, max_iterations: int = 100):
+        if self.beyond_reach(T):
+            return None
+        s = seed.tolist()
+        lo7, hi7 = self._lower[6], self._upper[6]
+        q7 = min(max(s[6], lo7), hi7)
+        q = self._nearest(T, q7, s)
+        if q is None:
+            step = self.SWEEP_STEP
+            for k in range(1, int((hi7 - lo7) / step) + 2):
+                for t in (q7 + k * step, q7 - k * step):
+                    if lo7 <= t <= hi7:
+                        q = self._nearest(T, t, s)
+                        if q is not None:
+                            break
+                if q is not None:
+                    break
+        if q is not None:
+            q = np.array(q)
+            model, data = self._model, self._chain.data
+            _forward_kinematics(model, data, q)
+            h = _frame_placement(model, data, self._frame_id).homogeneous
+            if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+                return q
+            if self.numeric.residual(q, T) is not None:
+                return q
+            polished = self.numeric.newton(T, q, 30)
+            if polished is not None:
+                polished = self.joints.nearest_equivalent(polished, seed)
+                if polished is not None:
+                    return polished
+        return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+
+    def solutions(self, T, *, seeds: int = 200) -> list[np.ndarray]:
+        return self.numeric.solutions(T, seeds=seeds)
+
+    def solve_path(self, T_path, seed) -> IkPathResult:
+        return self.numeric.solve_path(T_path, seed)
+
+    # ---------------------------------------------------------------- the branches
+    def _nearest(self, T, q7: float, seed: list[float]) -> list[float] | None:
+        """The branch at joint-7 value `q7` within the limits nearest `seed` (each revolute
+        angle shifted by whole turns towards the seed), or None."""
+        lower, upper, weights = self._lower, self._upper, self._w
+        best, best_d = None, math.inf
+        for row in self.redundant.branches(T, q7):
+            d = 0.0
+            for i in range(6):
+                v, lo, hi = row[i], lower[i], upper[i]
+                # the whole-turn shift nearest the seed, then into the limits if it can be
+                v += _TWO_PI * round((seed[i] - v) / _TWO_PI)
+                if v > hi:
+                    v -= _TWO_PI
+                elif v < lo:
+                    v += _TWO_PI
+                if v < lo - 1e-9 or v > hi + 1e-9:
+                    break
+                row[i] = lo if v < lo else hi if v > hi else v
+                e = (v - seed[i]) * weights[i]
+                d += e * e
+            else:
+                e = (q7 - seed[6]) * weights[6]
+                d += e * e
+                if d < best_d:
+                    best, best_d = row, d
+        return best
