@@ -42,7 +42,27 @@ _N_VERIFY = 40  # random configurations checked by recognise_redundant
 _SLACK = 1e-12  # |cos| up to 1 + this is clipped (a pose on a branch boundary)
 _REVOLUTE = frozenset(("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"))
 _TWO_PI = 2.0 * math.pi
+_PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
+
+
+def _wrapped(a: float) -> float:
+    """|a| wrapped into [0, pi]."""
+    a = abs(a) % _TWO_PI
+    return _TWO_PI - a if a > _PI else a
+
+
+def _nearer(a: float, b: float, s: float) -> float:
+    """Of the angles a and b, the one nearer s (by the wrapped difference)."""
+    return a if _wrapped(a - s) <= _wrapped(b - s) else b
+
+
+def _nearer2(pairs, s0: float, s1: float):
+    """Of two angle pairs, the one nearer (s0, s1) (sum of squared wrapped differences)."""
+    (a0, a1), (b0, b1) = pairs
+    da = _wrapped(a0 - s0) ** 2 + _wrapped(a1 - s1) ** 2
+    db = _wrapped(b0 - s0) ** 2 + _wrapped(b1 - s1) ** 2
+    return pairs[0] if da <= db else pairs[1]
 
 
 def _rot(w, c, s, v):
@@ -149,35 +169,77 @@ class ShoulderWristIK:
         # a direction across axis 3 (for q3 by subproblem 1)
         across = np.cross(w[2], w[1])
         self._across = tuple((across / np.linalg.norm(across)).tolist())
+        self._axis3 = self.w[2]
+        self._w1, self._w2, self._w4 = self.w[0], self.w[1], self.w[3]
+        self._r4 = self.r[3]
 
     def branches(self, T: np.ndarray, q7: float) -> list[list[float]]:
         """Up to eight joint vectors (angles in (-pi, pi], the seventh `q7`) putting the TCP
         at `T` (4x4); fewer where a branch does not exist (beyond the arm's reach)."""
         out: list[list[float]] = []
-        Tl = T.tolist()
-        for q4, q56, rest in self._stages(Tl, q7):
-            for q5, q6, R5 in q56:
-                for q1, q2, q3 in rest(q4, q5, q6, R5):
-                    out.append([q1, q2, q3, q4, q5, q6, q7])
+        stage = self._wrist_stage(T.tolist(), q7)
+        if stage is None:
+            return out
+        x, rotate, roots = stage
+        for q4 in roots:
+            for q5, q6 in self._wrist.solve(x, self._y(q4)):
+                y3, ya = rotate(q4, q5, q6)
+                for q1, q2 in self._shoulder.solve(self._axis3, y3):
+                    out.append([q1, q2, self._q3(q1, q2, ya), q4, q5, q6, q7])
         return out
 
-    def _stages(self, Tl, q7):
-        """Generator of (q4, [(q5, q6, data)], rest) for the pose rows `Tl` and `q7`."""
+    def near(self, T: np.ndarray, q7: float, seed) -> list[float] | None:
+        """One branch at `q7`, chosen stage by stage nearest the seed (the root of q4
+        nearest seed[3], then the pair (q5, q6) nearest, then (q1, q2)), or None when it
+        does not exist. From a nearby seed it is the solution next to the seed; a third of
+        the work of :meth:`branches`."""
+        stage = self._wrist_stage(T.tolist(), q7)
+        if stage is None:
+            return None
+        x, rotate, roots = stage
+        q4 = roots[0] if len(roots) == 1 else _nearer(roots[0], roots[1], seed[3])
+        pairs = self._wrist.solve(x, self._y(q4))
+        if not pairs:
+            return None
+        q5, q6 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[4], seed[5])
+        y3, ya = rotate(q4, q5, q6)
+        pairs = self._shoulder.solve(self._axis3, y3)
+        if not pairs:
+            return None
+        q1, q2 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[0], seed[1])
+        return [q1, q2, self._q3(q1, q2, ya), q4, q5, q6, q7]
+
+    def _y(self, q4):
+        """E4(-q4) S - W."""
+        r4, W = self._r4, self.W
+        yv = _rot(self._w4, math.cos(q4), -math.sin(q4), self._v4)
+        return (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
+
+    def _q3(self, q1, q2, ya):
+        """q3 from R3(q3) across = R2(-q2) R1(-q1) Rg across."""
+        v = _rot(self._w1, math.cos(q1), -math.sin(q1), ya)
+        v = _rot(self._w2, math.cos(q2), -math.sin(q2), v)
+        return _angle(self._axis3, self._across, v)
+
+    def _wrist_stage(self, Tl, q7):
+        """(x = G^-1 S - W, rotate, the roots of q4) for the pose rows `Tl` and `q7`, or None
+        when no q4 puts W at its distance from S; rotate(q4, q5, q6) gives Rg applied to
+        the direction of axis 3 and to the direction across it, Rg = R1 R2 R3."""
         w, r = self.w, self.r
         S, W = self.S, self.W
         c7, s7 = math.cos(q7), math.sin(q7)
         (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2) = Tl[0], Tl[1], Tl[2]
         m = self._RMinv
         pm = self._pMinv
-        # R_G = R_T R_Minv R7(-q7); G X = R_T (Minv (E7(-q7) X)) + p_T
-        # W' = E7(-q7) W
+        # G X = T (Minv (E7(-q7) X)): G W - S
         r7 = r[6]
-        d = _rot(w[6], c7, -s7, (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2]))
-        d = (d[0] + r7[0], d[1] + r7[1], d[2] + r7[2])
+        w7 = w[6]
+        d = _rot(w7, c7, -s7, (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2]))
+        d0, d1, d2 = d[0] + r7[0], d[1] + r7[1], d[2] + r7[2]
         d = (
-            m[0] * d[0] + m[1] * d[1] + m[2] * d[2] + pm[0],
-            m[3] * d[0] + m[4] * d[1] + m[5] * d[2] + pm[1],
-            m[6] * d[0] + m[7] * d[1] + m[8] * d[2] + pm[2],
+            m[0] * d0 + m[1] * d1 + m[2] * d2 + pm[0],
+            m[3] * d0 + m[4] * d1 + m[5] * d2 + pm[1],
+            m[6] * d0 + m[7] * d1 + m[8] * d2 + pm[2],
         )
         gw0 = R00 * d[0] + R01 * d[1] + R02 * d[2] + p0 - S[0]
         gw1 = R10 * d[0] + R11 * d[1] + R12 * d[2] + p1 - S[1]
@@ -185,77 +247,67 @@ class ShoulderWristIK:
         cos4 = (self._C0 - 0.5 * (gw0 * gw0 + gw1 * gw1 + gw2 * gw2)) / self._rho
         if cos4 > 1.0 or cos4 < -1.0:
             if abs(cos4) > 1.0 + _SLACK:
-                return
+                return None
             cos4 = 1.0 if cos4 > 0.0 else -1.0
         a4 = _acos(cos4)
-        # p = G^-1 S = E7(q7) (M (T^-1 S)), as a vector from W
-        e = (S[0] - p0, S[1] - p1, S[2] - p2)
-        e = (
-            R00 * e[0] + R10 * e[1] + R20 * e[2],
-            R01 * e[0] + R11 * e[1] + R21 * e[2],
-            R02 * e[0] + R12 * e[1] + R22 * e[2],
-        )
+        phi = self._phi
+        if a4 > 0.0:
+            roots = ((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI)
+        else:
+            roots = ((phi + _PI) % _TWO_PI - _PI,)
+        # G^-1 S = E7(q7) (M (T^-1 S)), as a vector from W
+        e0, e1, e2 = S[0] - p0, S[1] - p1, S[2] - p2
+        f0 = R00 * e0 + R10 * e1 + R20 * e2
+        f1 = R01 * e0 + R11 * e1 + R21 * e2
+        f2 = R02 * e0 + R12 * e1 + R22 * e2
         M_, pM = self._RM, self._pM
-        e = (
-            M_[0] * e[0] + M_[1] * e[1] + M_[2] * e[2] + pM[0] - r7[0],
-            M_[3] * e[0] + M_[4] * e[1] + M_[5] * e[2] + pM[1] - r7[1],
-            M_[6] * e[0] + M_[7] * e[1] + M_[8] * e[2] + pM[2] - r7[2],
+        e = _rot(
+            w7,
+            c7,
+            s7,
+            (
+                M_[0] * f0 + M_[1] * f1 + M_[2] * f2 + pM[0] - r7[0],
+                M_[3] * f0 + M_[4] * f1 + M_[5] * f2 + pM[1] - r7[1],
+                M_[6] * f0 + M_[7] * f1 + M_[8] * f2 + pM[2] - r7[2],
+            ),
         )
-        e = _rot(w[6], c7, s7, e)
         x = (e[0] + r7[0] - W[0], e[1] + r7[1] - W[1], e[2] + r7[2] - W[2])
-        # the rotation part of G: columns R_T R_Minv R7(-q7) applied to a vector v
+        # the rotation R_T R_Minv
         RG = (
-            (R00 * m[0] + R01 * m[3] + R02 * m[6]),
-            (R00 * m[1] + R01 * m[4] + R02 * m[7]),
-            (R00 * m[2] + R01 * m[5] + R02 * m[8]),
-            (R10 * m[0] + R11 * m[3] + R12 * m[6]),
-            (R10 * m[1] + R11 * m[4] + R12 * m[7]),
-            (R10 * m[2] + R11 * m[5] + R12 * m[8]),
-            (R20 * m[0] + R21 * m[3] + R22 * m[6]),
-            (R20 * m[1] + R21 * m[4] + R22 * m[7]),
-            (R20 * m[2] + R21 * m[5] + R22 * m[8]),
+            R00 * m[0] + R01 * m[3] + R02 * m[6],
+            R00 * m[1] + R01 * m[4] + R02 * m[7],
+            R00 * m[2] + R01 * m[5] + R02 * m[8],
+            R10 * m[0] + R11 * m[3] + R12 * m[6],
+            R10 * m[1] + R11 * m[4] + R12 * m[7],
+            R10 * m[2] + R11 * m[5] + R12 * m[8],
+            R20 * m[0] + R21 * m[3] + R22 * m[6],
+            R20 * m[1] + R21 * m[4] + R22 * m[7],
+            R20 * m[2] + R21 * m[5] + R22 * m[8],
         )
-        w7, w4, w5, w6 = w[6], w[3], w[4], w[5]
-        r4, v4 = r[3], self._v4
-        axis3, across = w[2], self._across
-        shoulder, wrist = self._shoulder, self._wrist
-        w1, w2 = w[0], w[1]
+        w4, w5, w6 = self._w4, w[4], w[5]
+        pair = (self._axis3, self._across)
 
-        def rest(q4, q5, q6, _):
-            """(q1, q2, q3) for the given q4, q5, q6."""
+        def rotate(q4, q5, q6):
+            """Rg v = R_T R_Minv R7(-q7) R6(-q6) R5(-q5) R4(-q4) v for the two directions."""
             c4, s4 = math.cos(q4), math.sin(q4)
             c5, s5 = math.cos(q5), math.sin(q5)
             c6, s6 = math.cos(q6), math.sin(q6)
-            found = []
-            # Rg v = R_G R6(-q6) R5(-q5) R4(-q4) v
-            vs = []
-            for v in (axis3, across):
+            out = []
+            for v in pair:
                 v = _rot(w4, c4, -s4, v)
                 v = _rot(w5, c5, -s5, v)
                 v = _rot(w6, c6, -s6, v)
-                v = _rot(w7, c7, -s7, v)
-                vs.append(
+                v0, v1, v2 = _rot(w7, c7, -s7, v)
+                out.append(
                     (
-                        RG[0] * v[0] + RG[1] * v[1] + RG[2] * v[2],
-                        RG[3] * v[0] + RG[4] * v[1] + RG[5] * v[2],
-                        RG[6] * v[0] + RG[7] * v[1] + RG[8] * v[2],
+                        RG[0] * v0 + RG[1] * v1 + RG[2] * v2,
+                        RG[3] * v0 + RG[4] * v1 + RG[5] * v2,
+                        RG[6] * v0 + RG[7] * v1 + RG[8] * v2,
                     )
                 )
-            y3, ya = vs
-            for q1, q2 in shoulder.solve(axis3, y3):
-                v = _rot(w1, math.cos(q1), -math.sin(q1), ya)
-                v = _rot(w2, math.cos(q2), -math.sin(q2), v)
-                found.append((q1, q2, _angle(axis3, across, v)))
-            return found
+            return out
 
-        roots = (self._phi + a4, self._phi - a4) if a4 > 0.0 else (self._phi,)
-        for q4 in roots:
-            q4 = (q4 + math.pi) % _TWO_PI - math.pi
-            # y = E4(-q4) S - W
-            yv = _rot(w4, math.cos(q4), -math.sin(q4), v4)
-            y = (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
-            q56 = [(q5, q6, None) for q5, q6 in wrist.solve(x, y)]
-            yield q4, q56, rest
+        return x, rotate, roots
 
     def forward(self, q) -> np.ndarray:
         """T_base_tcp (4x4) at `q` by the product of exponentials (for the checks)."""
@@ -372,6 +424,11 @@ def _verify(model, data, frame_id, ik: ShoulderWristIK) -> bool:
     return True
 
 
+def _max_step(q: list[float], seed: list[float]) -> float:
+    """The largest |q_i - seed_i| [rad or m]."""
+    return max(abs(a - b) for a, b in zip(q, seed))  # noqa: B905
+
+
 class RedundantSolver(IkSolver):
     """:class:`ShoulderWristIK` within the joint limits, the numeric solver behind it.
 
@@ -391,6 +448,15 @@ class RedundantSolver(IkSolver):
 
     SWEEP_STEP = 0.05
     """[rad] Step of the joint-7 sweep when the seed's value has no solution."""
+    NEAR = 0.3
+    """A seed whose TCP pose is within this of the target (Euclidean distance of the 4x4
+    matrices: metres and rotation entries) is nearby: Newton from it is the alternative
+    where the closed form at its joint-7 value lands far from it."""
+    STEP_SLACK = 0.005
+    STEP_GAIN = 4.0
+    """[rad] From a nearby seed at pose distance e, a closed-form answer farther than
+    STEP_SLACK + STEP_GAIN e from the seed in any joint (the rest of the arm is nearly
+    singular at the seed's joint-7 value) is compared with Newton's from the seed."""
 
     def __init__(self, shoulder_wrist: ShoulderWristIK, joints: Joints, numeric: NumericSolver):
         self.redundant = shoulder_wrist
@@ -410,33 +476,41 @@ class RedundantSolver(IkSolver):
         if self.beyond_reach(T):
             return None
         s = seed.tolist()
+        Tf = T.ravel().tolist()
+        model, data, fid = self._model, self._chain.data, self._frame_id
         lo7, hi7 = self._lower[6], self._upper[6]
         q7 = min(max(s[6], lo7), hi7)
-        q = self._nearest(T, q7, s)
+        # how far the seed's pose is from T (position [m] and rotation entries together):
+        # a nearby seed's solution is about as far in joint space
+        _forward_kinematics(model, data, seed)
+        e = _dist(_frame_placement(model, data, fid).homogeneous.ravel().tolist(), Tf)
+        near = e < self.NEAR
+        q = self._in_limits(self.redundant.near(T, q7, s), s)
+        if q is None or not near:
+            q = self._nearest(T, q7, s)
+        if q is not None and near and _max_step(q, s) > self.STEP_SLACK + self.STEP_GAIN * e:
+            # q7 held where the 6R rest is (nearly) singular: Newton from the seed moves
+            # all seven joints and stays next to it
+            qn = self.numeric.newton(T, seed, 30)
+            if qn is not None and _max_step(qn.tolist(), s) < _max_step(q, s):
+                return qn
+        if q is None and near:
+            qn = self.numeric.newton(T, seed, 30)
+            if qn is not None:
+                return qn
         if q is None:
-            step = self.SWEEP_STEP
-            for k in range(1, int((hi7 - lo7) / step) + 2):
-                for t in (q7 + k * step, q7 - k * step):
-                    if lo7 <= t <= hi7:
-                        q = self._nearest(T, t, s)
-                        if q is not None:
-                            break
-                if q is not None:
-                    break
+            q = self._sweep(T, q7, s)
         if q is not None:
             q = np.array(q)
-            model, data = self._model, self._chain.data
             _forward_kinematics(model, data, q)
-            h = _frame_placement(model, data, self._frame_id).homogeneous
-            if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+            h = _frame_placement(model, data, fid).homogeneous
+            if _dist(h.ravel().tolist(), Tf) <= POSITION_TOLERANCE:
                 return q
             if self.numeric.residual(q, T) is not None:
                 return q
             polished = self.numeric.newton(T, q, 30)
             if polished is not None:
-                polished = self.joints.nearest_equivalent(polished, seed)
-                if polished is not None:
-                    return polished
+                return polished
         return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
 
     def solutions(self, T, *, seeds: int = 200) -> list[np.ndarray]:
@@ -446,6 +520,37 @@ class RedundantSolver(IkSolver):
         return self.numeric.solve_path(T_path, seed)
 
     # ---------------------------------------------------------------- the branches
+    def _sweep(self, T, q7: float, seed: list[float]) -> list[float] | None:
+        """The nearest branch within the limits at the joint-7 value nearest `q7` (in steps
+        of :attr:`SWEEP_STEP`, both ways) that has one, or None."""
+        lo7, hi7 = self._lower[6], self._upper[6]
+        step = self.SWEEP_STEP
+        for k in range(1, int((hi7 - lo7) / step) + 2):
+            for t in (q7 + k * step, q7 - k * step):
+                if lo7 <= t <= hi7:
+                    q = self._nearest(T, t, seed)
+                    if q is not None:
+                        return q
+        return None
+
+    def _in_limits(self, row: list[float] | None, seed: list[float]) -> list[float] | None:
+        """`row` with each revolute angle shifted by whole turns towards the seed and into
+        the limits, or None when it cannot be (or `row` is None)."""
+        if row is None:
+            return None
+        lower, upper = self._lower, self._upper
+        for i in range(6):
+            v, lo, hi = row[i], lower[i], upper[i]
+            v += _TWO_PI * round((seed[i] - v) / _TWO_PI)
+            if v > hi:
+                v -= _TWO_PI
+            elif v < lo:
+                v += _TWO_PI
+            if v < lo - 1e-9 or v > hi + 1e-9:
+                return None
+            row[i] = lo if v < lo else hi if v > hi else v
+        return row
+
     def _nearest(self, T, q7: float, seed: list[float]) -> list[float] | None:
         """The branch at joint-7 value `q7` within the limits nearest `seed` (each revolute
         angle shifted by whole turns towards the seed), or None."""
