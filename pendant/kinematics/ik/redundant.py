@@ -209,6 +209,57 @@ class ShoulderWristIK:
         q1, q2 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[0], seed[1])
         return [q1, q2, self._q3(q1, q2, ya), q4, q5, q6, q7]
 
+    def distance2(self, Tl) -> tuple[float, float, float]:
+        """(P, Q, R) with |G W - S|^2 = P + Q cos q7 + R sin q7 for the pose rows `Tl`: the
+        squared distance joint 4 must put W at from S, as a function of q7."""
+        w7, r7, W, S = self.w[6], self.r[6], self.W, self.S
+        (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2) = Tl[0], Tl[1], Tl[2]
+        m, pm = self._RMinv, self._pMinv
+        u = (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2])
+        k = w7[0] * u[0] + w7[1] * u[1] + w7[2] * u[2]
+        up = (u[0] - k * w7[0], u[1] - k * w7[1], u[2] - k * w7[2])
+        cr = (
+            w7[1] * up[2] - w7[2] * up[1],
+            w7[2] * up[0] - w7[0] * up[2],
+            w7[0] * up[1] - w7[1] * up[0],
+        )
+        base = (k * w7[0] + r7[0], k * w7[1] + r7[1], k * w7[2] + r7[2])
+
+        def minv(v, translate):
+            return (
+                m[0] * v[0] + m[1] * v[1] + m[2] * v[2] + (pm[0] if translate else 0.0),
+                m[3] * v[0] + m[4] * v[1] + m[5] * v[2] + (pm[1] if translate else 0.0),
+                m[6] * v[0] + m[7] * v[1] + m[8] * v[2] + (pm[2] if translate else 0.0),
+            )
+
+        def rt(v):
+            return (
+                R00 * v[0] + R01 * v[1] + R02 * v[2],
+                R10 * v[0] + R11 * v[1] + R12 * v[2],
+                R20 * v[0] + R21 * v[1] + R22 * v[2],
+            )
+
+        a0 = rt(minv(base, True))
+        a0 = (a0[0] + p0 - S[0], a0[1] + p1 - S[1], a0[2] + p2 - S[2])
+        a1 = rt(minv(up, False))
+        a2 = rt(minv(cr, False))
+        # R7(-t) u = u_par + cos t u_perp - sin t (w7 x u_perp)
+        P = a0[0] ** 2 + a0[1] ** 2 + a0[2] ** 2 + up[0] ** 2 + up[1] ** 2 + up[2] ** 2
+        Q = 2.0 * (a0[0] * a1[0] + a0[1] * a1[1] + a0[2] * a1[2])
+        R = -2.0 * (a0[0] * a2[0] + a0[1] * a2[1] + a0[2] * a2[2])
+        return P, Q, R
+
+    def distance2_range(self, lo4: float, hi4: float) -> tuple[float, float]:
+        """The range of |E4(q4) W - S|^2 for q4 within [lo4, hi4] [m^2]."""
+        rho, phi, C0 = self._rho, self._phi, self._C0
+        ts = [lo4, hi4]
+        for c in (phi, phi + _PI):
+            t = c + _TWO_PI * math.ceil((lo4 - c) / _TWO_PI)
+            if t <= hi4:
+                ts.append(t)
+        vals = [2.0 * (C0 - rho * math.cos(t - phi)) for t in ts]
+        return min(vals) - 1e-9, max(vals) + 1e-9
+
     def _y(self, q4):
         """E4(-q4) S - W."""
         r4, W = self._r4, self.W
@@ -447,7 +498,10 @@ class RedundantSolver(IkSolver):
     """
 
     SWEEP_STEP = 0.05
-    """[rad] Step of the joint-7 sweep when the seed's value has no solution."""
+    """[rad] Step of the joint-7 sweep from a nearby seed whose joint-7 value has no
+    solution."""
+    COARSE_STEP = 0.2
+    """[rad] Step of the joint-7 sweep from a far seed (any solution is as good)."""
     NEAR = 0.3
     """A seed whose TCP pose is within this of the target (Euclidean distance of the 4x4
     matrices: metres and rotation entries) is nearby: Newton from it is the alternative
@@ -470,6 +524,7 @@ class RedundantSolver(IkSolver):
         self._lower = joints.lower_exact
         self._upper = joints.upper_exact
         self._w = joints.seed_weights
+        self._d2_range = shoulder_wrist.distance2_range(self._lower[3], self._upper[3])
 
     # ---------------------------------------------------------------- IkSolver
     def solve(self, T, seed, *, restarts: int = 50, max_iterations: int = 100):
@@ -484,22 +539,20 @@ class RedundantSolver(IkSolver):
         # a nearby seed's solution is about as far in joint space
         _forward_kinematics(model, data, seed)
         e = _dist(_frame_placement(model, data, fid).homogeneous.ravel().tolist(), Tf)
-        near = e < self.NEAR
-        q = self._in_limits(self.redundant.near(T, q7, s), s)
-        if q is None or not near:
-            q = self._nearest(T, q7, s)
-        if q is not None and near and _max_step(q, s) > self.STEP_SLACK + self.STEP_GAIN * e:
-            # q7 held where the 6R rest is (nearly) singular: Newton from the seed moves
-            # all seven joints and stays next to it
-            qn = self.numeric.newton(T, seed, 30)
-            if qn is not None and _max_step(qn.tolist(), s) < _max_step(q, s):
-                return qn
-        if q is None and near:
-            qn = self.numeric.newton(T, seed, 30)
-            if qn is not None:
-                return qn
-        if q is None:
-            q = self._sweep(T, q7, s)
+        if e < self.NEAR:
+            q = self._in_limits(self.redundant.near(T, q7, s), s)
+            if q is None:
+                q = self._nearest(T, q7, s)
+            if q is None or _max_step(q, s) > self.STEP_SLACK + self.STEP_GAIN * e:
+                # q7 held where the rest of the arm is (nearly) singular, or no branch
+                # there: Newton from the seed moves all seven joints and stays next to it
+                qn = self.numeric.newton(T, seed, 30)
+                if qn is not None and (q is None or _max_step(qn.tolist(), s) < _max_step(q, s)):
+                    return qn
+            if q is None:
+                q = self._sweep(T, q7, s, self.SWEEP_STEP)
+        else:
+            q = self._sweep(T, q7, s, self.COARSE_STEP)
         if q is not None:
             q = np.array(q)
             _forward_kinematics(model, data, q)
@@ -520,17 +573,54 @@ class RedundantSolver(IkSolver):
         return self.numeric.solve_path(T_path, seed)
 
     # ---------------------------------------------------------------- the branches
-    def _sweep(self, T, q7: float, seed: list[float]) -> list[float] | None:
-        """The nearest branch within the limits at the joint-7 value nearest `q7` (in steps
-        of :attr:`SWEEP_STEP`, both ways) that has one, or None."""
+    def _sweep(self, T, q7: float, seed: list[float], step: float) -> list[float] | None:
+        """The nearest branch within the limits at the joint-7 value nearest `q7` that has
+        one (`q7` itself first), in steps of `step` [rad] both ways through the values where joint 4 can
+        put W at its distance from S (:meth:`ShoulderWristIK.distance2`), or None."""
         lo7, hi7 = self._lower[6], self._upper[6]
-        step = self.SWEEP_STEP
-        for k in range(1, int((hi7 - lo7) / step) + 2):
-            for t in (q7 + k * step, q7 - k * step):
-                if lo7 <= t <= hi7:
-                    q = self._nearest(T, t, seed)
-                    if q is not None:
-                        return q
+        P, Q, R = self.redundant.distance2(T.tolist())
+        A = math.hypot(Q, R)
+        d2lo, d2hi = self._d2_range
+        if A < 1e-12:  # W on axis 7: q7 does not change the distance
+            if not d2lo <= P <= d2hi:
+                return None
+            intervals = [(lo7, hi7)]
+        else:
+            cl, ch = (d2lo - P) / A, (d2hi - P) / A
+            if cl > 1.0 or ch < -1.0:
+                return None
+            a_in, a_out = _acos(min(ch, 1.0)), _acos(max(cl, -1.0))
+            psi = math.atan2(R, Q)
+            intervals = []
+            for start, end in ((psi + a_in, psi + a_out), (psi - a_out, psi - a_in)):
+                # every whole-turn copy of [start, end] that meets [lo7, hi7]
+                k = math.floor((lo7 - end) / _TWO_PI)
+                while start + k * _TWO_PI <= hi7:
+                    lo, hi = max(start + k * _TWO_PI, lo7), min(end + k * _TWO_PI, hi7)
+                    if lo <= hi:
+                        intervals.append((lo, hi))
+                    k += 1
+        # the candidates of every interval, nearest q7 first: the interval's point nearest
+        # q7 (a hair inside), then outward in steps
+        candidates = []
+        for lo, hi in intervals:
+            margin = min(1e-6, 0.5 * (hi - lo))
+            lo, hi = lo + margin, hi - margin
+            t0 = min(max(q7, lo), hi)
+            candidates.append(t0)
+            t = t0 + step
+            while t <= hi:
+                candidates.append(t)
+                t += step
+            t = t0 - step
+            while t >= lo:
+                candidates.append(t)
+                t -= step
+        candidates.sort(key=lambda t: abs(t - q7))
+        for t in candidates:
+            q = self._nearest(T, t, seed)
+            if q is not None:
+                return q
         return None
 
     def _in_limits(self, row: list[float] | None, seed: list[float]) -> list[float] | None:
@@ -553,27 +643,62 @@ class RedundantSolver(IkSolver):
 
     def _nearest(self, T, q7: float, seed: list[float]) -> list[float] | None:
         """The branch at joint-7 value `q7` within the limits nearest `seed` (each revolute
-        angle shifted by whole turns towards the seed), or None."""
-        lower, upper, weights = self._lower, self._upper, self._w
+        angle shifted by whole turns towards the seed), or None. Branches are pruned stage by
+        stage: a root of q4 outside its limits is not followed to the wrist, nor a wrist
+        pair outside its limits to the shoulder."""
+        ik = self.redundant
+        stage = ik._wrist_stage(T.tolist(), q7)
+        if stage is None:
+            return None
+        x, rotate, roots = stage
+        shift = self._shift
+        weights = self._w
         best, best_d = None, math.inf
-        for row in self.redundant.branches(T, q7):
-            d = 0.0
-            for i in range(6):
-                v, lo, hi = row[i], lower[i], upper[i]
-                # the whole-turn shift nearest the seed, then into the limits if it can be
-                v += _TWO_PI * round((seed[i] - v) / _TWO_PI)
-                if v > hi:
-                    v -= _TWO_PI
-                elif v < lo:
-                    v += _TWO_PI
-                if v < lo - 1e-9 or v > hi + 1e-9:
-                    break
-                row[i] = lo if v < lo else hi if v > hi else v
-                e = (v - seed[i]) * weights[i]
-                d += e * e
-            else:
-                e = (q7 - seed[6]) * weights[6]
-                d += e * e
-                if d < best_d:
-                    best, best_d = row, d
+        e = (q7 - seed[6]) * weights[6]
+        d7 = e * e
+        for q4 in roots:
+            q4 = shift(3, q4, seed[3])
+            if q4 is None:
+                continue
+            e = (q4 - seed[3]) * weights[3]
+            d4 = d7 + e * e
+            for q5, q6 in ik._wrist.solve(x, ik._y(q4)):
+                q5 = shift(4, q5, seed[4])
+                q6 = shift(5, q6, seed[5])
+                if q5 is None or q6 is None:
+                    continue
+                e5, e6 = (q5 - seed[4]) * weights[4], (q6 - seed[5]) * weights[5]
+                d6 = d4 + e5 * e5 + e6 * e6
+                if d6 >= best_d:
+                    continue
+                y3, ya = rotate(q4, q5, q6)
+                for q1, q2 in ik._shoulder.solve(ik._axis3, y3):
+                    q1 = shift(0, q1, seed[0])
+                    q2 = shift(1, q2, seed[1])
+                    if q1 is None or q2 is None:
+                        continue
+                    e1, e2 = (q1 - seed[0]) * weights[0], (q2 - seed[1]) * weights[1]
+                    d2 = d6 + e1 * e1 + e2 * e2
+                    if d2 >= best_d:
+                        continue
+                    q3 = shift(2, ik._q3(q1, q2, ya), seed[2])
+                    if q3 is None:
+                        continue
+                    e3 = (q3 - seed[2]) * weights[2]
+                    d = d2 + e3 * e3
+                    if d < best_d:
+                        best, best_d = [q1, q2, q3, q4, q5, q6, q7], d
         return best
+
+    def _shift(self, i: int, v: float, s: float) -> float | None:
+        """Angle `v` of joint `i` shifted by whole turns towards `s` and into the limits
+        (clamped onto them within 1e-9), or None."""
+        lo, hi = self._lower[i], self._upper[i]
+        v += _TWO_PI * round((s - v) / _TWO_PI)
+        if v > hi:
+            v -= _TWO_PI
+        elif v < lo:
+            v += _TWO_PI
+        if v < lo - 1e-9 or v > hi + 1e-9:
+            return None
+        return lo if v < lo else hi if v > hi else v
