@@ -46,6 +46,16 @@ _PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
 
 
+def _mat(m, v):
+    """The row-major 3x3 matrix `m` (9 floats) times the vector `v`."""
+    v0, v1, v2 = v
+    return (
+        m[0] * v0 + m[1] * v1 + m[2] * v2,
+        m[3] * v0 + m[4] * v1 + m[5] * v2,
+        m[6] * v0 + m[7] * v1 + m[8] * v2,
+    )
+
+
 def _wrapped(a: float) -> float:
     """|a| wrapped into [0, pi]."""
     a = abs(a) % _TWO_PI
@@ -171,34 +181,45 @@ class ShoulderWristIK:
         self._across = tuple((across / np.linalg.norm(across)).tolist())
         self._axis3 = self.w[2]
         self._w1, self._w2, self._w4 = self.w[0], self.w[1], self.w[3]
+        self._w5, self._w6, self._w7 = self.w[4], self.w[5], self.w[6]
         self._r4 = self.r[3]
+        self._pair = (self._axis3, self._across)
+        # W about axis 7: W - r7 = u_par + u_perp
+        u = W - r[6]
+        u_par = float(w[6] @ u) * w[6]
+        up = u - u_par
+        self._up7 = tuple(up.tolist())
+        self._up7_2 = float(up @ up)
+        self._cross7 = tuple(np.cross(w[6], up).tolist())
+        self._base7 = tuple((r[6] + u_par).tolist())
+        self._x_offset = tuple((r[6] - W).tolist())
 
     def branches(self, T: np.ndarray, q7: float) -> list[list[float]]:
         """Up to eight joint vectors (angles in (-pi, pi], the seventh `q7`) putting the TCP
         at `T` (4x4); fewer where a branch does not exist (beyond the arm's reach)."""
         out: list[list[float]] = []
-        stage = self._wrist_stage(T.tolist(), q7)
+        stage = self.wrist_stage(self.pose(T), q7)
         if stage is None:
             return out
         x, rotate, roots = stage
         for q4 in roots:
-            for q5, q6 in self._wrist.solve(x, self._y(q4)):
+            for q5, q6 in self._wrist.solve(x, self.wrist_target(q4)):
                 y3, ya = rotate(q4, q5, q6)
                 for q1, q2 in self._shoulder.solve(self._axis3, y3):
-                    out.append([q1, q2, self._q3(q1, q2, ya), q4, q5, q6, q7])
+                    out.append([q1, q2, self.q3(q1, q2, ya), q4, q5, q6, q7])
         return out
 
-    def near(self, T: np.ndarray, q7: float, seed) -> list[float] | None:
-        """One branch at `q7`, chosen stage by stage nearest the seed (the root of q4
-        nearest seed[3], then the pair (q5, q6) nearest, then (q1, q2)), or None when it
-        does not exist. From a nearby seed it is the solution next to the seed; a third of
-        the work of :meth:`branches`."""
-        stage = self._wrist_stage(T.tolist(), q7)
+    def near(self, pose: tuple, q7: float, seed) -> list[float] | None:
+        """One branch at `q7` for :meth:`pose`'s `pose`, chosen stage by stage nearest the
+        seed (the root of q4 nearest seed[3], then the pair (q5, q6) nearest, then (q1,
+        q2)), or None when it does not exist. From a nearby seed it is the solution next to
+        the seed; a third of the work of :meth:`branches`."""
+        stage = self.wrist_stage(pose, q7)
         if stage is None:
             return None
         x, rotate, roots = stage
         q4 = roots[0] if len(roots) == 1 else _nearer(roots[0], roots[1], seed[3])
-        pairs = self._wrist.solve(x, self._y(q4))
+        pairs = self._wrist.solve(x, self.wrist_target(q4))
         if not pairs:
             return None
         q5, q6 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[4], seed[5])
@@ -207,123 +228,19 @@ class ShoulderWristIK:
         if not pairs:
             return None
         q1, q2 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[0], seed[1])
-        return [q1, q2, self._q3(q1, q2, ya), q4, q5, q6, q7]
+        return [q1, q2, self.q3(q1, q2, ya), q4, q5, q6, q7]
 
-    def distance2(self, Tl) -> tuple[float, float, float]:
-        """(P, Q, R) with |G W - S|^2 = P + Q cos q7 + R sin q7 for the pose rows `Tl`: the
-        squared distance joint 4 must put W at from S, as a function of q7."""
-        w7, r7, W, S = self.w[6], self.r[6], self.W, self.S
-        (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2) = Tl[0], Tl[1], Tl[2]
+    def pose(self, T: np.ndarray) -> tuple:
+        """What every joint-7 value shares for the target `T` (4x4): (P, Q, R) of
+        :meth:`distance2`, f = M T^-1 S - r7 and the rotation R_T R_Minv (row-major)."""
+        (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2), _ = T.tolist()
+        S, r7, w7, W = self.S, self.r[6], self.w[6], self.W
         m, pm = self._RMinv, self._pMinv
-        u = (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2])
-        k = w7[0] * u[0] + w7[1] * u[1] + w7[2] * u[2]
-        up = (u[0] - k * w7[0], u[1] - k * w7[1], u[2] - k * w7[2])
-        cr = (
-            w7[1] * up[2] - w7[2] * up[1],
-            w7[2] * up[0] - w7[0] * up[2],
-            w7[0] * up[1] - w7[1] * up[0],
-        )
-        base = (k * w7[0] + r7[0], k * w7[1] + r7[1], k * w7[2] + r7[2])
-
-        def minv(v, translate):
-            return (
-                m[0] * v[0] + m[1] * v[1] + m[2] * v[2] + (pm[0] if translate else 0.0),
-                m[3] * v[0] + m[4] * v[1] + m[5] * v[2] + (pm[1] if translate else 0.0),
-                m[6] * v[0] + m[7] * v[1] + m[8] * v[2] + (pm[2] if translate else 0.0),
-            )
-
-        def rt(v):
-            return (
-                R00 * v[0] + R01 * v[1] + R02 * v[2],
-                R10 * v[0] + R11 * v[1] + R12 * v[2],
-                R20 * v[0] + R21 * v[1] + R22 * v[2],
-            )
-
-        a0 = rt(minv(base, True))
-        a0 = (a0[0] + p0 - S[0], a0[1] + p1 - S[1], a0[2] + p2 - S[2])
-        a1 = rt(minv(up, False))
-        a2 = rt(minv(cr, False))
-        # R7(-t) u = u_par + cos t u_perp - sin t (w7 x u_perp)
-        P = a0[0] ** 2 + a0[1] ** 2 + a0[2] ** 2 + up[0] ** 2 + up[1] ** 2 + up[2] ** 2
-        Q = 2.0 * (a0[0] * a1[0] + a0[1] * a1[1] + a0[2] * a1[2])
-        R = -2.0 * (a0[0] * a2[0] + a0[1] * a2[1] + a0[2] * a2[2])
-        return P, Q, R
-
-    def distance2_range(self, lo4: float, hi4: float) -> tuple[float, float]:
-        """The range of |E4(q4) W - S|^2 for q4 within [lo4, hi4] [m^2]."""
-        rho, phi, C0 = self._rho, self._phi, self._C0
-        ts = [lo4, hi4]
-        for c in (phi, phi + _PI):
-            t = c + _TWO_PI * math.ceil((lo4 - c) / _TWO_PI)
-            if t <= hi4:
-                ts.append(t)
-        vals = [2.0 * (C0 - rho * math.cos(t - phi)) for t in ts]
-        return min(vals) - 1e-9, max(vals) + 1e-9
-
-    def _y(self, q4):
-        """E4(-q4) S - W."""
-        r4, W = self._r4, self.W
-        yv = _rot(self._w4, math.cos(q4), -math.sin(q4), self._v4)
-        return (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
-
-    def _q3(self, q1, q2, ya):
-        """q3 from R3(q3) across = R2(-q2) R1(-q1) Rg across."""
-        v = _rot(self._w1, math.cos(q1), -math.sin(q1), ya)
-        v = _rot(self._w2, math.cos(q2), -math.sin(q2), v)
-        return _angle(self._axis3, self._across, v)
-
-    def _wrist_stage(self, Tl, q7):
-        """(x = G^-1 S - W, rotate, the roots of q4) for the pose rows `Tl` and `q7`, or None
-        when no q4 puts W at its distance from S; rotate(q4, q5, q6) gives Rg applied to
-        the direction of axis 3 and to the direction across it, Rg = R1 R2 R3."""
-        w, r = self.w, self.r
-        S, W = self.S, self.W
-        c7, s7 = math.cos(q7), math.sin(q7)
-        (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2) = Tl[0], Tl[1], Tl[2]
-        m = self._RMinv
-        pm = self._pMinv
-        # G X = T (Minv (E7(-q7) X)): G W - S
-        r7 = r[6]
-        w7 = w[6]
-        d = _rot(w7, c7, -s7, (W[0] - r7[0], W[1] - r7[1], W[2] - r7[2]))
-        d0, d1, d2 = d[0] + r7[0], d[1] + r7[1], d[2] + r7[2]
-        d = (
-            m[0] * d0 + m[1] * d1 + m[2] * d2 + pm[0],
-            m[3] * d0 + m[4] * d1 + m[5] * d2 + pm[1],
-            m[6] * d0 + m[7] * d1 + m[8] * d2 + pm[2],
-        )
-        gw0 = R00 * d[0] + R01 * d[1] + R02 * d[2] + p0 - S[0]
-        gw1 = R10 * d[0] + R11 * d[1] + R12 * d[2] + p1 - S[1]
-        gw2 = R20 * d[0] + R21 * d[1] + R22 * d[2] + p2 - S[2]
-        cos4 = (self._C0 - 0.5 * (gw0 * gw0 + gw1 * gw1 + gw2 * gw2)) / self._rho
-        if cos4 > 1.0 or cos4 < -1.0:
-            if abs(cos4) > 1.0 + _SLACK:
-                return None
-            cos4 = 1.0 if cos4 > 0.0 else -1.0
-        a4 = _acos(cos4)
-        phi = self._phi
-        if a4 > 0.0:
-            roots = ((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI)
-        else:
-            roots = ((phi + _PI) % _TWO_PI - _PI,)
-        # G^-1 S = E7(q7) (M (T^-1 S)), as a vector from W
-        e0, e1, e2 = S[0] - p0, S[1] - p1, S[2] - p2
-        f0 = R00 * e0 + R10 * e1 + R20 * e2
-        f1 = R01 * e0 + R11 * e1 + R21 * e2
-        f2 = R02 * e0 + R12 * e1 + R22 * e2
-        M_, pM = self._RM, self._pM
-        e = _rot(
-            w7,
-            c7,
-            s7,
-            (
-                M_[0] * f0 + M_[1] * f1 + M_[2] * f2 + pM[0] - r7[0],
-                M_[3] * f0 + M_[4] * f1 + M_[5] * f2 + pM[1] - r7[1],
-                M_[6] * f0 + M_[7] * f1 + M_[8] * f2 + pM[2] - r7[2],
-            ),
-        )
-        x = (e[0] + r7[0] - W[0], e[1] + r7[1] - W[1], e[2] + r7[2] - W[2])
-        # the rotation R_T R_Minv
+        # |G W - S|^2 with G W = T Minv (r7 + u_par + cos t u_perp - sin t (w7 x u_perp))
+        up, cr, base = self._up7, self._cross7, self._base7
+        b0 = m[0] * base[0] + m[1] * base[1] + m[2] * base[2] + pm[0]
+        b1 = m[3] * base[0] + m[4] * base[1] + m[5] * base[2] + pm[1]
+        b2 = m[6] * base[0] + m[7] * base[1] + m[8] * base[2] + pm[2]
         RG = (
             R00 * m[0] + R01 * m[3] + R02 * m[6],
             R00 * m[1] + R01 * m[4] + R02 * m[7],
@@ -335,27 +252,92 @@ class ShoulderWristIK:
             R20 * m[1] + R21 * m[4] + R22 * m[7],
             R20 * m[2] + R21 * m[5] + R22 * m[8],
         )
-        w4, w5, w6 = self._w4, w[4], w[5]
-        pair = (self._axis3, self._across)
+        a0 = (
+            R00 * b0 + R01 * b1 + R02 * b2 + p0 - S[0],
+            R10 * b0 + R11 * b1 + R12 * b2 + p1 - S[1],
+            R20 * b0 + R21 * b1 + R22 * b2 + p2 - S[2],
+        )
+        a1 = _mat(RG, up)
+        a2 = _mat(RG, cr)
+        P = a0[0] * a0[0] + a0[1] * a0[1] + a0[2] * a0[2] + self._up7_2
+        Q = 2.0 * (a0[0] * a1[0] + a0[1] * a1[1] + a0[2] * a1[2])
+        R = -2.0 * (a0[0] * a2[0] + a0[1] * a2[1] + a0[2] * a2[2])
+        # f = M T^-1 S - r7
+        e0, e1, e2 = S[0] - p0, S[1] - p1, S[2] - p2
+        g0 = R00 * e0 + R10 * e1 + R20 * e2
+        g1 = R01 * e0 + R11 * e1 + R21 * e2
+        g2 = R02 * e0 + R12 * e1 + R22 * e2
+        M_, pM = self._RM, self._pM
+        f = (
+            M_[0] * g0 + M_[1] * g1 + M_[2] * g2 + pM[0] - r7[0],
+            M_[3] * g0 + M_[4] * g1 + M_[5] * g2 + pM[1] - r7[1],
+            M_[6] * g0 + M_[7] * g1 + M_[8] * g2 + pM[2] - r7[2],
+        )
+        return P, Q, R, f, RG
+
+    def distance2(self, T: np.ndarray) -> tuple[float, float, float]:
+        """(P, Q, R) with |G W - S|^2 = P + Q cos q7 + R sin q7 for the target `T`: the
+        squared distance joint 4 must put W at from S, as a function of q7 [m^2]."""
+        return self.pose(T)[:3]
+
+    def distance2_range(self, lo4: float, hi4: float) -> tuple[float, float]:
+        """The range of |E4(q4) W - S|^2 for q4 within [lo4, hi4] [m^2] (widened by 1e-9)."""
+        rho, phi, C0 = self._rho, self._phi, self._C0
+        ts = [lo4, hi4]
+        for c in (phi, phi + _PI):
+            t = c + _TWO_PI * math.ceil((lo4 - c) / _TWO_PI)
+            if t <= hi4:
+                ts.append(t)
+        vals = [2.0 * (C0 - rho * math.cos(t - phi)) for t in ts]
+        return min(vals) - 1e-9, max(vals) + 1e-9
+
+    def wrist_target(self, q4):
+        """E4(-q4) S - W: where the wrist rotations must take G^-1 S - W."""
+        r4, W = self._r4, self.W
+        yv = _rot(self._w4, math.cos(q4), -math.sin(q4), self._v4)
+        return (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
+
+    def q3(self, q1, q2, ya):
+        """q3 from R3(q3) across = R2(-q2) R1(-q1) Rg across."""
+        v = _rot(self._w1, math.cos(q1), -math.sin(q1), ya)
+        v = _rot(self._w2, math.cos(q2), -math.sin(q2), v)
+        return _angle(self._axis3, self._across, v)
+
+    def wrist_stage(self, pose: tuple, q7: float):
+        """(x = G^-1 S - W, rotate, the roots of q4) for :meth:`pose`'s `pose` and `q7`, or
+        None when no q4 puts W at its distance from S; rotate(q4, q5, q6) gives Rg applied
+        to the direction of axis 3 and to the direction across it, Rg = R1 R2 R3."""
+        P, Q, R, f, RG = pose
+        c7, s7 = math.cos(q7), math.sin(q7)
+        cos4 = (self._C0 - 0.5 * (P + Q * c7 + R * s7)) / self._rho
+        if cos4 > 1.0 or cos4 < -1.0:
+            if abs(cos4) > 1.0 + _SLACK:
+                return None
+            cos4 = 1.0 if cos4 > 0.0 else -1.0
+        a4 = _acos(cos4)
+        phi = self._phi
+        if a4 > 0.0:
+            roots = ((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI)
+        else:
+            roots = ((phi + _PI) % _TWO_PI - _PI,)
+        w7 = self._w7
+        e = _rot(w7, c7, s7, f)
+        xo = self._x_offset
+        x = (e[0] + xo[0], e[1] + xo[1], e[2] + xo[2])
+        w4, w5, w6 = self._w4, self._w5, self._w6
+        pair = self._pair
 
         def rotate(q4, q5, q6):
             """Rg v = R_T R_Minv R7(-q7) R6(-q6) R5(-q5) R4(-q4) v for the two directions."""
-            c4, s4 = math.cos(q4), math.sin(q4)
-            c5, s5 = math.cos(q5), math.sin(q5)
-            c6, s6 = math.cos(q6), math.sin(q6)
+            c4, s4 = math.cos(q4), -math.sin(q4)
+            c5, s5 = math.cos(q5), -math.sin(q5)
+            c6, s6 = math.cos(q6), -math.sin(q6)
             out = []
             for v in pair:
-                v = _rot(w4, c4, -s4, v)
-                v = _rot(w5, c5, -s5, v)
-                v = _rot(w6, c6, -s6, v)
-                v0, v1, v2 = _rot(w7, c7, -s7, v)
-                out.append(
-                    (
-                        RG[0] * v0 + RG[1] * v1 + RG[2] * v2,
-                        RG[3] * v0 + RG[4] * v1 + RG[5] * v2,
-                        RG[6] * v0 + RG[7] * v1 + RG[8] * v2,
-                    )
-                )
+                v = _rot(w4, c4, s4, v)
+                v = _rot(w5, c5, s5, v)
+                v = _rot(w6, c6, s6, v)
+                out.append(_mat(RG, _rot(w7, c7, -s7, v)))
             return out
 
         return x, rotate, roots
@@ -539,10 +521,11 @@ class RedundantSolver(IkSolver):
         # a nearby seed's solution is about as far in joint space
         _forward_kinematics(model, data, seed)
         e = _dist(_frame_placement(model, data, fid).homogeneous.ravel().tolist(), Tf)
+        pose = self.redundant.pose(T)
         if e < self.NEAR:
-            q = self._in_limits(self.redundant.near(T, q7, s), s)
+            q = self._in_limits(self.redundant.near(pose, q7, s), s)
             if q is None:
-                q = self._nearest(T, q7, s)
+                q = self._nearest(pose, q7, s)
             if q is None or _max_step(q, s) > self.STEP_SLACK + self.STEP_GAIN * e:
                 # q7 held where the rest of the arm is (nearly) singular, or no branch
                 # there: Newton from the seed moves all seven joints and stays next to it
@@ -550,9 +533,9 @@ class RedundantSolver(IkSolver):
                 if qn is not None and (q is None or _max_step(qn.tolist(), s) < _max_step(q, s)):
                     return qn
             if q is None:
-                q = self._sweep(T, q7, s, self.SWEEP_STEP)
+                q = self._sweep(pose, q7, s, self.SWEEP_STEP)
         else:
-            q = self._sweep(T, q7, s, self.COARSE_STEP)
+            q = self._sweep(pose, q7, s, self.COARSE_STEP)
         if q is not None:
             q = np.array(q)
             _forward_kinematics(model, data, q)
@@ -573,12 +556,12 @@ class RedundantSolver(IkSolver):
         return self.numeric.solve_path(T_path, seed)
 
     # ---------------------------------------------------------------- the branches
-    def _sweep(self, T, q7: float, seed: list[float], step: float) -> list[float] | None:
+    def _sweep(self, pose: tuple, q7: float, seed: list[float], step: float) -> list[float] | None:
         """The nearest branch within the limits at the joint-7 value nearest `q7` that has
         one (`q7` itself first), in steps of `step` [rad] both ways through the values where joint 4 can
         put W at its distance from S (:meth:`ShoulderWristIK.distance2`), or None."""
         lo7, hi7 = self._lower[6], self._upper[6]
-        P, Q, R = self.redundant.distance2(T.tolist())
+        P, Q, R = pose[:3]
         A = math.hypot(Q, R)
         d2lo, d2hi = self._d2_range
         if A < 1e-12:  # W on axis 7: q7 does not change the distance
@@ -618,7 +601,7 @@ class RedundantSolver(IkSolver):
                 t -= step
         candidates.sort(key=lambda t: abs(t - q7))
         for t in candidates:
-            q = self._nearest(T, t, seed)
+            q = self._nearest(pose, t, seed)
             if q is not None:
                 return q
         return None
@@ -641,13 +624,13 @@ class RedundantSolver(IkSolver):
             row[i] = lo if v < lo else hi if v > hi else v
         return row
 
-    def _nearest(self, T, q7: float, seed: list[float]) -> list[float] | None:
+    def _nearest(self, pose: tuple, q7: float, seed: list[float]) -> list[float] | None:
         """The branch at joint-7 value `q7` within the limits nearest `seed` (each revolute
         angle shifted by whole turns towards the seed), or None. Branches are pruned stage by
         stage: a root of q4 outside its limits is not followed to the wrist, nor a wrist
         pair outside its limits to the shoulder."""
         ik = self.redundant
-        stage = ik._wrist_stage(T.tolist(), q7)
+        stage = ik.wrist_stage(pose, q7)
         if stage is None:
             return None
         x, rotate, roots = stage
@@ -662,7 +645,7 @@ class RedundantSolver(IkSolver):
                 continue
             e = (q4 - seed[3]) * weights[3]
             d4 = d7 + e * e
-            for q5, q6 in ik._wrist.solve(x, ik._y(q4)):
+            for q5, q6 in ik._wrist.solve(x, ik.wrist_target(q4)):
                 q5 = shift(4, q5, seed[4])
                 q6 = shift(5, q6, seed[5])
                 if q5 is None or q6 is None:
@@ -681,7 +664,7 @@ class RedundantSolver(IkSolver):
                     d2 = d6 + e1 * e1 + e2 * e2
                     if d2 >= best_d:
                         continue
-                    q3 = shift(2, ik._q3(q1, q2, ya), seed[2])
+                    q3 = shift(2, ik.q3(q1, q2, ya), seed[2])
                     if q3 is None:
                         continue
                     e3 = (q3 - seed[2]) * weights[2]
