@@ -87,6 +87,52 @@ def _rot(w, c, s, v):
     )
 
 
+def _rotator(w):
+    """A function (c, s, v) -> v rotated about the unit axis `w` (as :func:`_rot`): a
+    quarter of the arithmetic for an axis along +-x, +-y or +-z (the usual URDF axes at
+    q = 0)."""
+    k = [i for i in range(3) if abs(w[i]) == 1.0]
+    if not k:
+        return lambda c, s, v: _rot(w, c, s, v)
+    sign = w[k[0]]
+    if k[0] == 0:
+
+        def rotate(c, s, v):
+            s *= sign
+            return (v[0], v[1] * c - v[2] * s, v[2] * c + v[1] * s)
+
+    elif k[0] == 1:
+
+        def rotate(c, s, v):
+            s *= sign
+            return (v[0] * c + v[2] * s, v[1], v[2] * c - v[0] * s)
+
+    else:
+
+        def rotate(c, s, v):
+            s *= sign
+            return (v[0] * c - v[1] * s, v[1] * c + v[0] * s, v[2])
+
+    return rotate
+
+
+def _angler(w):
+    """A function (u, v) -> :func:`_angle` about the unit axis `w`, cheaper for an axis
+    along +-x, +-y or +-z."""
+    k = [i for i in range(3) if abs(w[i]) == 1.0]
+    if not k:
+        return lambda u, v: _angle(w, u, v)
+    i = k[0]
+    sign = w[i]
+    j, l = (i + 1) % 3, (i + 2) % 3
+
+    def angle(u, v):
+        uj, ul, vj, vl = u[j], u[l], v[j], v[l]
+        return _atan2(sign * (uj * vl - ul * vj), uj * vj + ul * vl)
+
+    return angle
+
+
 def _angle(w, u, v):
     """The angle rotating u onto v about the unit axis w (subproblem 1; u and v at the same
     height along w and the same distance from it)."""
@@ -102,7 +148,7 @@ class _TwoAxes:
     """Subproblem 2 for two fixed unit axes a, b through one point: the pairs (ta, tb) with
     Ra(ta) Rb(tb) x = y for vectors x, y from that point (|x| = |y|)."""
 
-    __slots__ = ("a", "b", "c", "n", "inv", "inv_n2")
+    __slots__ = ("a", "b", "c", "n", "inv", "inv_n2", "angle_a", "angle_b")
 
     def __init__(self, a, b):
         a, b = np.asarray(a, float), np.asarray(b, float)
@@ -112,6 +158,7 @@ class _TwoAxes:
         self.n = tuple(n.tolist())
         self.inv = 1.0 / (1.0 - self.c**2)
         self.inv_n2 = 1.0 / float(n @ n)
+        self.angle_a, self.angle_b = _angler(self.a), _angler(self.b)
 
     def solve(self, x, y):
         """[(ta, tb), ...]: two pairs, one when the two coincide, none when no rotation pair
@@ -135,8 +182,40 @@ class _TwoAxes:
                 alpha * a[1] + beta * b[1] + g * n[1],
                 alpha * a[2] + beta * b[2] + g * n[2],
             )
-            out.append((_angle(a, z, y), _angle(b, x, z)))
+            out.append((self.angle_a(z, y), self.angle_b(x, z)))
         return out
+
+    def toward(self, x, y, sb: float):
+        """(ta, tb) of the pair whose intermediate vector z = Rb(tb) x lies on the side of
+        the plane of a and b where Rb(sb) x does (the pair nearer a seed angle sb of b), or
+        None when no pair takes x to y."""
+        a, b, c, n = self.a, self.b, self.c, self.n
+        y0, y1, y2 = y
+        x0, x1, x2 = x
+        ay = a[0] * y0 + a[1] * y1 + a[2] * y2
+        bx = b[0] * x0 + b[1] * x1 + b[2] * x2
+        alpha = (ay - c * bx) * self.inv
+        beta = (bx - c * ay) * self.inv
+        xx = x0 * x0 + x1 * x1 + x2 * x2
+        g2 = (xx - alpha * alpha - beta * beta - 2.0 * alpha * beta * c) * self.inv_n2
+        if g2 < 0.0:
+            if g2 < -_SLACK * (1.0 + abs(alpha) + abs(beta)):
+                return None
+            g2 = 0.0
+        g = _sqrt(g2)
+        # the side of Rb(sb) x: n . Rb(sb) x = cos(sb) n.x + sin(sb) n.(b x x), as n.b = 0
+        n0, n1, n2 = n
+        side = math.cos(sb) * (n0 * x0 + n1 * x1 + n2 * x2) + math.sin(sb) * (
+            n0 * (b[1] * x2 - b[2] * x1) + n1 * (b[2] * x0 - b[0] * x2) + n2 * (b[0] * x1 - b[1] * x0)
+        )
+        if side < 0.0:
+            g = -g
+        z = (
+            alpha * a[0] + beta * b[0] + g * n0,
+            alpha * a[1] + beta * b[1] + g * n1,
+            alpha * a[2] + beta * b[2] + g * n2,
+        )
+        return self.angle_a(z, y), self.angle_b(x, z)
 
 
 class ShoulderWristIK:
@@ -184,6 +263,9 @@ class ShoulderWristIK:
         self._w5, self._w6, self._w7 = self.w[4], self.w[5], self.w[6]
         self._r4 = self.r[3]
         self._pair = (self._axis3, self._across)
+        self._rots = tuple(_rotator(a) for a in self.w)
+        self._angle3 = _angler(self._axis3)
+        self._y_offset = tuple((r[3] - W).tolist())
         # W about axis 7: W - r7 = u_par + u_perp
         u = W - r[6]
         u_par = float(w[6] @ u) * w[6]
@@ -210,25 +292,47 @@ class ShoulderWristIK:
         return out
 
     def near(self, pose: tuple, q7: float, seed) -> list[float] | None:
-        """One branch at `q7` for :meth:`pose`'s `pose`, chosen stage by stage nearest the
-        seed (the root of q4 nearest seed[3], then the pair (q5, q6) nearest, then (q1,
-        q2)), or None when it does not exist. From a nearby seed it is the solution next to
-        the seed; a third of the work of :meth:`branches`."""
-        stage = self.wrist_stage(pose, q7)
-        if stage is None:
+        """One branch at `q7` for :meth:`pose`'s `pose`, chosen stage by stage towards the
+        seed (the root of q4 nearest seed[3], then the wrist pair and the shoulder pair on
+        the seed's side of their subproblems), or None when it does not exist. From a
+        nearby seed it is the solution next to the seed (unless the rest of the arm is
+        singular at this q7); a third of the work of :meth:`branches`, written out flat
+        (the hot path of IK from a nearby seed: what :meth:`wrist_stage`, :meth:`rotate`
+        and :meth:`q3` do, for one branch)."""
+        P, Q, R, f, RG = pose
+        c7, s7 = math.cos(q7), math.sin(q7)
+        cos4 = (self._C0 - 0.5 * (P + Q * c7 + R * s7)) / self._rho
+        if cos4 > 1.0 or cos4 < -1.0:
+            if abs(cos4) > 1.0 + _SLACK:
+                return None
+            cos4 = 1.0 if cos4 > 0.0 else -1.0
+        a4 = _acos(cos4)
+        phi = self._phi
+        q4 = _nearer((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI, seed[3])
+        rot1, rot2, _, rot4, rot5, rot6, rot7 = self._rots
+        e = rot7(c7, s7, f)
+        xo = self._x_offset
+        x = (e[0] + xo[0], e[1] + xo[1], e[2] + xo[2])
+        c4, s4 = math.cos(q4), -math.sin(q4)
+        yv = rot4(c4, s4, self._v4)
+        yo = self._y_offset
+        pair = self._wrist.toward(x, (yv[0] + yo[0], yv[1] + yo[1], yv[2] + yo[2]), seed[5])
+        if pair is None:
             return None
-        x, rotate, roots = stage
-        q4 = roots[0] if len(roots) == 1 else _nearer(roots[0], roots[1], seed[3])
-        pairs = self._wrist.solve(x, self.wrist_target(q4))
-        if not pairs:
+        q5, q6 = pair
+        c5, s5 = math.cos(q5), -math.sin(q5)
+        c6, s6 = math.cos(q6), -math.sin(q6)
+        axis3, across = self._pair
+        v = rot7(c7, -s7, rot6(c6, s6, rot5(c5, s5, rot4(c4, s4, axis3))))
+        y3 = _mat(RG, v)
+        v = rot7(c7, -s7, rot6(c6, s6, rot5(c5, s5, rot4(c4, s4, across))))
+        ya = _mat(RG, v)
+        pair = self._shoulder.toward(axis3, y3, seed[1])
+        if pair is None:
             return None
-        q5, q6 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[4], seed[5])
-        y3, ya = rotate(q4, q5, q6)
-        pairs = self._shoulder.solve(self._axis3, y3)
-        if not pairs:
-            return None
-        q1, q2 = pairs[0] if len(pairs) == 1 else _nearer2(pairs, seed[0], seed[1])
-        return [q1, q2, self.q3(q1, q2, ya), q4, q5, q6, q7]
+        q1, q2 = pair
+        v = rot2(math.cos(q2), -math.sin(q2), rot1(math.cos(q1), -math.sin(q1), ya))
+        return [q1, q2, self._angle3(across, v), q4, q5, q6, q7]
 
     def pose(self, T: np.ndarray) -> tuple:
         """What every joint-7 value shares for the target `T` (4x4): (P, Q, R) of
@@ -416,6 +520,12 @@ def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | No
         if axes is None:
             return None
         w, r, M = axes
+        # axes along a base axis to rounding are that axis (the fast rotations of
+        # _rotator); the verification below holds the result to Pinocchio's FK
+        for i in range(7):
+            k = int(np.argmax(np.abs(w[i])))
+            if abs(abs(w[i][k]) - 1.0) < 1e-12:
+                w[i] = np.where(np.arange(3) == k, np.sign(w[i][k]), 0.0)
         S = _meet(r[0], w[0], r[1], w[1])
         W = _meet(r[4], w[4], r[5], w[5])
         if S is None or W is None or not _on_line(S, r[2], w[2]):
@@ -513,41 +623,51 @@ class RedundantSolver(IkSolver):
         if self.beyond_reach(T):
             return None
         s = seed.tolist()
-        Tf = T.ravel().tolist()
-        model, data, fid = self._model, self._chain.data, self._frame_id
         lo7, hi7 = self._lower[6], self._upper[6]
         q7 = min(max(s[6], lo7), hi7)
-        # how far the seed's pose is from T (position [m] and rotation entries together):
-        # a nearby seed's solution is about as far in joint space
-        _forward_kinematics(model, data, seed)
-        e = _dist(_frame_placement(model, data, fid).homogeneous.ravel().tolist(), Tf)
-        pose = self.redundant.pose(T)
-        if e < self.NEAR:
-            q = self._in_limits(self.redundant.near(pose, q7, s), s)
-            if q is None:
-                q = self._nearest(pose, q7, s)
-            if q is None or _max_step(q, s) > self.STEP_SLACK + self.STEP_GAIN * e:
-                # q7 held where the rest of the arm is (nearly) singular, or no branch
-                # there: Newton from the seed moves all seven joints and stays next to it
-                qn = self.numeric.newton(T, seed, 30)
-                if qn is not None and (q is None or _max_step(qn.tolist(), s) < _max_step(q, s)):
-                    return qn
-            if q is None:
-                q = self._sweep(pose, q7, s, self.SWEEP_STEP)
-        else:
-            q = self._sweep(pose, q7, s, self.COARSE_STEP)
+        ik = self.redundant
+        pose = ik.pose(T)
+        q, step = self._in_limits(ik.near(pose, q7, s), s)
+        if q is None or step > self.STEP_SLACK:
+            # how far the seed's pose is from T (position [m] and rotation entries
+            # together): a nearby seed's solution is about as far in joint space
+            model, data, fid = self._model, self._chain.data, self._frame_id
+            _forward_kinematics(model, data, seed)
+            h = _frame_placement(model, data, fid).homogeneous
+            e = _dist(h.ravel().tolist(), T.ravel().tolist())
+            if e < self.NEAR:
+                if q is None:
+                    q = self._nearest(pose, q7, s)
+                    step = math.inf if q is None else _max_step(q, s)
+                if step > self.STEP_SLACK + self.STEP_GAIN * e:
+                    # q7 held where the rest of the arm is (nearly) singular, or no branch
+                    # there: Newton from the seed moves all seven joints and stays near it
+                    qn = self.numeric.newton(T, seed, 30)
+                    if qn is not None and _max_step(qn.tolist(), s) < step:
+                        return qn
+                if q is None:
+                    q = self._sweep(pose, q7, s, self.SWEEP_STEP)
+            else:
+                q = self._sweep(pose, q7, s, self.COARSE_STEP)
         if q is not None:
             q = np.array(q)
-            _forward_kinematics(model, data, q)
-            h = _frame_placement(model, data, fid).homogeneous
-            if _dist(h.ravel().tolist(), Tf) <= POSITION_TOLERANCE:
-                return q
-            if self.numeric.residual(q, T) is not None:
+            if self._verified(q, T):
                 return q
             polished = self.numeric.newton(T, q, 30)
             if polished is not None:
                 return polished
         return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+
+    def _verified(self, q: np.ndarray, T: np.ndarray) -> bool:
+        """True when the TCP at `q` is within 1e-6 m and 1e-6 rad of `T`: one Pinocchio FK
+        (as ClosedFormSolver.solve: sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both
+        errors; otherwise the exact test decides)."""
+        model, data = self._model, self._chain.data
+        _forward_kinematics(model, data, q)
+        h = _frame_placement(model, data, self._frame_id).homogeneous
+        if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+            return True
+        return self.numeric.residual(q, T) is not None
 
     def solutions(self, T, *, seeds: int = 200) -> list[np.ndarray]:
         return self.numeric.solutions(T, seeds=seeds)
@@ -606,23 +726,30 @@ class RedundantSolver(IkSolver):
                 return q
         return None
 
-    def _in_limits(self, row: list[float] | None, seed: list[float]) -> list[float] | None:
-        """`row` with each revolute angle shifted by whole turns towards the seed and into
-        the limits, or None when it cannot be (or `row` is None)."""
+    def _in_limits(self, row: list[float] | None, seed: list[float]):
+        """(row, step): `row` with each revolute angle shifted by whole turns towards the
+        seed and into the limits, and its largest |row_i - seed_i|; (None, inf) when it
+        cannot be (or `row` is None)."""
         if row is None:
-            return None
+            return None, math.inf
         lower, upper = self._lower, self._upper
+        step = abs(row[6] - seed[6])
         for i in range(6):
-            v, lo, hi = row[i], lower[i], upper[i]
-            v += _TWO_PI * round((seed[i] - v) / _TWO_PI)
+            v, lo, hi, si = row[i], lower[i], upper[i], seed[i]
+            if v - si > _PI or si - v > _PI:
+                v += _TWO_PI * round((si - v) / _TWO_PI)
             if v > hi:
                 v -= _TWO_PI
             elif v < lo:
                 v += _TWO_PI
             if v < lo - 1e-9 or v > hi + 1e-9:
-                return None
-            row[i] = lo if v < lo else hi if v > hi else v
-        return row
+                return None, math.inf
+            v = lo if v < lo else hi if v > hi else v
+            row[i] = v
+            d = v - si if v > si else si - v
+            if d > step:
+                step = d
+        return row, step
 
     def _nearest(self, pose: tuple, q7: float, seed: list[float]) -> list[float] | None:
         """The branch at joint-7 value `q7` within the limits nearest `seed` (each revolute
