@@ -81,8 +81,8 @@ def test_ik_path_hands_on_poses_and_jacobians_equal_to_pinocchio(name):
     Q = np.clip(Q, robot.lower_limits, robot.upper_limits)
     T_path = np.array([robot.fk(q) for q in Q])
     res = robot.ik_path(T_path, q0)
-    if res.tcp is None:
-        assert robot.closed_form_family is None
+    if res.tcp is None:  # Newton's path (numeric arms, and the 7R Panda's paths)
+        assert getattr(robot.solver, "closed_form", None) is None
         return
     tcp_ref, J_ref = _pinocchio_sample(robot, res.q)
     assert np.abs(res.tcp - tcp_ref).max() <= 1e-12

@@ -126,7 +126,7 @@ def test_tcp_frame_is_selectable():
 # ---------------------------------------------------------------- numerical IK (other arms)
 def test_redundant_panda_round_trips():
     robot = Robot.load("panda")
-    assert robot.closed_form_family is None
+    assert robot.closed_form_family == "spherical-shoulder-7r"  # tests/test_redundant_ik.py
     rng = np.random.default_rng(3)
     for _ in range(50):
         q_true = random_q(robot, rng)

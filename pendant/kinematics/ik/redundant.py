@@ -40,7 +40,9 @@ _TOL_GEOMETRY = 1e-8  # structural checks: parallel, intersections [m]
 _TOL_VERIFY = 1e-9  # pose agreement with Pinocchio [m, -]
 _N_VERIFY = 40  # random configurations checked by recognise_redundant
 _SLACK = 1e-12  # |cos| up to 1 + this is clipped (a pose on a branch boundary)
-_REVOLUTE = frozenset(("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned"))
+_REVOLUTE = frozenset(
+    ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
+)
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
@@ -140,7 +142,9 @@ def _angle(w, u, v):
     u0, u1, u2 = u
     v0, v1, v2 = v
     det = w0 * (u1 * v2 - u2 * v1) + w1 * (u2 * v0 - u0 * v2) + w2 * (u0 * v1 - u1 * v0)
-    dot = u0 * v0 + u1 * v1 + u2 * v2 - (w0 * u0 + w1 * u1 + w2 * u2) * (w0 * v0 + w1 * v1 + w2 * v2)
+    dot = (
+        u0 * v0 + u1 * v1 + u2 * v2 - (w0 * u0 + w1 * u1 + w2 * u2) * (w0 * v0 + w1 * v1 + w2 * v2)
+    )
     return _atan2(det, dot)
 
 
@@ -206,7 +210,9 @@ class _TwoAxes:
         # the side of Rb(sb) x: n . Rb(sb) x = cos(sb) n.x + sin(sb) n.(b x x), as n.b = 0
         n0, n1, n2 = n
         side = math.cos(sb) * (n0 * x0 + n1 * x1 + n2 * x2) + math.sin(sb) * (
-            n0 * (b[1] * x2 - b[2] * x1) + n1 * (b[2] * x0 - b[0] * x2) + n2 * (b[0] * x1 - b[1] * x0)
+            n0 * (b[1] * x2 - b[2] * x1)
+            + n1 * (b[2] * x0 - b[0] * x2)
+            + n2 * (b[0] * x1 - b[1] * x0)
         )
         if side < 0.0:
             g = -g
@@ -338,7 +344,7 @@ class ShoulderWristIK:
         """What every joint-7 value shares for the target `T` (4x4): (P, Q, R) of
         :meth:`distance2`, f = M T^-1 S - r7 and the rotation R_T R_Minv (row-major)."""
         (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2), _ = T.tolist()
-        S, r7, w7, W = self.S, self.r[6], self.w[6], self.W
+        S, r7 = self.S, self.r[6]
         m, pm = self._RMinv, self._pMinv
         # |G W - S|^2 with G W = T Minv (r7 + u_par + cos t u_perp - sin t (w7 x u_perp))
         up, cr, base = self._up7, self._cross7, self._base7
@@ -397,15 +403,15 @@ class ShoulderWristIK:
 
     def wrist_target(self, q4):
         """E4(-q4) S - W: where the wrist rotations must take G^-1 S - W."""
-        r4, W = self._r4, self.W
-        yv = _rot(self._w4, math.cos(q4), -math.sin(q4), self._v4)
-        return (yv[0] + r4[0] - W[0], yv[1] + r4[1] - W[1], yv[2] + r4[2] - W[2])
+        yo = self._y_offset
+        yv = self._rots[3](math.cos(q4), -math.sin(q4), self._v4)
+        return (yv[0] + yo[0], yv[1] + yo[1], yv[2] + yo[2])
 
     def q3(self, q1, q2, ya):
         """q3 from R3(q3) across = R2(-q2) R1(-q1) Rg across."""
-        v = _rot(self._w1, math.cos(q1), -math.sin(q1), ya)
-        v = _rot(self._w2, math.cos(q2), -math.sin(q2), v)
-        return _angle(self._axis3, self._across, v)
+        rot1, rot2 = self._rots[0], self._rots[1]
+        v = rot2(math.cos(q2), -math.sin(q2), rot1(math.cos(q1), -math.sin(q1), ya))
+        return self._angle3(self._across, v)
 
     def wrist_stage(self, pose: tuple, q7: float):
         """(x = G^-1 S - W, rotate, the roots of q4) for :meth:`pose`'s `pose` and `q7`, or
@@ -424,11 +430,10 @@ class ShoulderWristIK:
             roots = ((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI)
         else:
             roots = ((phi + _PI) % _TWO_PI - _PI,)
-        w7 = self._w7
-        e = _rot(w7, c7, s7, f)
+        _, _, _, rot4, rot5, rot6, rot7 = self._rots
+        e = rot7(c7, s7, f)
         xo = self._x_offset
         x = (e[0] + xo[0], e[1] + xo[1], e[2] + xo[2])
-        w4, w5, w6 = self._w4, self._w5, self._w6
         pair = self._pair
 
         def rotate(q4, q5, q6):
@@ -438,10 +443,8 @@ class ShoulderWristIK:
             c6, s6 = math.cos(q6), -math.sin(q6)
             out = []
             for v in pair:
-                v = _rot(w4, c4, s4, v)
-                v = _rot(w5, c5, s5, v)
-                v = _rot(w6, c6, s6, v)
-                out.append(_mat(RG, _rot(w7, c7, -s7, v)))
+                u = rot6(c6, s6, rot5(c5, s5, rot4(c4, s4, v)))
+                out.append(_mat(RG, rot7(c7, -s7, u)))
             return out
 
         return x, rotate, roots
@@ -678,8 +681,9 @@ class RedundantSolver(IkSolver):
     # ---------------------------------------------------------------- the branches
     def _sweep(self, pose: tuple, q7: float, seed: list[float], step: float) -> list[float] | None:
         """The nearest branch within the limits at the joint-7 value nearest `q7` that has
-        one (`q7` itself first), in steps of `step` [rad] both ways through the values where joint 4 can
-        put W at its distance from S (:meth:`ShoulderWristIK.distance2`), or None."""
+        one (`q7` itself first), in steps of `step` [rad] both ways through the values where
+        joint 4 can put W at its distance from S (:meth:`ShoulderWristIK.distance2`), or
+        None."""
         lo7, hi7 = self._lower[6], self._upper[6]
         P, Q, R = pose[:3]
         A = math.hypot(Q, R)
@@ -706,9 +710,9 @@ class RedundantSolver(IkSolver):
         # the candidates of every interval, nearest q7 first: the interval's point nearest
         # q7 (a hair inside), then outward in steps
         candidates = []
-        for lo, hi in intervals:
-            margin = min(1e-6, 0.5 * (hi - lo))
-            lo, hi = lo + margin, hi - margin
+        for start, end in intervals:
+            margin = min(1e-6, 0.5 * (end - start))
+            lo, hi = start + margin, end - margin
             t0 = min(max(q7, lo), hi)
             candidates.append(t0)
             t = t0 + step
@@ -766,15 +770,15 @@ class RedundantSolver(IkSolver):
         best, best_d = None, math.inf
         e = (q7 - seed[6]) * weights[6]
         d7 = e * e
-        for q4 in roots:
-            q4 = shift(3, q4, seed[3])
+        for root in roots:
+            q4 = shift(3, root, seed[3])
             if q4 is None:
                 continue
             e = (q4 - seed[3]) * weights[3]
             d4 = d7 + e * e
-            for q5, q6 in ik._wrist.solve(x, ik.wrist_target(q4)):
-                q5 = shift(4, q5, seed[4])
-                q6 = shift(5, q6, seed[5])
+            for t5, t6 in ik._wrist.solve(x, ik.wrist_target(q4)):
+                q5 = shift(4, t5, seed[4])
+                q6 = shift(5, t6, seed[5])
                 if q5 is None or q6 is None:
                     continue
                 e5, e6 = (q5 - seed[4]) * weights[4], (q6 - seed[5]) * weights[5]
@@ -782,9 +786,9 @@ class RedundantSolver(IkSolver):
                 if d6 >= best_d:
                     continue
                 y3, ya = rotate(q4, q5, q6)
-                for q1, q2 in ik._shoulder.solve(ik._axis3, y3):
-                    q1 = shift(0, q1, seed[0])
-                    q2 = shift(1, q2, seed[1])
+                for t1, t2 in ik._shoulder.solve(ik._axis3, y3):
+                    q1 = shift(0, t1, seed[0])
+                    q2 = shift(1, t2, seed[1])
                     if q1 is None or q2 is None:
                         continue
                     e1, e2 = (q1 - seed[0]) * weights[0], (q2 - seed[1]) * weights[1]
