@@ -570,6 +570,10 @@ def _verify(model, data, frame_id, ik: ShoulderWristIK) -> bool:
     return True
 
 
+_VAN_DER_CORPUT = tuple((2 * i + 1) / 2**k for k in range(1, 7) for i in range(2 ** (k - 1)))
+"""1/2, 1/4, 3/4, 1/8, 3/8, ..., 63/64: each level halves the gaps the levels before left."""
+
+
 def _max_step(q: list[float], seed: list[float]) -> float:
     """The largest |q_i - seed_i| [rad or m]."""
     return max(abs(a - b) for a, b in zip(q, seed))  # noqa: B905
@@ -595,8 +599,6 @@ class RedundantSolver(IkSolver):
     SWEEP_STEP = 0.05
     """[rad] Step of the joint-7 sweep from a nearby seed whose joint-7 value has no
     solution."""
-    COARSE_STEP = 0.2
-    """[rad] Step of the joint-7 sweep from a far seed (any solution is as good)."""
     NEAR = 0.3
     """A seed whose TCP pose is within this of the target (Euclidean distance of the 4x4
     matrices: metres and rotation entries) is nearby: Newton from it is the alternative
@@ -651,7 +653,7 @@ class RedundantSolver(IkSolver):
                 if q is None:
                     q = self._sweep(pose, q7, s, self.SWEEP_STEP)
             else:
-                q = self._sweep(pose, q7, s, self.COARSE_STEP)
+                q = self._spread(pose, q7, s)
         if q is not None:
             q = np.array(q)
             if self._verified(q, T):
@@ -679,40 +681,39 @@ class RedundantSolver(IkSolver):
         return self.numeric.solve_path(T_path, seed)
 
     # ---------------------------------------------------------------- the branches
-    def _sweep(self, pose: tuple, q7: float, seed: list[float], step: float) -> list[float] | None:
-        """The nearest branch within the limits at the joint-7 value nearest `q7` that has
-        one (`q7` itself first), in steps of `step` [rad] both ways through the values where
-        joint 4 can put W at its distance from S (:meth:`ShoulderWristIK.distance2`), or
-        None."""
+    def _q7_intervals(self, pose: tuple) -> list[tuple[float, float]]:
+        """The intervals of joint-7 values within its limits where joint 4, within its
+        limits, can put W at its distance from S (:meth:`ShoulderWristIK.distance2`): no
+        other q7 has a solution."""
         lo7, hi7 = self._lower[6], self._upper[6]
         P, Q, R = pose[:3]
         A = math.hypot(Q, R)
         d2lo, d2hi = self._d2_range
         if A < 1e-12:  # W on axis 7: q7 does not change the distance
-            if not d2lo <= P <= d2hi:
-                return None
-            intervals = [(lo7, hi7)]
-        else:
-            cl, ch = (d2lo - P) / A, (d2hi - P) / A
-            if cl > 1.0 or ch < -1.0:
-                return None
-            a_in, a_out = _acos(min(ch, 1.0)), _acos(max(cl, -1.0))
-            psi = math.atan2(R, Q)
-            intervals = []
-            for start, end in ((psi + a_in, psi + a_out), (psi - a_out, psi - a_in)):
-                # every whole-turn copy of [start, end] that meets [lo7, hi7]
-                k = math.floor((lo7 - end) / _TWO_PI)
-                while start + k * _TWO_PI <= hi7:
-                    lo, hi = max(start + k * _TWO_PI, lo7), min(end + k * _TWO_PI, hi7)
-                    if lo <= hi:
-                        intervals.append((lo, hi))
-                    k += 1
-        # the candidates of every interval, nearest q7 first: the interval's point nearest
-        # q7 (a hair inside), then outward in steps
+            return [(lo7, hi7)] if d2lo <= P <= d2hi else []
+        cl, ch = (d2lo - P) / A, (d2hi - P) / A
+        if cl > 1.0 or ch < -1.0:
+            return []
+        a_in, a_out = _acos(min(ch, 1.0)), _acos(max(cl, -1.0))
+        psi = math.atan2(R, Q)
+        intervals = []
+        for start, end in ((psi + a_in, psi + a_out), (psi - a_out, psi - a_in)):
+            # every whole-turn copy of [start, end] that meets [lo7, hi7], a hair inside
+            k = math.floor((lo7 - end) / _TWO_PI)
+            while start + k * _TWO_PI <= hi7:
+                lo, hi = max(start + k * _TWO_PI, lo7), min(end + k * _TWO_PI, hi7)
+                if lo <= hi:
+                    margin = min(1e-6, 0.5 * (hi - lo))
+                    intervals.append((lo + margin, hi - margin))
+                k += 1
+        return intervals
+
+    def _sweep(self, pose: tuple, q7: float, seed: list[float], step: float) -> list[float] | None:
+        """The nearest branch within the limits at the joint-7 value nearest `q7` that has
+        one (`q7` itself first), in steps of `step` [rad] both ways through
+        :meth:`_q7_intervals`, or None."""
         candidates = []
-        for start, end in intervals:
-            margin = min(1e-6, 0.5 * (end - start))
-            lo, hi = start + margin, end - margin
+        for lo, hi in self._q7_intervals(pose):
             t0 = min(max(q7, lo), hi)
             candidates.append(t0)
             t = t0 + step
@@ -728,6 +729,27 @@ class RedundantSolver(IkSolver):
             q = self._nearest(pose, t, seed)
             if q is not None:
                 return q
+        return None
+
+    def _spread(self, pose: tuple, q7: float, seed: list[float]) -> list[float] | None:
+        """A branch within the limits at some joint-7 value (`q7` first when it can have
+        one), or None: the values of :meth:`_q7_intervals` in van der Corput order (the
+        middle of each interval, then its quarters, eighths, ... down to 1/64), which finds
+        one in fewer tries than walking from the seed's value (the seed is far: any
+        solution is as near)."""
+        intervals = self._q7_intervals(pose)
+        if not intervals:
+            return None
+        if any(lo <= q7 <= hi for lo, hi in intervals):
+            q = self._nearest(pose, q7, seed)
+            if q is not None:
+                return q
+        intervals.sort(key=lambda iv: iv[0] - iv[1])  # the longest first
+        for f in _VAN_DER_CORPUT:
+            for lo, hi in intervals:
+                q = self._nearest(pose, lo + f * (hi - lo), seed)
+                if q is not None:
+                    return q
         return None
 
     def _in_limits(self, row: list[float] | None, seed: list[float]):
