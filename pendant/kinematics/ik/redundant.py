@@ -582,15 +582,28 @@ def _max_step(q: list[float], seed: list[float]) -> float:
 class RedundantSolver(IkSolver):
     """:class:`ShoulderWristIK` within the joint limits, the numeric solver behind it.
 
-    From a seed, joint 7 is held at the seed's value (clipped into its limits) and the branch
-    nearest the seed among the eight is returned: from a nearby seed that is the solution
-    next to it, from any seed one with the seventh joint where the seed has it. When no
-    branch is within the limits there, joint 7 is swept outward from the seed's value in
-    steps of :attr:`SWEEP_STEP` and the first value with a solution within the limits is
-    taken (its nearest branch). Where the sweep finds none (a solution set narrower than the
-    step, or a numerical corner), the numeric solver decides from the seed. Every answer is
-    verified by one Pinocchio forward kinematics; an answer that misses the tolerance is
-    polished by Newton from it.
+    What :meth:`solve` returns (joint 7 is the free parameter of the redundant arm):
+
+    - Joint 7 is held at the seed's value (clipped into its limits) and one branch is
+      computed, chosen stage by stage towards the seed (:meth:`ShoulderWristIK.near`). Within
+      the limits and within :attr:`STEP_SLACK` of the seed in every joint, it is the answer:
+      the solution next to a nearby seed, with joint 7 exactly where the seed has it.
+    - Otherwise the seed's TCP pose is compared with the target. A nearby seed (within
+      :attr:`NEAR`) takes the branch nearest the seed among the eight at its joint-7 value;
+      where that is farther from the seed than the seed's pose error suggests
+      (:attr:`STEP_GAIN`: the rest of the arm is nearly singular at that q7) or missing,
+      Newton from the seed (all seven joints move) is taken when it lands nearer. If neither
+      has a solution, joint 7 is walked outward from the seed's value in steps of
+      :attr:`SWEEP_STEP`.
+    - From a far seed, the branch towards the seed at its joint-7 value is the answer when it
+      is within the limits (any solution is as near); otherwise joint 7 is spread over the
+      values where joint 4 can reach (:meth:`_spread`, the q7 intervals solved in closed
+      form) until one has a branch within the limits.
+    - Where all that finds nothing (a solution set narrower than the steps, a numerical
+      corner), the numeric solver decides from the seed, with its restarts.
+
+    Every answer is verified by one Pinocchio forward kinematics (Newton's by construction);
+    a closed-form answer that misses the tolerance is polished by Newton from it.
 
     Paths (:meth:`solve_path`) and :meth:`solutions` are the numeric solver's: Newton from the
     previous sample moves joint 7 as the path needs, continuously.
@@ -641,10 +654,11 @@ class RedundantSolver(IkSolver):
             h = _frame_placement(model, data, fid).homogeneous
             e = _dist(h.ravel().tolist(), T.ravel().tolist())
             if e < self.NEAR:
-                if q is None:
+                bound = self.STEP_SLACK + self.STEP_GAIN * e
+                if step > bound:  # none, or another branch: the nearest of all eight
                     q = self._nearest(pose, q7, s)
                     step = math.inf if q is None else _max_step(q, s)
-                if step > self.STEP_SLACK + self.STEP_GAIN * e:
+                if step > bound:
                     # q7 held where the rest of the arm is (nearly) singular, or no branch
                     # there: Newton from the seed moves all seven joints and stays near it
                     qn = self.numeric.newton(T, seed, 30)
@@ -652,7 +666,7 @@ class RedundantSolver(IkSolver):
                         return qn
                 if q is None:
                     q = self._sweep(pose, q7, s, self.SWEEP_STEP)
-            else:
+            elif q is None:
                 q = self._spread(pose, q7, s)
         if q is not None:
             q = np.array(q)
