@@ -76,7 +76,7 @@ class IkSolver(ABC):
     shapes, poses ``T_base_tcp`` [m], joint values [rad or m]."""
 
     family: str
-    """'ur', 'spherical-wrist' (closed forms) or 'numeric'."""
+    """'ur', 'spherical-wrist', 'spherical-shoulder-7r' (closed forms) or 'numeric'."""
     reach: float
     """[m] An upper bound of the TCP's distance from the base origin at any joint values
     within the limits."""

@@ -265,9 +265,6 @@ class ShoulderWristIK:
         across = np.cross(w[2], w[1])
         self._across = tuple((across / np.linalg.norm(across)).tolist())
         self._axis3 = self.w[2]
-        self._w1, self._w2, self._w4 = self.w[0], self.w[1], self.w[3]
-        self._w5, self._w6, self._w7 = self.w[4], self.w[5], self.w[6]
-        self._r4 = self.r[3]
         self._pair = (self._axis3, self._across)
         self._rots = tuple(_rotator(a) for a in self.w)
         self._angle3 = _angler(self._axis3)
@@ -276,10 +273,10 @@ class ShoulderWristIK:
         u = W - r[6]
         u_par = float(w[6] @ u) * w[6]
         up = u - u_par
-        self._up7 = tuple(up.tolist())
         self._up7_2 = float(up @ up)
-        self._cross7 = tuple(np.cross(w[6], up).tolist())
-        self._base7 = tuple((r[6] + u_par).tolist())
+        self._b7 = tuple((Minv[:3, :3] @ (r[6] + u_par) + Minv[:3, 3]).tolist())
+        self._u1 = tuple((Minv[:3, :3] @ up).tolist())
+        self._u2 = tuple((Minv[:3, :3] @ np.cross(w[6], up)).tolist())
         self._x_offset = tuple((r[6] - W).tolist())
 
     def branches(self, T: np.ndarray, q7: float) -> list[list[float]]:
@@ -344,13 +341,27 @@ class ShoulderWristIK:
         """What every joint-7 value shares for the target `T` (4x4): (P, Q, R) of
         :meth:`distance2`, f = M T^-1 S - r7 and the rotation R_T R_Minv (row-major)."""
         (R00, R01, R02, p0), (R10, R11, R12, p1), (R20, R21, R22, p2), _ = T.tolist()
-        S, r7 = self.S, self.r[6]
-        m, pm = self._RMinv, self._pMinv
-        # |G W - S|^2 with G W = T Minv (r7 + u_par + cos t u_perp - sin t (w7 x u_perp))
-        up, cr, base = self._up7, self._cross7, self._base7
-        b0 = m[0] * base[0] + m[1] * base[1] + m[2] * base[2] + pm[0]
-        b1 = m[3] * base[0] + m[4] * base[1] + m[5] * base[2] + pm[1]
-        b2 = m[6] * base[0] + m[7] * base[1] + m[8] * base[2] + pm[2]
+        S, r7, m = self.S, self.r[6], self._RMinv
+        # g = R_T^T (S - p_T)
+        e0, e1, e2 = S[0] - p0, S[1] - p1, S[2] - p2
+        g0 = R00 * e0 + R10 * e1 + R20 * e2
+        g1 = R01 * e0 + R11 * e1 + R21 * e2
+        g2 = R02 * e0 + R12 * e1 + R22 * e2
+        # |G W - S|^2 with G W = T Minv (r7 + u_par + cos t u_perp - sin t (w7 x u_perp)):
+        # R_T^T (T Minv X - S) = Minv X - g, so with b = Minv (r7 + u_par) and the constant
+        # directions u1 = R_Minv u_perp, u2 = R_Minv (w7 x u_perp), |u1| = |u2| = |u_perp|:
+        b, u1, u2 = self._b7, self._u1, self._u2
+        a0, a1, a2 = b[0] - g0, b[1] - g1, b[2] - g2
+        P = a0 * a0 + a1 * a1 + a2 * a2 + self._up7_2
+        Q = 2.0 * (a0 * u1[0] + a1 * u1[1] + a2 * u1[2])
+        R = -2.0 * (a0 * u2[0] + a1 * u2[1] + a2 * u2[2])
+        # f = M T^-1 S - r7 = R_M g + p_M - r7
+        M_, pM = self._RM, self._pM
+        f = (
+            M_[0] * g0 + M_[1] * g1 + M_[2] * g2 + pM[0] - r7[0],
+            M_[3] * g0 + M_[4] * g1 + M_[5] * g2 + pM[1] - r7[1],
+            M_[6] * g0 + M_[7] * g1 + M_[8] * g2 + pM[2] - r7[2],
+        )
         RG = (
             R00 * m[0] + R01 * m[3] + R02 * m[6],
             R00 * m[1] + R01 * m[4] + R02 * m[7],
@@ -361,27 +372,6 @@ class ShoulderWristIK:
             R20 * m[0] + R21 * m[3] + R22 * m[6],
             R20 * m[1] + R21 * m[4] + R22 * m[7],
             R20 * m[2] + R21 * m[5] + R22 * m[8],
-        )
-        a0 = (
-            R00 * b0 + R01 * b1 + R02 * b2 + p0 - S[0],
-            R10 * b0 + R11 * b1 + R12 * b2 + p1 - S[1],
-            R20 * b0 + R21 * b1 + R22 * b2 + p2 - S[2],
-        )
-        a1 = _mat(RG, up)
-        a2 = _mat(RG, cr)
-        P = a0[0] * a0[0] + a0[1] * a0[1] + a0[2] * a0[2] + self._up7_2
-        Q = 2.0 * (a0[0] * a1[0] + a0[1] * a1[1] + a0[2] * a1[2])
-        R = -2.0 * (a0[0] * a2[0] + a0[1] * a2[1] + a0[2] * a2[2])
-        # f = M T^-1 S - r7
-        e0, e1, e2 = S[0] - p0, S[1] - p1, S[2] - p2
-        g0 = R00 * e0 + R10 * e1 + R20 * e2
-        g1 = R01 * e0 + R11 * e1 + R21 * e2
-        g2 = R02 * e0 + R12 * e1 + R22 * e2
-        M_, pM = self._RM, self._pM
-        f = (
-            M_[0] * g0 + M_[1] * g1 + M_[2] * g2 + pM[0] - r7[0],
-            M_[3] * g0 + M_[4] * g1 + M_[5] * g2 + pM[1] - r7[1],
-            M_[6] * g0 + M_[7] * g1 + M_[8] * g2 + pM[2] - r7[2],
         )
         return P, Q, R, f, RG
 
