@@ -58,25 +58,6 @@ def _mat(m, v):
     )
 
 
-def _wrapped(a: float) -> float:
-    """|a| wrapped into [0, pi]."""
-    a = abs(a) % _TWO_PI
-    return _TWO_PI - a if a > _PI else a
-
-
-def _nearer(a: float, b: float, s: float) -> float:
-    """Of the angles a and b, the one nearer s (by the wrapped difference)."""
-    return a if _wrapped(a - s) <= _wrapped(b - s) else b
-
-
-def _nearer2(pairs, s0: float, s1: float):
-    """Of two angle pairs, the one nearer (s0, s1) (sum of squared wrapped differences)."""
-    (a0, a1), (b0, b1) = pairs
-    da = _wrapped(a0 - s0) ** 2 + _wrapped(a1 - s1) ** 2
-    db = _wrapped(b0 - s0) ** 2 + _wrapped(b1 - s1) ** 2
-    return pairs[0] if da <= db else pairs[1]
-
-
 def _rot(w, c, s, v):
     """v rotated about the unit axis w by the angle of cosine c and sine s (Rodrigues)."""
     w0, w1, w2 = w
@@ -311,7 +292,9 @@ class ShoulderWristIK:
             cos4 = 1.0 if cos4 > 0.0 else -1.0
         a4 = _acos(cos4)
         phi = self._phi
-        q4 = _nearer((phi + a4 + _PI) % _TWO_PI - _PI, (phi - a4 + _PI) % _TWO_PI - _PI, seed[3])
+        # of phi +- a4 (a4 in [0, pi]) the root nearer the seed is on its side of phi
+        q4 = phi + a4 if (seed[3] - phi + _PI) % _TWO_PI >= _PI else phi - a4
+        q4 = (q4 + _PI) % _TWO_PI - _PI
         rot1, rot2, _, rot4, rot5, rot6, rot7 = self._rots
         e = rot7(c7, s7, f)
         xo = self._x_offset
