@@ -31,6 +31,8 @@ __all__ = ["NumericSolver", "distinct_branches"]
 _LWA = pin.LOCAL_WORLD_ALIGNED
 _LOCAL = pin.LOCAL
 _SUCCESS = eigenpy.ComputationInfo.Success
+_EYE6 = np.eye(6)
+_EYE6.setflags(write=False)
 
 
 def _spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -38,8 +40,9 @@ def _spd_solve(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     a third of numpy.linalg.solve's cost on 6 x 6 (the hot path of Newton); LU when the
     Cholesky fails."""
     llt = eigenpy.LLT(A)
+    x = llt.solve(b)
     if llt.info() == _SUCCESS:
-        return llt.solve(b).reshape(b.shape)
+        return x.reshape(b.shape)
     return np.linalg.solve(A, b)
 
 
@@ -132,18 +135,23 @@ class NumericSolver(IkSolver):
             tol2 = IK_TOLERANCE**2
             lam = 1e-8
             log6, jlog6 = pin.log6, pin.Jlog6
+            # one pass computes the placements and every joint's Jacobian: the frame
+            # Jacobian is then read off without a second forward kinematics
+            joint_jacobians, frame_jacobian = pin.computeJointJacobians, pin.getFrameJacobian
+            # ndarray.dot, not @: a third of the cost on these small matrices
+            eye = _EYE6
             for _ in range(max_iterations):
-                fk(model, data, q)
+                joint_jacobians(model, data, q)
                 iMd = place(model, data, fid).actInv(target)
                 err = log6(iMd).vector
-                e2 = float(err @ err)
+                e2 = float(err.dot(err))
                 if e2 < tol2:
                     return q
-                J = jlog6(iMd) @ jac(model, data, q, fid, _LOCAL).reshape(6, dof)
+                J = jlog6(iMd).dot(frame_jacobian(model, data, fid, _LOCAL).reshape(6, dof))
                 # Levenberg-Marquardt step on err(q + dq) ~ err - J dq
-                JJt = J @ J.T
-                JJt.flat[::7] += lam + 1e-3 * min(e2, 1.0)  # the diagonal
-                dq = J.T @ _spd_solve(JJt, err)
+                JJt = J.dot(J.T)
+                JJt += eye * (lam + 1e-3 * min(e2, 1.0))  # the diagonal
+                dq = J.T.dot(_spd_solve(JJt, err))
                 step = max(map(abs, dq.tolist()))
                 if step > 0.5:  # a full Newton step far from the solution overshoots
                     dq *= 0.5 / step
@@ -155,13 +163,13 @@ class NumericSolver(IkSolver):
         for _ in range(max_iterations):
             fk(model, data, q)
             err = p_target - place(model, data, fid).translation
-            if float(err @ err) < IK_TOLERANCE**2:
+            if float(err.dot(err)) < IK_TOLERANCE**2:
                 return q
             J = jac(model, data, q, fid, _LWA).reshape(6, dof)[rows]
             e = err[rows]
-            JJt = J @ J.T
-            JJt.flat[::diagonal] += 1e-8 + 1e-3 * min(float(e @ e), 1.0)
-            dq = J.T @ _spd_solve(JJt, e)
+            JJt = J.dot(J.T)
+            JJt.flat[::diagonal] += 1e-8 + 1e-3 * min(float(e.dot(e)), 1.0)
+            dq = J.T.dot(_spd_solve(JJt, e))
             step = max(map(abs, dq.tolist()))
             if step > 0.5:
                 dq *= 0.5 / step
