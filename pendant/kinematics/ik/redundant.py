@@ -543,7 +543,7 @@ def _verify(model, data, frame_id, ik: ShoulderWristIK) -> bool:
     return True
 
 
-_VAN_DER_CORPUT = tuple((2 * i + 1) / 2**k for k in range(1, 7) for i in range(2 ** (k - 1)))
+_HALVING = tuple((2 * i + 1) / 2**k for k in range(1, 7) for i in range(2 ** (k - 1)))
 """1/2, 1/4, 3/4, 1/8, 3/8, ..., 63/64: each level halves the gaps the levels before left."""
 
 
@@ -720,9 +720,9 @@ class RedundantSolver(IkSolver):
 
     def _spread(self, pose: tuple, q7: float, seed: list[float]) -> list[float] | None:
         """A branch within the limits at some joint-7 value (`q7` first when it can have
-        one), or None: the values of :meth:`_q7_intervals` in van der Corput order (the
-        middle of each interval, then its quarters, eighths, ... down to 1/64), which finds
-        one in fewer tries than walking from the seed's value (the seed is far: any
+        one), or None: the values of :meth:`_q7_intervals` in halving order (the middle of
+        each interval, then its quarters, eighths, ... down to 1/64), which finds one in
+        fewer tries than walking from the seed's value (median one; the seed is far: any
         solution is as near)."""
         intervals = self._q7_intervals(pose)
         if not intervals:
@@ -732,7 +732,7 @@ class RedundantSolver(IkSolver):
             if q is not None:
                 return q
         intervals.sort(key=lambda iv: iv[0] - iv[1])  # the longest first
-        for f in _VAN_DER_CORPUT:
+        for f in _HALVING:
             for lo, hi in intervals:
                 q = self._nearest(pose, lo + f * (hi - lo), seed)
                 if q is not None:
