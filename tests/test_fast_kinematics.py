@@ -249,7 +249,10 @@ def test_numeric_newton_reaches_pinocchios_pose(name):
     assert solved >= 36
 
 
-CLOSED_FORM_SHIPPED = [n for n in ROBOTS if Robot.load(n).closed_form_family is not None]
+#: the six-axis closed forms (the Panda's seven-axis one, tests/test_redundant_ik.py, is not searched)
+CLOSED_FORM_SHIPPED = [
+    n for n in ROBOTS if Robot.load(n).closed_form_family in ("ur", "spherical-wrist")
+]
 
 
 def test_every_closed_form_robot_is_searched():
