@@ -62,7 +62,6 @@ from .contact_motion import (
 )
 from .resolve import (
     resolve_position,
-    resolve_target,
     stated_configuration,
     target_position,
     unreachable_in,
@@ -444,7 +443,12 @@ def plan_program(
         return ProgramPlan(
             program, robot, (), tuple(_sorted(findings)), q0, complete=False, cell=cell
         )
-    budget = _Budget(limits or PlanningLimits(), collision=collision_model, cell=cell)
+    budget = _Budget(
+        limits or PlanningLimits(),
+        collision=collision_model,
+        cell=cell,
+        samples=keep_samples or collision_model is not None,
+    )
     segments: list[Segment] = []
     contacts: list[ContactStop | Pressing] = []
     try:
@@ -637,7 +641,7 @@ def _point_error(
 ) -> Finding | None:
     pos = point.position
     try:
-        kind, value = resolve_position(robot, program, pos, q)
+        kind, value = _resolved(robot, program, pos, q, budget)
         config = stated_configuration(robot, pos) if kind == "X" else None
     except ResolveError as exc:
         f = exc.finding
@@ -712,6 +716,15 @@ class _Budget:
     COMPLIANT statement's, with its :class:`Pressing` in `contact`: not a collision in it)."""
     after_contact: tuple[str, str] | None = None
     """(probe, object) the statement before ended touching (the next starts close to it)."""
+    samples: bool = True
+    """Whether the statements' samples are used once planned (kept in the plan, or swept
+    through the cell); False: only their summaries are (a WAIT is then planned as one)."""
+    resolved: dict = field(default_factory=dict)
+    """Written positions in SI that do not depend on where the arm is (J, and X but the
+    three-value X of an arm without orientation), by the position's id: a program names its
+    points again and again."""
+    poses: dict = field(default_factory=dict)
+    """T_base_tcp of taught joint values, by their bytes (a LIN or CIRC to a J point)."""
 
     def recall(self, key):
         return self.memo.get(key)
@@ -777,6 +790,27 @@ class _Budget:
             )
 
 
+def _resolved(robot: Robot, program: Program, pos, q: np.ndarray, budget: _Budget):
+    """:func:`~.resolve.resolve_position` of `pos` near `q`, once per plan for a position
+    whose value does not depend on `q` (a copy each time: the caller may keep it)."""
+    known = budget.resolved.get(id(pos))
+    if known is not None:
+        return known[0], known[1].copy()
+    kind, value = resolve_position(robot, program, pos, q)
+    if kind == "J" or robot.full_pose or len(pos.values) != 3:
+        budget.resolved[id(pos)] = (kind, value.copy())
+    return kind, value
+
+
+def _pose_of(robot: Robot, q: np.ndarray, budget: _Budget) -> np.ndarray:
+    """``robot.fk(q)``, once per plan for the same joint values (a copy each time)."""
+    key = q.tobytes()
+    T = budget.poses.get(key)
+    if T is None:
+        T = budget.poses[key] = robot.fk(q)
+    return T.copy()
+
+
 def _plan_limit(st: Statement, message: str) -> Finding:
     return Finding("plan-limit", "error", message, line=st.line, col=st.col, time=0.0)
 
@@ -794,12 +828,15 @@ def _kind(st: Statement) -> str:
 def _plan_wait(
     robot: Robot, program: Program, st: Wait, q, opt, budget
 ) -> tuple[Stored, np.ndarray]:
+    if not budget.samples:  # what the summary of its two samples would be
+        duration = st.seconds if st.seconds > 0 else 0.0
+        return MotionSummary(duration, q.copy(), (), ("WAIT",)), q
     return _still(robot, q, st.seconds).with_line(st.line), q
 
 
 def _plan_ptp(robot: Robot, program: Program, st: Motion, q, opt, budget):
     line, col = st.line, st.col
-    kind, value = resolve_target(robot, program, st.targets[0], q, line)
+    kind, value = _resolved(robot, program, target_position(program, st.targets[0]), q, budget)
     if kind == "X":
         pos = target_position(program, st.targets[0])
         config = stated_configuration(robot, pos)
@@ -864,7 +901,9 @@ _NOT_IN_CONFIGURATION = object()
 def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     """LIN and CIRC: the TCP on a path through targets given as poses or taught joints."""
     line, col = st.line, st.col
-    targets = [resolve_target(robot, program, t, q, line) for t in st.targets]
+    targets = [
+        _resolved(robot, program, target_position(program, t), q, budget) for t in st.targets
+    ]
     end_pos = target_position(program, st.targets[-1])
     config = stated_configuration(robot, end_pos) if targets[-1][0] == "X" else None
     for written, (kind, value) in zip(st.targets, targets, strict=True):
@@ -883,7 +922,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
                         col=written.col,
                     )
                 ) from None
-    poses = [robot.fk(v) if k == "J" else v for k, v in targets]
+    poses = [_pose_of(robot, v, budget) if k == "J" else v for k, v in targets]
     angle = st.params["angle"].value if "angle" in st.params else None
     v, a = st.param("v"), st.param("a")
     key = (st.kind, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
