@@ -443,12 +443,7 @@ def plan_program(
         return ProgramPlan(
             program, robot, (), tuple(_sorted(findings)), q0, complete=False, cell=cell
         )
-    budget = _Budget(
-        limits or PlanningLimits(),
-        collision=collision_model,
-        cell=cell,
-        samples=keep_samples or collision_model is not None,
-    )
+    budget = _Budget(limits or PlanningLimits(), collision=collision_model, cell=cell)
     segments: list[Segment] = []
     contacts: list[ContactStop | Pressing] = []
     try:
@@ -476,6 +471,8 @@ def plan_program(
                 # reported once, at the point's POINT line; the motion cannot run
                 raise ResolveError(bad)
             planner = _plan_contact if _in_contact(st) else STATEMENT_PLANNERS[_kind(st)]
+            # samples are kept, swept through the cell or blended; else only the summary is
+            budget.samples = keep_samples or collision_model is not None or fly.blended(index)
             seg, q = planner(robot, program, st, q, opt, budget)
             budget.check_time(st, seg.duration)
         except ResolveError as exc:
@@ -704,7 +701,8 @@ class _Budget:
     memo: dict = field(default_factory=dict)
     """Motions and IK solutions already planned in this plan, by everything they depend on:
     a program repeats its moves (a cycle written out, PTP a / PTP b), and the same inputs
-    give the same motion. Hits cost no budget: they do no work."""
+    give the same motion. Hits cost no budget: they do no work. Each entry is (value, its
+    samples); the least recently used go first when the memo is full."""
     memo_samples: int = 0
     collision: CollisionModel | None = None
     """The robot in the program's cell, or None without one."""
@@ -717,8 +715,9 @@ class _Budget:
     after_contact: tuple[str, str] | None = None
     """(probe, object) the statement before ended touching (the next starts close to it)."""
     samples: bool = True
-    """Whether the statements' samples are used once planned (kept in the plan, or swept
-    through the cell); False: only their summaries are (a WAIT is then planned as one)."""
+    """Whether the samples of the statement being planned are used once it is planned (kept
+    in the plan, swept through the cell, blended); False: only its summary is (a WAIT and a
+    LIN or CIRC are then planned as one, and a LIN or CIRC remembered as one)."""
     resolved: dict = field(default_factory=dict)
     """Written positions in SI that do not depend on where the arm is (J, and X but the
     three-value X of an arm without orientation), by the position's id: a program names its
@@ -727,15 +726,20 @@ class _Budget:
     """T_base_tcp of taught joint values, by their bytes (a LIN or CIRC to a J point)."""
 
     def recall(self, key):
-        return self.memo.get(key)
+        entry = self.memo.pop(key, None)
+        if entry is None:
+            return None
+        self.memo[key] = entry  # the most recently used last
+        return entry[0]
 
     def remember(self, key, value, samples: int = 0):
-        if len(self.memo) >= _MEMO_ENTRIES or self.memo_samples + samples > _MEMO_SAMPLES:
-            self.memo.clear()
-            self.memo_samples = 0
-        if samples <= _MEMO_SAMPLES:
-            self.memo[key] = value
-            self.memo_samples += samples
+        if samples > _MEMO_SAMPLES:
+            return value
+        memo = self.memo
+        while memo and (len(memo) >= _MEMO_ENTRIES or self.memo_samples + samples > _MEMO_SAMPLES):
+            self.memo_samples -= memo.pop(next(iter(memo)))[1]
+        memo[key] = (value, samples)
+        self.memo_samples += samples
         return value
 
     def check_time(self, st: Statement, duration: float) -> None:
@@ -925,9 +929,12 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     poses = [_pose_of(robot, v, budget) if k == "J" else v for k, v in targets]
     angle = st.params["angle"].value if "angle" in st.params else None
     v, a = st.param("v"), st.param("a")
-    key = (st.kind, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
-    traj = budget.recall(key)
-    if traj is None:
+    samples = budget.samples
+    key = (st.kind, samples, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
+    known = budget.recall(key)
+    if known is not None:
+        traj, n = known
+    else:
         try:
             if st.kind == "LIN":
                 motion = lin_motion(robot, q, poses[0], speed=v, acceleration=a, options=opt)
@@ -950,21 +957,24 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
         budget.check_time(st, motion.duration)
         budget.use_ik(st, motion.sample_count, st.kind)
         traj = motion.trajectory()
-        budget.remember(key, traj, len(traj))
+        n = len(traj)
+        if not samples:
+            traj = traj.summary()  # all that is used of it (its end: q_end, the same values)
+        budget.remember(key, (traj, n), n if samples else 0)
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
-    q_next = traj.q[-1] if len(traj) else q
+    q_next = _last(traj) if n else q
     if traj.ok and end_kind == "J" and st.params.get("angle") is None:
         changed = _taught_joints_mismatch(robot, st, q_next, end_value, traj.duration)
         if changed is not None:
-            traj = traj.with_findings((changed,))
+            traj = replace(traj, findings=(*traj.findings, changed))
     cut_short = any(f.code in ("unreachable", "joint-limit") for f in traj.errors)
-    if config is not None and len(traj) and not cut_short:
+    if config is not None and n and not cut_short:
         col = end_pos.configuration_col if st.targets[-1].position else st.targets[-1].col
         mismatch = _configuration_mismatch(robot, st, q_next, config, traj.duration, col)
         if mismatch is not None:
-            traj = traj.with_findings((mismatch,))
-    if cut_short or not len(traj):
+            traj = replace(traj, findings=(*traj.findings, mismatch))
+    if cut_short or not n:
         # the path stops before its end: carry on from where it was meant to end (a path
         # that is complete but too fast or near a singularity does end there)
         if end_kind == "J":
@@ -975,7 +985,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
             except PendantError:
                 solved = None
             if solved is None or isinstance(solved, PendantError):
-                solved = traj.q[-1] if len(traj) else q
+                solved = _last(traj) if n else q
             q_next = solved
     return traj, q_next
 
@@ -1269,11 +1279,18 @@ def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     return replace(rest, findings=(finding,), kinds=(_kind(st),))
 
 
-def _at(traj: Trajectory | PtpTrajectory, line: int, col: int):
+def _last(motion: Trajectory | MotionSummary) -> np.ndarray:
+    """(n,) the joint values a LIN or CIRC with samples ends at (its last sample's)."""
+    return motion.q[-1] if isinstance(motion, Trajectory) else motion.q_end
+
+
+def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):
     """`traj` attributed to `line`, its findings without a column placed at `col`."""
     findings = tuple(f.at(line=line, col=col if f.col is None else None) for f in traj.findings)
     if isinstance(traj, PtpTrajectory):
         return replace(traj, line=line, findings=findings)
+    if isinstance(traj, MotionSummary):
+        return replace(traj, findings=findings)
     return replace(traj, line=np.full(len(traj.t), line, dtype=int), findings=findings)
 
 

@@ -4,7 +4,6 @@ It imports only :mod:`pendant.findings` and :mod:`pendant.units` (the factors to
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 from ..findings import Finding
@@ -57,20 +56,22 @@ QUANTITY_NAMES: dict[Quantity, str] = {
 
 _TOKEN = re.compile(
     r"""
-    (?P<ws>[ \t\ufeff]+)
-  | (?P<comment>\#.*)
-  | (?P<number>[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)(?P<unit>[A-Za-z%/^0-9]*)
-  | (?P<word>[A-Za-z_][A-Za-z0-9_.\-+]*|[./~][^\s#()=,]*)
-  | (?P<punct>[()=,])
-  | (?P<bad>.)
+    [ \t\ufeff]*                 # blanks before a token are part of its match
+    (?:
+      (?P<comment>\#.*)
+    | (?P<number>[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?)(?P<unit>[A-Za-z%/^0-9]*)
+    | (?P<word>[A-Za-z_][A-Za-z0-9_.\-+]*|[./~][^\s#()=,]*)
+    | (?P<punct>[()=,])
+    | (?P<bad>.)
+    | $                           # blanks at the end of the line
+    )
     """,
     re.VERBOSE,
 )
 
 
-@dataclass(frozen=True)
-class Token:
-    """One token of a line."""
+class Token(NamedTuple):
+    """One token of a line (a named tuple: a program has thousands, made in its parse)."""
 
     kind: TokenKind
     """'number', 'word' (a name, keyword or path) or 'punct' (one of ``( ) = ,``)."""
@@ -96,19 +97,14 @@ def tokenize(code: str, line: int) -> tuple[list[Token], Finding | None]:
     """
     out = []
     for m in _TOKEN.finditer(code):
-        col = m.start() + 1
-        kind = m.lastgroup
-        if kind == "ws":
-            continue
-        if kind == "comment":
+        kind = m.lastgroup  # a number's is its unit's (which may be empty)
+        if kind == "unit":
+            out.append(Token("number", m["number"], m.start("number") + 1, m["unit"]))
+        elif kind == "word" or kind == "punct":
+            out.append(Token(kind, m[kind], m.start(kind) + 1))
+        elif kind == "bad":
+            message = f"unexpected character {m['bad']!r}"
+            return [], Finding("syntax", "error", message, line=line, col=m.start(kind) + 1)
+        else:  # a comment, or the end of the line
             break
-        if m.group("number") is not None:
-            out.append(Token("number", m.group("number"), col, m.group("unit")))
-        elif kind == "word":
-            out.append(Token("word", m.group("word"), col))
-        elif kind == "punct":
-            out.append(Token("punct", m.group("punct"), col))
-        else:
-            message = f"unexpected character {m.group('bad')!r}"
-            return [], Finding("syntax", "error", message, line=line, col=col)
     return out, None

@@ -76,9 +76,9 @@ class Cursor:
 
     def next(self) -> Token | None:
         """Take the next token, or None at the end of the line."""
-        t = self.peek()
-        self.i += 1
-        return t
+        i = self.i
+        self.i = i + 1
+        return self.tokens[i] if i < len(self.tokens) else None
 
     def col(self) -> int:
         """The column of the next token, or the end of the line."""
