@@ -130,15 +130,16 @@ def median_wall(cmd, repeat) -> float:
 
 
 def in_process(path: Path, robot, repeat: int, *, fresh: bool = False) -> float:
-    """Median time [s] of what a check does after start-up: read, parse, plan, report.
-    `fresh`: each time with the collision models forgotten, as in a new process (the cell's
-    model built again, the robot's meshes loaded again)."""
+    """Median time [s] of what a check does after start-up: read, parse, plan (as ``pendant
+    check`` plans: each motion's samples dropped once checked), report. `fresh`: each time
+    with the collision models forgotten, as in a new process (the cell's model built again,
+    the robot's meshes loaded again)."""
     times = []
     for _ in range(repeat):
         if fresh:
             CollisionModel.cache_clear()
         t0 = time.perf_counter()
-        plan = plan_program(load_program(path), robot)
+        plan = plan_program(load_program(path), robot, keep_samples=False)
         format_text([ProgramReport(str(path), "ur5", plan.findings, plan.cycle_time)])
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
