@@ -232,6 +232,30 @@ def test_repeated_motions_are_planned_once(ur5):
     assert plan.cycle_time == pytest.approx(sum(s.duration for s in plan.segments))
 
 
+def test_a_check_remembers_every_motion_it_repeats(ur5, monkeypatch):
+    """Planned without samples (``pendant check``), a LIN or CIRC is remembered as its summary
+    (no samples held): twelve different slow LINs (27 000 samples, more than a plan keeps
+    samples of) are each planned once however often the program repeats them; with samples
+    kept, the memo holds at most its bound of samples, the least recently used going first."""
+    from pendant.execution import planner
+
+    made = []
+
+    def counted(*args, **kwargs):
+        made.append(kwargs["speed"])
+        return lin_motion(*args, **kwargs)
+
+    monkeypatch.setattr(planner, "lin_motion", counted)
+    cycle = "PTP c1\n" + "".join(f"LIN c2 v={v}mm/s\nLIN c1 v={v}mm/s\n" for v in range(20, 26))
+    prog = parse_program(CORNERS + cycle * 3)
+    slim = plan_program(prog, ur5, keep_samples=False)
+    assert slim.ok and len(made) == 12
+    made.clear()
+    full = plan_program(prog, ur5)
+    assert 12 < len(made) <= 36  # the cycle does not fit in the memo's samples
+    assert slim.findings == full.findings and slim.cycle_time == full.cycle_time
+
+
 def test_planning_without_samples_finds_the_same(ur5):
     """What ``pendant check`` keeps (summaries) says what the full plan says, for every
     example and broken program."""

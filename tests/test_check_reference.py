@@ -13,8 +13,8 @@ After a deliberate change of what ``pendant check`` reports, write the reference
 
     PENDANT_WRITE_REFERENCE=1 python -m pytest tests/test_check_reference.py
 
-A plan made without samples (what ``pendant check`` makes) and one with them (what the web
-pendant and ``pendant run`` make) must find the same findings and cycle time as well.
+(``tests/test_bounds.py`` checks that a plan made without samples, as ``pendant check`` makes
+it, finds what one with them finds.)
 """
 
 from __future__ import annotations
@@ -26,9 +26,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
-from pendant.check import open_program
-from pendant.execution import plan_program
 
 ROOT = Path(__file__).resolve().parent.parent
 SNAPSHOTS = ROOT / "tests" / "snapshots" / "check"
@@ -97,27 +94,3 @@ def test_the_reference_covers_findings_and_clean_programs(reference):
     bench = [p for p in programs if p["path"].startswith("tests/snapshots/check/")]
     assert len(bench) == 3 and all(p["ok"] for p in bench)
     assert sum(len(p["findings"]) for p in bench) == 3  # bench20's unused points
-
-
-@pytest.mark.parametrize(
-    "path",
-    [
-        *sorted((ROOT / "programs").glob("*.pnd")),
-        SNAPSHOTS / "bench20.pnd",
-        *(
-            ROOT / "tests" / "broken" / name
-            for name in ("singularity.pnd", "configuration_change.pnd", "joint_velocity.pnd")
-        ),
-    ],
-    ids=lambda p: p.name,
-)
-def test_a_plan_without_samples_finds_what_one_with_them_does(path):
-    program, robot, unusable = open_program(path)
-    assert unusable is None, unusable
-    kept = plan_program(program, robot)
-    checked = plan_program(program, robot, keep_samples=False)
-    assert checked.findings == kept.findings
-    assert checked.cycle_time == kept.cycle_time
-    assert [s.duration for s in checked.segments] == [s.duration for s in kept.segments]
-    for a, b in zip(checked.segments, kept.segments, strict=True):
-        assert (a.q_end == b.q_end).all(), a.line
