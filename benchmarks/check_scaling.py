@@ -6,10 +6,12 @@ and with the number of programs and of cores.
 
 1. The curve: generated clean UR5 programs (the mix of ``benchmarks/check_speed.py``: PTP,
    LIN, CIRC, WAIT) of each size, checked in-process after start-up (read, parse, plan with
-   every check, report; the robot loaded once): instructions, total ms, ms per instruction,
-   and the Python heap's peak (tracemalloc) and the peak resident memory of a fresh
-   ``pendant check`` process on it. Bar: the time per instruction flat from 10 to 10 000
-   (the largest within 1.5x of the 100-instruction one); memory in proportion to the text.
+   every check, report; the robot loaded once): instructions, total ms, ms per instruction
+   (and CPU ms per instruction, which a busy machine changes less), and the Python heap's
+   peak (tracemalloc) and the peak resident memory of a fresh ``pendant check`` process on
+   it. Bar: the time per instruction flat from 10 to 10 000 (the largest within 1.5x of the
+   100-instruction one); memory in proportion to the text. (The programs move among ten
+   points, so a longer one repeats more of its motions, which a plan plans once.)
 2. Memory against cycle time: the 300-instruction program, and the same with every speed
    divided by ten (the same text, about ten times the cycle time): the heap's peak and the
    process's peak resident memory. Bar: the slow one within 1.25x of the fast one.
@@ -94,14 +96,17 @@ def slowed(text: str, factor: int = 10) -> str:
     return re.sub(r"v=([\d.]+)%", ptp, re.sub(r"v=([\d.]+)mm/s", lin, text))
 
 
-def timed_check(path: Path, repeat: int) -> tuple[float, object]:
-    """Median seconds of an in-process check of `path`, and the last report."""
-    times, report = [], None
+def timed_check(path: Path, repeat: int) -> tuple[float, object, float]:
+    """Median seconds of an in-process check of `path`, the last report, and the median
+    CPU seconds of this process per check (what the load of a shared machine barely
+    changes)."""
+    times, cpu, report = [], [], None
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         report = check_program(path)
         times.append(time.perf_counter() - t0)
-    return statistics.median(times), report
+        cpu.append(time.process_time() - c0)
+    return statistics.median(times), report, statistics.median(cpu)
 
 
 def heap_peak(path: Path) -> int:
@@ -131,10 +136,17 @@ def rss_peak(path: Path) -> int:
 
 def curve(tmp: Path, sizes: list[int]) -> bool:
     print("1. the time per instruction, in-process after start-up (medians)")
-    row = "{:>13} {:>10} {:>10} {:>9} {:>12} {:>12} {:>9}"
+    row = "{:>13} {:>10} {:>10} {:>9} {:>9} {:>12} {:>12} {:>9}"
     print(
         row.format(
-            "instructions", "bytes", "total ms", "ms/instr", "heap peak", "RSS peak", "cycle"
+            "instructions",
+            "bytes",
+            "total ms",
+            "ms/instr",
+            "CPU ms/i",
+            "heap peak",
+            "RSS peak",
+            "cycle",
         )
     )
     per = {}
@@ -144,7 +156,7 @@ def curve(tmp: Path, sizes: list[int]) -> bool:
         path.write_text(make_program(4, n))
         check_program(path)  # warm: caches, first-call costs
         repeat = 7 if n <= 100 else 3 if n <= 1000 else 1
-        seconds, report = timed_check(path, repeat)
+        seconds, report, cpu = timed_check(path, repeat)
         assert report.ok, [f for f in report.findings if f.severity == "error"][:3]
         per[n] = seconds / n
         heaps[n] = heap_peak(path)
@@ -154,6 +166,7 @@ def curve(tmp: Path, sizes: list[int]) -> bool:
                 path.stat().st_size,
                 f"{seconds * 1e3:.1f}",
                 f"{per[n] * 1e3:.3f}",
+                f"{cpu / n * 1e3:.3f}",
                 f"{heaps[n] / 2**20:.2f} MiB",
                 f"{rss_peak(path) / 1024:.0f} MiB",
                 f"{report.cycle_time_s:.0f} s",
@@ -179,7 +192,7 @@ def memory_vs_cycle_time(tmp: Path, n: int = 300) -> bool:
     print(row.format("program", "cycle", "heap peak", "RSS peak", "check ms"))
     peaks = {}
     for name, path in (("as generated", fast), ("every speed / 10", slow)):
-        seconds, report = timed_check(path, 1)
+        seconds, report, _ = timed_check(path, 1)
         assert report.ok, [f for f in report.findings if f.severity == "error"][:3]
         peaks[name] = (heap_peak(path), rss_peak(path))
         print(
