@@ -716,8 +716,9 @@ class _Budget:
     """(probe, object) the statement before ended touching (the next starts close to it)."""
     samples: bool = True
     """Whether the samples of the statement being planned are used once it is planned (kept
-    in the plan, swept through the cell, blended); False: only its summary is (a WAIT and a
-    LIN or CIRC are then planned as one, and a LIN or CIRC remembered as one)."""
+    in the plan, swept through the cell, blended); False: only its summary is (a WAIT is then
+    made as its summary, without samples, and a LIN or CIRC is kept and remembered as its
+    summary once checked)."""
     resolved: dict = field(default_factory=dict)
     """Written positions in SI that do not depend on where the arm is (J, and X but the
     three-value X of an arm without orientation), by the position's id: a program names its
@@ -1280,7 +1281,7 @@ def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
 
 
 def _last(motion: Trajectory | MotionSummary) -> np.ndarray:
-    """(n,) the joint values a LIN or CIRC with samples ends at (its last sample's)."""
+    """(n,) the joint values a LIN or CIRC ends at: its last sample's (a summary keeps them)."""
     return motion.q[-1] if isinstance(motion, Trajectory) else motion.q_end
 
 
