@@ -12,7 +12,14 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["check_q", "check_transform", "check_transform_floats", "check_twist", "TWIST_ROWS"]
+__all__ = [
+    "check_q",
+    "check_q_floats",
+    "check_transform",
+    "check_transform_floats",
+    "check_twist",
+    "TWIST_ROWS",
+]
 
 TWIST_ROWS = ("vx", "vy", "vz", "wx", "wy", "wz")
 """Names of the six rows of a twist and of a Jacobian [m/s, rad/s]."""
@@ -43,6 +50,29 @@ def check_q(q, dof: int, joint_names: Sequence[str], argument: str = "q") -> np.
     if not math.isfinite(float(a.dot(a))):
         raise InvalidInputError(f"values must be finite, got {a.tolist()}", argument=argument)
     return a
+
+
+_F64 = np.dtype(np.float64)
+_hypot = math.hypot
+
+
+def check_q_floats(
+    q, dof: int, joint_names: Sequence[str], argument: str = "q"
+) -> tuple[np.ndarray, list[float]]:
+    """:func:`check_q`, also giving the values as a list of floats (what the fast paths
+    compute with).
+
+    Raises:
+        InvalidInputError: as :func:`check_q`.
+    """
+    if type(q) is np.ndarray and q.dtype is _F64 and q.shape == (dof,):
+        floats = q.tolist()
+        # |q| < 1e150 (hypot neither overflows nor passes NaN) means q.q is finite, which is
+        # check_q's condition; anything else is decided by check_q itself
+        if _hypot(*floats) < 1e150:
+            return q, floats
+    a = check_q(q, dof, joint_names, argument)
+    return a, a.tolist()
 
 
 def check_transform(T, argument: str) -> np.ndarray:

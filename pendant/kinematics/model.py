@@ -22,7 +22,13 @@ import pinocchio as pin
 from ..errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
 from .catalog import RobotSpec
 from .chain import Chain, frame_id
-from .checks import check_q, check_transform, check_transform_floats, check_twist
+from .checks import (
+    check_q,
+    check_q_floats,
+    check_transform,
+    check_transform_floats,
+    check_twist,
+)
 from .differential import damped_solve, rate_limited
 from .ik import IkPathResult, IkSolver, make_solver
 from .ik.base import distance_from_base
@@ -563,9 +569,13 @@ class Robot:
         """
         T, floats = check_transform_floats(T_target, "T_target")
         joints = self._joints
-        seed = joints.home if seed is None else check_q(seed, joints.dof, joints.names, "seed")
+        if seed is None:
+            seed = joints.home
+            seed_floats = seed.tolist()
+        else:
+            seed, seed_floats = check_q_floats(seed, joints.dof, joints.names, "seed")
         q = self._solver.solve_floats(
-            T, floats, seed, restarts=restarts, max_iterations=max_iterations
+            T, floats, seed, seed_floats, restarts=restarts, max_iterations=max_iterations
         )
         if q is None:
             raise self._unreachable(T, seed)

@@ -61,8 +61,10 @@ class ClosedFormSolver(IkSolver):
     def solve(self, T, seed, *, restarts: int = 0, max_iterations: int = 0):
         return self.solve_floats(T, T.ravel().tolist(), seed)
 
-    def solve_floats(self, T, floats, seed, *, restarts: int = 0, max_iterations: int = 0):
-        q = self.closed_form.nearest(floats, seed.tolist(), self._limits)
+    def solve_floats(
+        self, T, floats, seed, seed_floats=None, *, restarts: int = 0, max_iterations: int = 0
+    ):
+        q = self._nearest(floats, seed.tolist() if seed_floats is None else seed_floats)
         if q is None:
             return None
         q = np.array(q)
@@ -76,6 +78,14 @@ class ClosedFormSolver(IkSolver):
         if self.numeric.residual(q, T) is not None:
             return q
         return self._newton_from(q, T, seed)
+
+    def _nearest(self, floats: list[float], seed: list[float]) -> list[float] | None:
+        """ClosedFormIK.nearest within the limits, by the code generated for this arm and
+        these limits (ClosedFormIK.compile_nearest), compiled on the first call (2 to 3 ms
+        that a program without single-pose IK does not spend): it replaces this method."""
+        nearest = self.closed_form.compile_nearest(self._limits)
+        self._nearest = nearest
+        return nearest(floats, seed)
 
     def solutions(self, T, *, seeds: int = 0) -> list[np.ndarray]:
         found = []

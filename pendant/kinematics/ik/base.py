@@ -98,12 +98,13 @@ class IkSolver(ABC):
         T: np.ndarray,
         floats: list[float],
         seed: np.ndarray,
+        seed_floats: list[float] | None = None,
         *,
         restarts: int,
         max_iterations: int,
     ) -> np.ndarray | None:
-        """:meth:`solve` given also the 16 entries of `T` row by row as floats (which the
-        caller's check of `T` made: a closed form computes with them)."""
+        """:meth:`solve` given also the 16 entries of `T` row by row as floats and the seed
+        as floats (which the caller's checks made: a closed form computes with them)."""
         return self.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
 
     @abstractmethod

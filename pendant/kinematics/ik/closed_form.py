@@ -81,6 +81,7 @@ answer by forward kinematics (:class:`~pendant.kinematics.ik.analytic.ClosedForm
 from __future__ import annotations
 
 import math
+import string
 import sys
 from math import acos, atan2, cos, sin, sqrt
 
@@ -280,6 +281,79 @@ class ClosedFormIK:
         if best is None:
             return None
         return [min(max(v, lim[5]), lim[6]) for v, lim in zip(best, limits, strict=True)]
+
+    def compile_nearest(self, limits: tuple):
+        """:meth:`nearest` for these limits as a function generated for this arm:
+        ``f(flat, seed) -> list[float] | None`` on the 16 entries of the pose row by row and
+        6 seed floats [rad], the same floats as :meth:`nearest` gives, bit for bit.
+
+        The search's text with every constant of the arm and of the limits a literal, the
+        fits of the joints inline and the innermost choice unrolled (the way IKFast writes
+        an arm's IK as code), compiled once: about 2 us less a call than :meth:`nearest`.
+        :attr:`nearest_source` keeps the last source made (for reading and tests).
+        """
+        source = self._nearest_source(limits)
+        namespace = {
+            "sqrt": sqrt,
+            "atan2": atan2,
+            "cos": cos,
+            "sin": sin,
+            "hypot": math.hypot,
+            "_INF": _INF,
+            "_NAN": _NAN,
+            "_BIG": _BIG,
+            "_fit_outside": _fit_outside,
+            "_ur_singular_wrists": _ur_singular_wrists,
+            "_ROT": self._rot,
+            "_np_array": np.array,
+        }
+        for j, lim in enumerate(limits, start=1):
+            namespace[f"_L{j}"] = tuple(float(x) for x in lim)
+        exec(compile(source, f"<closed-form nearest: {self.family}>", "exec"), namespace)
+        self.nearest_source = source
+        return namespace["nearest"]
+
+    def _nearest_source(self, limits: tuple) -> str:
+        """The Python source of :meth:`compile_nearest`'s function."""
+        if len(limits) != 6:
+            raise ValueError(f"expected the limits of 6 joints, got {len(limits)}")
+        s = self._s
+        names = "PB0 PB1 PB2 K00 K01 K02 K10 K11 K12 K20 K21 K22 T0 T1 T2 KK".split()
+        names += "P2X P2Z V0X V0Z M1 M2 PHI0 CC INV".split()
+        if self.family == "ur":
+            names += ["DLX", "DLZ"]
+        values = {n: _literal(v) for n, v in zip(names, s, strict=True)}
+        values |= {
+            "FAR": _literal(self._far),
+            "FAR2": _literal(self._far2),
+            "CR_ON_AXIS": "0.0" if s[15] == 0.0 else "2.0",
+            "ONE_UP": _literal(_ONE_UP),
+            "RHO_SINGULAR": _literal(_RHO_SINGULAR),
+            "PI": _literal(_PI),
+            "BOUND_SLACK": _literal(_BOUND_SLACK),
+            "ROTATE": ""
+            if self._rot is None
+            else (
+                "    if hypot(flat[3], flat[7], flat[11]) > $FAR:\n"
+                "        return None\n"
+                "    flat = (_ROT @ _np_array(flat).reshape(4, 4)).ravel().tolist()"
+            ),
+        }
+        if self.family == "ur":
+            rest = _UR_REST
+            inner = {
+                "a": _UR_ELBOW.format(X="", PM="+", MP="-", EL=0),
+                "b": _UR_ELBOW.format(X="b", PM="-", MP="+", EL=2),
+            }
+        else:
+            rest = _SPHERICAL_REST
+            inner = {
+                "a": _SPHERICAL_WRIST.format(X="", A4="a", A6="c", WR=0),
+                "b": _SPHERICAL_WRIST.format(X="b", A4="a + $PI", A6="c + $PI", WR=1),
+            }
+        text = _expand(_COMMON + rest, limits, inner)
+        text = string.Template(text).substitute(values)
+        return string.Template(text).substitute(values)  # $FAR within $ROTATE
 
     def solutions_batch(self, T_base_tcp: np.ndarray) -> np.ndarray:
         """All IK branches of N TCP poses, vectorised (no Python loop over N).
@@ -1040,6 +1114,301 @@ def _ur_singular_wrists(dx0, dz0, b, x00, x02, a20, a22, dlx, dlz, cc):
         sa = sin(a)
         out.append((a, bb, atan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22), ca, sa))
     return out
+
+
+# ------------------------------------------------------------------------------------------
+# The search as generated straight-line code
+# ------------------------------------------------------------------------------------------
+#
+# ClosedFormIK.compile_nearest writes the search of one arm with given limits as Python source,
+# the way IKFast writes C++: every constant of the arm and of the limits a literal, every fit
+# of a joint inline (no calls, no tuples), the innermost branch choice unrolled. The source is
+# the search's own text with the constants substituted (the same operations in the same order
+# on the same values): the answers are the same floats as nearest's, bit for bit.
+
+_COMMON = """\
+def nearest(flat, seed):
+    q1s, q2s, q3s, q4s, q5s, q6s = seed
+$ROTATE
+    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, _, _, _, _ = flat
+    if px * px + py * py + pz * pz > $FAR2:
+        return None
+    wx = r00 * $T0 + r01 * $T1 + r02 * $T2 + px - $PB0
+    wy = r10 * $T0 + r11 * $T1 + r12 * $T2 + py - $PB1
+    wz = r20 * $T0 + r21 * $T1 + r22 * $T2 + pz - $PB2
+    rw = sqrt(wx * wx + wy * wy)
+    if rw > 0.0:
+        cb = wy / rw
+        sb = -wx / rw
+        cr = $KK / rw
+    elif rw == 0.0:
+        cb = 1.0
+        sb = 0.0
+        cr = $CR_ON_AXIS
+    else:
+        return None
+    if cr > 1.0 or cr < -1.0:
+        if not -$ONE_UP <= cr <= $ONE_UP:
+            return None
+        cr = 1.0 if cr > 0.0 else -1.0
+    sr = sqrt((1.0 - cr) * (1.0 + cr))
+    a00 = r00 * $K00 + r01 * $K10 + r02 * $K20
+    a01 = r00 * $K01 + r01 * $K11 + r02 * $K21
+    a02 = r00 * $K02 + r01 * $K12 + r02 * $K22
+    a10 = r10 * $K00 + r11 * $K10 + r12 * $K20
+    a11 = r10 * $K01 + r11 * $K11 + r12 * $K21
+    a12 = r10 * $K02 + r11 * $K12 + r12 * $K22
+    a20 = r20 * $K00 + r21 * $K10 + r22 * $K20
+    a21 = r20 * $K01 + r21 * $K11 + r22 * $K21
+    a22 = r20 * $K02 + r21 * $K12 + r22 * $K22
+    c1 = cb * cr - sb * sr
+    s1 = sb * cr + cb * sr
+    @FIT 1; atan2(s1, c1); v1; t1
+    c1b = cb * cr - sb * -sr
+    s1b = sb * cr + cb * -sr
+    @FIT 1; atan2(s1b, c1b); v1b; t1b
+    best = None
+    best_d = _INF
+    best_i = 8
+    bound = _BIG
+    if t1b < t1:
+        shoulders = ((t1b, 4, c1b, s1b, v1b), (t1, 0, c1, s1, v1))
+    else:
+        shoulders = ((t1, 0, c1, s1, v1), (t1b, 4, c1b, s1b, v1b))
+    for t1, i1, c1, s1, v1 in shoulders:
+        if t1 > bound:
+            break
+"""
+
+_UR_REST = """\
+        x00 = c1 * a00 + s1 * a10
+        x01 = c1 * a01 + s1 * a11
+        x02 = c1 * a02 + s1 * a12
+        rho = sqrt(x01 * x01 + a21 * a21)
+        b = atan2(rho, c1 * a11 - s1 * a01)
+        xw = c1 * wx + s1 * wy - $P2X
+        if rho > $RHO_SINGULAR:
+            a = atan2(a21, -x01)
+            ca = cos(a)
+            sa = sin(a)
+            c = atan2(-(sa * x00 + ca * a20), sa * x02 + ca * a22)
+            ab = a + $PI
+            bb = -b
+            cbb = c + $PI
+            cab = -ca
+            sab = -sa
+        else:
+            (a, b, c, ca, sa), (ab, bb, cbb, cab, sab) = _ur_singular_wrists(
+                xw, wz - $P2Z, b, x00, x02, a20, a22, $DLX, $DLZ, $CC
+            )
+        @FIT 5; b; v5; t5
+        @FIT 5; bb; v5b; t5b
+        p15 = t1 + t5
+        p15b = t1 + t5b
+        if p15b < p15:
+            wrists = ((p15b, 1, ab, cbb, cab, sab, v5b, t5b), (p15, 0, a, c, ca, sa, v5, t5))
+        else:
+            wrists = ((p15, 0, a, c, ca, sa, v5, t5), (p15b, 1, ab, cbb, cab, sab, v5b, t5b))
+        for p15, wr, a, c, ca, sa, v5, t5 in wrists:
+            if p15 > bound:
+                break
+            @FIT 6; c; v6; t6
+            p = p15 + t6
+            if p > bound:
+                continue
+            dx = xw + ca * $DLX + sa * $DLZ
+            dz = wz - $P2Z - sa * $DLX + ca * $DLZ
+            r = (dx * dx + dz * dz - $CC) * $INV
+            if r > 1.0 or r < -1.0:
+                if not -$ONE_UP <= r <= $ONE_UP:
+                    continue
+                r = 1.0 if r > 0.0 else -1.0
+            se = sqrt((1.0 - r) * (1.0 + r))
+            ge = atan2(se, r)
+            bx = $V0X + r * $M1
+            bz = $V0Z + r * $M2
+            ex = se * $M2
+            ez = se * $M1
+            phi3 = $PHI0 + ge
+            phi3b = $PHI0 - ge
+            @FIT 3; phi3; v3; t3
+            @FIT 3; phi3b; v3b; t3b
+            i = i1 + wr
+            if t3b < t3:
+                @ELBOWS b a
+            else:
+                @ELBOWS a b
+    return best
+"""
+
+# one elbow of a UR (innermost): {X} "" or "b" (elbow 0 or 1), {PM}/{MP} its signs, {EL} 2 el
+_UR_ELBOW = """\
+if not p + t3{X} > bound:
+    yx = bx {PM} ex
+    yz = bz {MP} ez
+    phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+    @FIT 2; phi2; v2; t2
+    @FIT 4; a - phi2 - phi3{X}; v4; t4
+    d = t1 + t2 + t3{X} + t4 + t5 + t6
+    if d <= bound and (d < best_d or (d == best_d and i + {EL} < best_i)):
+        best = [v1, v2, v3{X}, v4, v5, v6]
+        best_d = d
+        best_i = i + {EL}
+        bound = d * $BOUND_SLACK
+"""
+
+_SPHERICAL_REST = """\
+        dx = c1 * wx + s1 * wy - $P2X
+        dz = wz - $P2Z
+        r = (dx * dx + dz * dz - $CC) * $INV
+        if r > 1.0 or r < -1.0:
+            if not -$ONE_UP <= r <= $ONE_UP:
+                continue
+            r = 1.0 if r > 0.0 else -1.0
+        se = sqrt((1.0 - r) * (1.0 + r))
+        ge = atan2(se, r)
+        bx = $V0X + r * $M1
+        bz = $V0Z + r * $M2
+        ex = se * $M2
+        ez = se * $M1
+        phi3 = $PHI0 + ge
+        @FIT 3; phi3; v3; t3
+        phi3b = $PHI0 - ge
+        @FIT 3; phi3b; v3b; t3b
+        p13 = t1 + t3
+        p13b = t1 + t3b
+        if p13b < p13:
+            elbows = ((p13b, i1 + 2, bx - ex, bz + ez, phi3b, v3b, t3b),
+                      (p13, i1, bx + ex, bz - ez, phi3, v3, t3))
+        else:
+            elbows = ((p13, i1, bx + ex, bz - ez, phi3, v3, t3),
+                      (p13b, i1 + 2, bx - ex, bz + ez, phi3b, v3b, t3b))
+        x00 = c1 * a00 + s1 * a10
+        x01 = c1 * a01 + s1 * a11
+        x02 = c1 * a02 + s1 * a12
+        x10 = c1 * a10 - s1 * a00
+        x11 = c1 * a11 - s1 * a01
+        x12 = c1 * a12 - s1 * a02
+        for p13, i, yx, yz, phi3, v3, t3 in elbows:
+            if p13 > bound:
+                break
+            phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
+            @FIT 2; phi2; v2; t2
+            p = p13 + t2
+            if p > bound:
+                continue
+            phi23 = phi2 + phi3
+            c23 = cos(phi23)
+            s23 = sin(phi23)
+            n20 = s23 * x00 + c23 * a20
+            a = atan2(x10, -n20)
+            ca = cos(a)
+            sa = sin(a)
+            b = atan2(sqrt(x10 * x10 + n20 * n20), c23 * x00 - s23 * a20)
+            c = atan2(
+                -(ca * x12 + sa * (s23 * x02 + c23 * a22)),
+                ca * x11 + sa * (s23 * x01 + c23 * a21),
+            )
+            @FIT 5; b; v5; t5
+            @FIT 5; -b; v5b; t5b
+            if t5b < t5:
+                @WRISTS b a
+            else:
+                @WRISTS a b
+    return best
+"""
+
+# one wrist of a spherical wrist (innermost): {X} "" or "b" (wrist 0 or 1), {A4}/{A6} the
+# canonical angles of joints 4 and 6 there, {WR} the wrist index
+_SPHERICAL_WRIST = """\
+if not p + t5{X} > bound:
+    @FIT 4; {A4}; v4; t4
+    @FIT 6; {A6}; v6; t6
+    d = t1 + t2 + t3 + t4 + t5{X} + t6
+    if d <= bound and (d < best_d or (d == best_d and i + {WR} < best_i)):
+        best = [v1, v2, v3, v4, v5{X}, v6]
+        best_d = d
+        best_i = i + {WR}
+        bound = d * $BOUND_SLACK
+"""
+
+_TAU_LITERAL = repr(_TAU)
+
+
+def _literal(x: float) -> str:
+    """Python source of the float `x`: repr (which reads back as the same float), in
+    parentheses when negative; inf and NaN by name."""
+    x = float(x)
+    if x != x:
+        return "_NAN"
+    if x in (_INF, -_INF):
+        return "_INF" if x > 0 else "(-_INF)"
+    return f"({x!r})" if math.copysign(1.0, x) < 0 else repr(x)
+
+
+def _fit_source(j: int, angle: str, v: str, t: str, lim: tuple) -> list[str]:
+    """_fit of joint `j` (1..6) inline: the value `v` and the distance term `t`."""
+    home, sign, _, _, w, lo_x, hi_x = lim
+    if sign == 1.0:
+        first = f"{v} = {_literal(home)} + ({angle})"
+    elif sign == -1.0:
+        first = f"{v} = {_literal(home)} - ({angle})"  # h + (-1.0 * x) is h - x exactly
+    else:
+        first = f"{v} = {_literal(home)} + {_literal(sign)} * ({angle})"
+    s = f"q{j}s"
+    return [
+        first,
+        f"k = ({s} - {v}) / {_TAU_LITERAL}",
+        "if not -0.5 < k < 0.5:",
+        f"    {v} += {_TAU_LITERAL} * round(k)",
+        f"if {_literal(lo_x)} <= {v} <= {_literal(hi_x)}:",
+        f"    e = ({v} - {s}) * {_literal(w)}",
+        f"    {t} = e * e",
+        "else:",
+        f"    {v}, {t} = _fit_outside({v}, {s}, _L{j})",
+    ]
+
+
+def _unrolled(first: str, second: str) -> list[str]:
+    """Two innermost choices in order, the second only if the first was not pruned (the
+    loop's break), as source lines."""
+    inner = first.splitlines()
+    head = inner[0]
+    body = inner[1:] + ["    " + line for line in second.splitlines()]
+    return [head, *body]
+
+
+def _expand(template: str, limits: tuple, inner: dict[str, str]) -> str:
+    """Expand the @FIT and @ELBOWS / @WRISTS lines of `template` (indentation kept)."""
+    out = []
+    for line in template.splitlines():
+        stripped = line.lstrip()
+        pad = line[: len(line) - len(stripped)]
+        if stripped.startswith("@FIT "):
+            j, angle, v, t = (x.strip() for x in stripped[5:].split(";"))
+            out += [pad + x for x in _fit_source(int(j), angle, v, t, limits[int(j) - 1])]
+        elif stripped.startswith(("@ELBOWS ", "@WRISTS ")):
+            first, second = stripped.split()[1:]
+            block = _expand("\n".join(_unrolled(inner[first], inner[second])), limits, inner)
+            out += [pad + x for x in block.splitlines()]
+        else:
+            out.append(line)
+    return "\n".join(out) + "\n"
+
+
+def _fit_outside(v: float, s0: float, lim: tuple) -> tuple[float, float]:
+    """The end of _fit for a value outside [lo_x, hi_x] (or NaN): the generated code's."""
+    _, _, lo, hi, w, lo_x, hi_x = lim
+    if v < lo:
+        v += _TAU
+        if v > hi:
+            return _NAN, _INF
+    elif v > hi:
+        v -= _TAU
+        if v < lo:
+            return _NAN, _INF
+    e = (v - s0) * w
+    return min(max(v, lo_x), hi_x), e * e
 
 
 # ------------------------------------------------------------------------------------------
