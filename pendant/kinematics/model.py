@@ -567,13 +567,16 @@ class Robot:
                 joint values).
             UnreachableError: no solution within the joint limits; carries the residual.
         """
-        T, floats = check_transform_floats(T_target, "T_target")
         joints = self._joints
         if seed is None:
             seed = joints.home
-            seed_floats = seed.tolist()
-        else:
-            seed, seed_floats = check_q_floats(seed, joints.dof, joints.names, "seed")
+        # the fast path (closed forms: checks, search and FK in one generated function);
+        # None leaves everything, the error messages too, to the general path below
+        q = self._solver.try_solve(T_target, seed)
+        if q is not None:
+            return q
+        T, floats = check_transform_floats(T_target, "T_target")
+        seed, seed_floats = check_q_floats(seed, joints.dof, joints.names, "seed")
         q = self._solver.solve_floats(
             T, floats, seed, seed_floats, restarts=restarts, max_iterations=max_iterations
         )

@@ -33,6 +33,58 @@ _forward_kinematics = pin.forwardKinematics
 _frame_placement = pin.updateFramePlacement
 _dist = math.dist
 
+# The head of ClosedFormSolver.try_solve: the conditions of check_transform_floats and
+# check_q_floats on a float64 pose and seed, each failure leaving the decision (and the error
+# message) to Robot.ik's general path; keep them in step with pendant.kinematics.checks.
+_TRY_SOLVE_HEAD = """\
+def try_solve(T, seed_array):
+    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+        return None
+    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
+        return None
+    if seed_array.shape != (6,):
+        return None
+    flat = T.ravel().tolist()
+    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, l0, l1, l2, l3 = flat
+    if not (px - px == 0.0 and py - py == 0.0 and pz - pz == 0.0):
+        return None
+    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
+        return None
+    if not (
+        -1e-06 <= r00 * r00 + r10 * r10 + r20 * r20 - 1.0 <= 1e-06
+        and -1e-06 <= r01 * r01 + r11 * r11 + r21 * r21 - 1.0 <= 1e-06
+        and -1e-06 <= r02 * r02 + r12 * r12 + r22 * r22 - 1.0 <= 1e-06
+        and -1e-06 <= r00 * r01 + r10 * r11 + r20 * r21 <= 1e-06
+        and -1e-06 <= r01 * r02 + r11 * r12 + r21 * r22 <= 1e-06
+        and -1e-06 <= r02 * r00 + r12 * r10 + r22 * r20 <= 1e-06
+    ):
+        return None
+    if (
+        r00 * (r11 * r22 - r12 * r21)
+        - r01 * (r10 * r22 - r12 * r20)
+        + r02 * (r10 * r21 - r11 * r20)
+    ) < 0:
+        return None
+    seed = seed_array.tolist()
+    if not _hypot(*seed) < 1e150:
+        return None
+    q1s, q2s, q3s, q4s, q5s, q6s = seed
+"""
+
+# its tail: the answer verified by one Pinocchio FK, sqrt(|dp|^2 + |dR|_F^2) within 1e-6
+# (which bounds both errors); a miss is left to the general path (Newton from the answer)
+_TRY_SOLVE_TAIL = """\
+    if best is None:
+        return None
+    q = _np_array(best)
+    data = _CHAIN.data
+    _forward_kinematics(_MODEL, data, q)
+    h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
+    if _dist(h.ravel().tolist(), flat) <= _POSITION_TOLERANCE:
+        return q
+    return None
+"""
+
 
 class ClosedFormSolver(IkSolver):
     """Closed-form IK (the nearest branch in about 5 us, every branch in about 6 us) within
@@ -78,6 +130,34 @@ class ClosedFormSolver(IkSolver):
         if self.numeric.residual(q, T) is not None:
             return q
         return self._newton_from(q, T, seed)
+
+    def try_solve(self, T, seed):
+        """:meth:`IkSolver.try_solve` by a function generated for this arm and these limits:
+        the checks of the pose and the seed, the search of
+        :meth:`ClosedFormIK.compile_nearest` (its source, :meth:`ClosedFormIK.nearest_source`)
+        and the verification by one Pinocchio FK, in one Python function (no calls but the
+        FK's). Compiled on the first call (2 to 3 ms, which a program without single-pose IK
+        does not spend): it replaces this method."""
+        body, namespace = self.closed_form.nearest_source(self._limits)
+        extra = {
+            "_ndarray": np.ndarray,
+            "_F64": np.dtype(np.float64),
+            "_hypot": math.hypot,
+            "_dist": _dist,
+            "_forward_kinematics": _forward_kinematics,
+            "_frame_placement": _frame_placement,
+            "_CHAIN": self._chain,
+            "_MODEL": self._model,
+            "_FRAME_ID": self._frame_id,
+            "_POSITION_TOLERANCE": POSITION_TOLERANCE,
+        }
+        assert not extra.keys() & namespace.keys()
+        namespace |= extra
+        source = _TRY_SOLVE_HEAD + body + _TRY_SOLVE_TAIL
+        exec(compile(source, f"<closed-form try_solve: {self.family}>", "exec"), namespace)
+        self.try_solve = namespace["try_solve"]
+        self.try_solve_source = source
+        return self.try_solve(T, seed)
 
     def _nearest(self, floats: list[float], seed: list[float]) -> list[float] | None:
         """ClosedFormIK.nearest within the limits, by the code generated for this arm and

@@ -107,6 +107,18 @@ class IkSolver(ABC):
         as floats (which the caller's checks made: a closed form computes with them)."""
         return self.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
 
+    def try_solve(self, T, seed) -> np.ndarray | None:
+        """:meth:`solve_floats`'s answer where it is quick to find, else None: the fast path
+        of single-pose IK, called with the caller's unchecked arguments before anything else.
+
+        An implementation checks `T` and `seed` as the caller would (a (4, 4) float64 pose, a
+        (dof,) float64 seed; the same conditions) and returns a verified answer, or None for
+        anything it does not decide: arguments of other types or invalid values, no solution,
+        an answer that missed. The caller then takes the general path (checks with their
+        error messages, :meth:`solve_floats`), so that None never changes an outcome.
+        This default decides nothing."""
+        return None
+
     @abstractmethod
     def solutions(self, T: np.ndarray, *, seeds: int) -> list[np.ndarray]:
         """Every distinct solution within limits (all branches of a closed form; those found

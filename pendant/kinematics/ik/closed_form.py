@@ -289,32 +289,31 @@ class ClosedFormIK:
 
         The search's text with every constant of the arm and of the limits a literal, the
         fits of the joints inline and the innermost choice unrolled (the way IKFast writes
-        an arm's IK as code), compiled once: about 2 us less a call than :meth:`nearest`.
-        :attr:`nearest_source` keeps the last source made (for reading and tests).
+        an arm's IK as code), compiled once (2 to 3 ms): 1.5 us less a call than
+        :meth:`nearest`. See :meth:`nearest_source`.
         """
-        source = self._nearest_source(limits)
-        namespace = {
-            "sqrt": sqrt,
-            "atan2": atan2,
-            "cos": cos,
-            "sin": sin,
-            "hypot": math.hypot,
-            "_INF": _INF,
-            "_NAN": _NAN,
-            "_BIG": _BIG,
-            "_fit_outside": _fit_outside,
-            "_ur_singular_wrists": _ur_singular_wrists,
-            "_ROT": self._rot,
-            "_np_array": np.array,
-        }
-        for j, lim in enumerate(limits, start=1):
-            namespace[f"_L{j}"] = tuple(float(x) for x in lim)
+        body, namespace = self.nearest_source(limits)
+        source = (
+            "def nearest(flat, seed):\n"
+            "    q1s, q2s, q3s, q4s, q5s, q6s = seed\n"
+            "    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, _, _, _, _ = flat\n"
+            f"{body}"
+            "    return best\n"
+        )
         exec(compile(source, f"<closed-form nearest: {self.family}>", "exec"), namespace)
-        self.nearest_source = source
         return namespace["nearest"]
 
-    def _nearest_source(self, limits: tuple) -> str:
-        """The Python source of :meth:`compile_nearest`'s function."""
+    def nearest_source(self, limits: tuple) -> tuple[str, dict]:
+        """The body of :meth:`compile_nearest`'s function, for a caller that generates a
+        function around it, and the names it uses (``_``-prefixed, and the math functions).
+
+        The body (indented by 4) starts from the local variables ``px, py, pz`` [m] and
+        ``r00 ... r22`` (the pose's entries), ``flat`` (its 16 entries row by row) and
+        ``q1s ... q6s`` (the seed [rad]); it returns None where no branch fits the limits
+        (or the pose is beyond the reach) and otherwise leaves :meth:`nearest`'s answer in
+        ``best`` (None too when nothing fits) and falls through. It assigns no other name
+        than the search's own (lower case, no ``_`` prefix).
+        """
         if len(limits) != 6:
             raise ValueError(f"expected the limits of 6 joints, got {len(limits)}")
         s = self._s
@@ -331,14 +330,20 @@ class ClosedFormIK:
             "RHO_SINGULAR": _literal(_RHO_SINGULAR),
             "PI": _literal(_PI),
             "BOUND_SLACK": _literal(_BOUND_SLACK),
-            "ROTATE": ""
+        }
+        # a canonical frame other than the base frame: the pose rotated into it as _front
+        # does (after the reach test on the pose as given, which the rotation could overflow)
+        rotate = (
+            ""
             if self._rot is None
             else (
-                "    if hypot(flat[3], flat[7], flat[11]) > $FAR:\n"
+                "    if hypot(px, py, pz) > $FAR:\n"
                 "        return None\n"
-                "    flat = (_ROT @ _np_array(flat).reshape(4, 4)).ravel().tolist()"
-            ),
-        }
+                "    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, _, _, _, _ = (\n"
+                "        _ROT @ _np_array(flat).reshape(4, 4)\n"
+                "    ).ravel().tolist()\n"
+            )
+        )
         if self.family == "ur":
             rest = _UR_REST
             inner = {
@@ -351,9 +356,24 @@ class ClosedFormIK:
                 "a": _SPHERICAL_WRIST.format(X="", A4="a", A6="c", WR=0),
                 "b": _SPHERICAL_WRIST.format(X="b", A4="a + $PI", A6="c + $PI", WR=1),
             }
-        text = _expand(_COMMON + rest, limits, inner)
-        text = string.Template(text).substitute(values)
-        return string.Template(text).substitute(values)  # $FAR within $ROTATE
+        body = string.Template(_expand(rotate + _COMMON + rest, limits, inner)).substitute(values)
+        namespace = {
+            "sqrt": sqrt,
+            "atan2": atan2,
+            "cos": cos,
+            "sin": sin,
+            "hypot": math.hypot,
+            "_INF": _INF,
+            "_NAN": _NAN,
+            "_BIG": _BIG,
+            "_fit_outside": _fit_outside,
+            "_ur_singular_wrists": _ur_singular_wrists,
+            "_ROT": self._rot,
+            "_np_array": np.array,
+        }
+        for j, lim in enumerate(limits, start=1):
+            namespace[f"_L{j}"] = tuple(float(x) for x in lim)
+        return body, namespace
 
     def solutions_batch(self, T_base_tcp: np.ndarray) -> np.ndarray:
         """All IK branches of N TCP poses, vectorised (no Python loop over N).
@@ -1127,10 +1147,6 @@ def _ur_singular_wrists(dx0, dz0, b, x00, x02, a20, a22, dlx, dlz, cc):
 # on the same values): the answers are the same floats as nearest's, bit for bit.
 
 _COMMON = """\
-def nearest(flat, seed):
-    q1s, q2s, q3s, q4s, q5s, q6s = seed
-$ROTATE
-    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, _, _, _, _ = flat
     if px * px + py * py + pz * pz > $FAR2:
         return None
     wx = r00 * $T0 + r01 * $T1 + r02 * $T2 + px - $PB0
@@ -1238,7 +1254,6 @@ _UR_REST = """\
                 @ELBOWS b a
             else:
                 @ELBOWS a b
-    return best
 """
 
 # one elbow of a UR (innermost): {X} "" or "b" (elbow 0 or 1), {PM}/{MP} its signs, {EL} 2 el
@@ -1315,7 +1330,6 @@ _SPHERICAL_REST = """\
                 @WRISTS b a
             else:
                 @WRISTS a b
-    return best
 """
 
 # one wrist of a spherical wrist (innermost): {X} "" or "b" (wrist 0 or 1), {A4}/{A6} the
@@ -1356,13 +1370,18 @@ def _fit_source(j: int, angle: str, v: str, t: str, lim: tuple) -> list[str]:
     else:
         first = f"{v} = {_literal(home)} + {_literal(sign)} * ({angle})"
     s = f"q{j}s"
+    # _fit's k = (s0 - v) / 2 pi only where |s0 - v| >= 3.14159 (below that |k| < 0.49999:
+    # round(k) is 0 and _fit adds nothing); e = (v - s0) w as (s0 - v) w, the same square
     return [
         first,
-        f"k = ({s} - {v}) / {_TAU_LITERAL}",
-        "if not -0.5 < k < 0.5:",
-        f"    {v} += {_TAU_LITERAL} * round(k)",
+        f"dv = {s} - {v}",
+        "if not -3.14159 < dv < 3.14159:",
+        f"    k = dv / {_TAU_LITERAL}",
+        "    if not -0.5 < k < 0.5:",
+        f"        {v} += {_TAU_LITERAL} * round(k)",
+        f"        dv = {s} - {v}",
         f"if {_literal(lo_x)} <= {v} <= {_literal(hi_x)}:",
-        f"    e = ({v} - {s}) * {_literal(w)}",
+        f"    e = dv * {_literal(w)}",
         f"    {t} = e * e",
         "else:",
         f"    {v}, {t} = _fit_outside({v}, {s}, _L{j})",
