@@ -291,11 +291,13 @@ def _singular_poses(robot, rng, n):
 @pytest.mark.parametrize("name", CLOSED_FORM_SHIPPED)
 def test_the_nearest_branch_search_equals_the_enumeration(name):
     """ClosedFormIK.nearest (branch and bound) gives the same list of floats as the
-    enumeration of all eight branches, or None with it: random poses, singular ones, seeds
-    1 mrad to half a turn away, random, at the limits and just beyond them."""
+    enumeration of all eight branches, or None with it, and the code generated for the arm
+    (compile_nearest) the same bits: random poses, singular ones, seeds 1 mrad to half a turn
+    away, random, at the limits and just beyond them."""
     robot = Robot.load(name)
     cf = robot.solver.closed_form
     limits = robot.solver._limits
+    generated = cf.compile_nearest(limits)
     rng = np.random.default_rng(zlib.crc32(name.encode()) + 7)
     lo_l, hi_l = robot.lower_limits, robot.upper_limits
     lo = np.maximum(lo_l, -2 * np.pi)
@@ -325,6 +327,8 @@ def test_the_nearest_branch_search_equals_the_enumeration(name):
         assert fast == ref, (k, fast, ref)
         # the floats the Robot hands on give the same answer as the array
         assert cf.nearest(T.ravel().tolist(), seed, limits) == fast
+        # the generated code: the same floats, bit for bit (signed zeros too)
+        assert _bits(generated(T.ravel().tolist(), seed)) == _bits(fast), (k, fast)
         if fast is None:
             none += 1
         else:
@@ -404,3 +408,104 @@ def test_the_transform_check_keeps_its_messages():
     assert "reflection" in message(B)
     assert "4x4" in message(np.eye(3))
     assert "4x4" in message("no")
+
+
+def _bits(q):
+    """The floats of `q` exactly (float.hex tells -0.0 from 0.0), or None."""
+    return None if q is None else [float(v).hex() for v in q]
+
+
+@pytest.mark.parametrize("name", CLOSED_FORM_SHIPPED)
+def test_the_generated_search_is_straight_line_code_of_literals(name):
+    """The generated source reads no attribute of the solver and calls no fit: the arm's and
+    the limits' constants are literals in it, the fits inline (the point of generating it)."""
+    robot = Robot.load(name)
+    cf = robot.solver.closed_form
+    body, namespace = cf.nearest_source(robot.solver._limits)
+    assert "self" not in body and "_fit(" not in body
+    for value in (*cf._s[:15], robot.solver._limits[0][4]):  # pose constants, a weight
+        assert value == 0.0 or repr(abs(value)) in body
+    compile("def f():\n" + body, "<body>", "exec")  # a function body of its own
+    assert callable(namespace["_fit_outside"])
+
+
+@pytest.mark.parametrize("name", CLOSED_FORM_SHIPPED)
+def test_the_fast_path_is_the_general_path(name):
+    """ClosedFormSolver.try_solve (Robot.ik's generated fast path: checks, search, FK) gives
+    the general path's answer bit for bit, or None, and Robot.ik the same answer either way:
+    random, singular and unreachable poses, near and far seeds."""
+    robot = Robot.load(name)
+    solver = robot.solver
+    rng = np.random.default_rng(zlib.crc32(name.encode()) + 13)
+    lo = np.maximum(robot.lower_limits, -2 * np.pi)
+    hi = np.minimum(robot.upper_limits, 2 * np.pi)
+    Q = rng.uniform(lo, hi, size=(300, 6))
+    poses = [robot.fk(q) for q in Q] + _singular_poses(robot, rng, 80)
+    far = robot.fk(Q[0])
+    far[:3, 3] *= 10.0
+    poses.append(far)
+    decided = 0
+    for k, T in enumerate(poses):
+        q_true = Q[k % len(Q)]
+        d = (1e-3, 2e-3, 0.05, 3.0)[k % 4]
+        seed = np.clip(q_true + rng.uniform(-d, d, 6), robot.lower_limits, robot.upper_limits)
+        fast = solver.try_solve(T, seed)
+        general = solver.solve_floats(T, T.ravel().tolist(), seed, seed.tolist())
+        if fast is None:
+            continue
+        decided += 1
+        assert general is not None and _bits(fast) == _bits(general), k
+        assert np.abs(robot.fk(fast) - T).max() <= 1e-6 and robot.within_limits(fast)
+        assert _bits(robot.ik(T, seed)) == _bits(fast)
+        assert _bits(robot.ik(T.tolist(), seed.tolist())) == _bits(fast)  # the general path
+    assert decided >= 300
+    assert solver.try_solve(far, robot.home) is None
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # check_q's 1e200
+def test_the_fast_path_leaves_every_refusal_to_the_checks():
+    """Whatever try_solve does not accept it leaves to Robot.ik's checks, which raise their
+    messages; a numeric solver decides nothing there."""
+    from pendant import InvalidInputError, UnreachableError
+
+    robot = Robot.load("ur5")
+    solver = robot.solver
+    q0 = robot.home + 0.2
+    T = robot.fk(q0)
+    assert solver.try_solve(T, q0) is not None
+
+    def refused(T_bad, seed, message):
+        assert solver.try_solve(T_bad, seed) is None
+        with pytest.raises(InvalidInputError) as info:
+            robot.ik(T_bad, seed)
+        assert message in str(info.value)
+
+    for idx, bad in [((0, 3), np.nan), ((2, 3), np.inf), ((1, 1), np.nan), ((0, 2), -np.inf)]:
+        B = T.copy()
+        B[idx] = bad
+        refused(B, q0, "values must be finite")
+    B = T.copy()
+    B[3] = [0.0, 0.0, 0.0, 2.0]
+    refused(B, q0, "last row")
+    B = T.copy()
+    B[0, 0] += 2e-6
+    refused(B, q0, "not a rotation matrix")
+    B = T.copy()
+    B[:3, 0] *= -1.0
+    refused(B, q0, "reflection")
+    refused(np.eye(3), q0, "4x4")
+    for seed in (np.full(6, np.nan), np.array([1e200] * 6), q0 + [np.inf, 0, 0, 0, 0, 0]):
+        refused(T, seed, "finite")
+    refused(T, q0[:5], "expected shape (6,)")
+    # other types go the general way and give the same answer
+    assert solver.try_solve(T.astype(np.float32), q0) is None
+    assert solver.try_solve(T, q0.tolist()) is None
+    assert robot.ik(T.tolist(), q0.tolist()).tolist() == robot.ik(T, q0).tolist()
+    assert robot.ik(T).tolist() == robot.ik(T, robot.home).tolist()
+    far = T.copy()
+    far[:3, 3] = [1e200, 0.0, 0.0]
+    assert solver.try_solve(far, q0) is None
+    with pytest.raises(UnreachableError):
+        robot.ik(far, q0)
+    panda = Robot.load("panda")
+    assert panda.solver.try_solve(panda.fk(panda.home), panda.home) is None
