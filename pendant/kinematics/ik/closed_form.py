@@ -370,6 +370,7 @@ class ClosedFormIK:
             "_ur_singular_wrists": _ur_singular_wrists,
             "_ROT": self._rot,
             "_np_array": np.array,
+            "_FIRST_SECOND": (False, True),
         }
         for j, lim in enumerate(limits, start=1):
             namespace[f"_L{j}"] = tuple(float(x) for x in lim)
@@ -1188,10 +1189,22 @@ _COMMON = """\
     best_i = 8
     bound = _BIG
     if t1b < t1:
-        shoulders = ((t1b, 4, c1b, s1b, v1b), (t1, 0, c1, s1, v1))
+        t1, t1b = t1b, t1
+        c1, c1b = c1b, c1
+        s1, s1b = s1b, s1
+        v1, v1b = v1b, v1
+        i1 = 4
+        i1b = 0
     else:
-        shoulders = ((t1, 0, c1, s1, v1), (t1b, 4, c1b, s1b, v1b))
-    for t1, i1, c1, s1, v1 in shoulders:
+        i1 = 0
+        i1b = 4
+    for second in _FIRST_SECOND:
+        if second:
+            t1 = t1b
+            c1 = c1b
+            s1 = s1b
+            v1 = v1b
+            i1 = i1b
         if t1 > bound:
             break
 """
@@ -1222,10 +1235,28 @@ _UR_REST = """\
         p15 = t1 + t5
         p15b = t1 + t5b
         if p15b < p15:
-            wrists = ((p15b, 1, ab, cbb, cab, sab, v5b, t5b), (p15, 0, a, c, ca, sa, v5, t5))
+            p15, p15b = p15b, p15
+            a, ab = ab, a
+            c, cbb = cbb, c
+            ca, cab = cab, ca
+            sa, sab = sab, sa
+            v5, v5b = v5b, v5
+            t5, t5b = t5b, t5
+            wr = 1
+            wrb = 0
         else:
-            wrists = ((p15, 0, a, c, ca, sa, v5, t5), (p15b, 1, ab, cbb, cab, sab, v5b, t5b))
-        for p15, wr, a, c, ca, sa, v5, t5 in wrists:
+            wr = 0
+            wrb = 1
+        for second_wrist in _FIRST_SECOND:
+            if second_wrist:
+                p15 = p15b
+                a = ab
+                c = cbb
+                ca = cab
+                sa = sab
+                v5 = v5b
+                t5 = t5b
+                wr = wrb
             if p15 > bound:
                 break
             @FIT 6; c; v6; t6
@@ -1292,19 +1323,37 @@ _SPHERICAL_REST = """\
         @FIT 3; phi3b; v3b; t3b
         p13 = t1 + t3
         p13b = t1 + t3b
+        yx = bx + ex
+        yz = bz - ez
+        yxb = bx - ex
+        yzb = bz + ez
         if p13b < p13:
-            elbows = ((p13b, i1 + 2, bx - ex, bz + ez, phi3b, v3b, t3b),
-                      (p13, i1, bx + ex, bz - ez, phi3, v3, t3))
+            p13, p13b = p13b, p13
+            yx, yxb = yxb, yx
+            yz, yzb = yzb, yz
+            phi3, phi3b = phi3b, phi3
+            v3, v3b = v3b, v3
+            t3, t3b = t3b, t3
+            i = i1 + 2
+            ib = i1
         else:
-            elbows = ((p13, i1, bx + ex, bz - ez, phi3, v3, t3),
-                      (p13b, i1 + 2, bx - ex, bz + ez, phi3b, v3b, t3b))
+            i = i1
+            ib = i1 + 2
         x00 = c1 * a00 + s1 * a10
         x01 = c1 * a01 + s1 * a11
         x02 = c1 * a02 + s1 * a12
         x10 = c1 * a10 - s1 * a00
         x11 = c1 * a11 - s1 * a01
         x12 = c1 * a12 - s1 * a02
-        for p13, i, yx, yz, phi3, v3, t3 in elbows:
+        for second_elbow in _FIRST_SECOND:
+            if second_elbow:
+                p13 = p13b
+                yx = yxb
+                yz = yzb
+                phi3 = phi3b
+                v3 = v3b
+                t3 = t3b
+                i = ib
             if p13 > bound:
                 break
             phi2 = atan2(yz * dx - yx * dz, yx * dx + yz * dz)
