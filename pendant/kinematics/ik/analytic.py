@@ -4,8 +4,10 @@ and branch following along a path.
 
 The branch nearest a seed is found by a branch-and-bound search over the closed form's sign
 choices (:meth:`ClosedFormIK.nearest`: from a nearby seed one branch and the first joints of
-the others, about 5 us; the same answer as enumerating all eight), on the floats that the
-pose's check made (:meth:`solve_floats`).
+the others; the same answer as enumerating all eight), as code generated for the arm and its
+limits (:meth:`ClosedFormIK.compile_nearest`, 3.7 us), on the floats that the pose's check
+made (:meth:`solve_floats`). :meth:`ClosedFormSolver.try_solve`, Robot.ik's fast path, is
+one generated function of the checks, that search and the verification (7 us in all).
 
 Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
 single pose (about 1 us), the closed form's vectorised product of exponentials for a path

@@ -3,7 +3,8 @@
 :func:`recognise` inspects a Pinocchio model and, when its six revolute joints form one of
 the two families below, returns a :class:`ClosedFormIK` that gives all (up to 8) joint
 solutions of a TCP pose in about 6 us (one pose, plain ``math``; the one nearest a seed
-within joint limits in about 5 us, :meth:`ClosedFormIK.nearest`) or about 2 us per pose
+within joint limits in about 5 us, :meth:`ClosedFormIK.nearest`, or 3.7 us by the code
+generated for the arm, :meth:`ClosedFormIK.compile_nearest`) or about 2 us per pose
 (batches, numpy):
 
 ``"spherical-wrist"``
