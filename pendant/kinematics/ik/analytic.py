@@ -187,7 +187,9 @@ class ClosedFormSolver(IkSolver):
         if N < 3:
             return None
         two_pi = _TWO_PI
-        Q0 = self.closed_form.solutions_batch(T_path[:1])[0]  # (8, n)
+        # the single-pose closed form (the batch's overhead on one pose is 100 us); it only
+        # picks the branch, by a margin, and branch_batch's own first row must agree
+        Q0 = self.closed_form.solutions(T_path[0])  # (8, n)
         d0 = (Q0 - seed + math.pi) % two_pi - math.pi
         d0 = np.sum(d0 * d0, axis=1)
         d0[np.isnan(d0)] = np.inf
@@ -211,7 +213,11 @@ class ClosedFormSolver(IkSolver):
         two_pi = _TWO_PI
         K = len(Qc)
         steps = np.diff(Qc, axis=0)
-        steps = (steps + math.pi) % two_pi - math.pi
+        # wrapped into [-pi, pi) where a step crosses the cut (np.remainder over the whole
+        # array was 130 us a path of 1000; the steps are small but there)
+        cross = np.abs(steps) >= math.pi
+        if cross.any():
+            steps[cross] = (steps[cross] + math.pi) % two_pi - math.pi
         q0 = seed + ((Qc[0] - seed + math.pi) % two_pi - math.pi)
         q = np.concatenate([q0[None], q0 + np.cumsum(steps, axis=0)]) if K > 1 else q0[None]
         lower, upper = self.joints.lower, self.joints.upper

@@ -171,6 +171,17 @@ class ClosedFormIK:
         self._fk_tcp = np.array(M0[:3, :], dtype=float)  # (3, 4)
         self._fk_dirs = np.array(dirs, dtype=float)  # (6, 3) unit axes at q = 0
         self._fk_pts = np.array(pts, dtype=float)  # (6, 3) points on them [m]
+        # _product's one (10, 3) left-hand side per joint: the transposes of [K p, K^2 p, K,
+        # K^2, axis, point] (what R multiplies)
+        self._fk_lhs = (
+            np.concatenate(
+                [self._fk_Kp[:, :, None], self._fk_K2p[:, :, None], K, K2]
+                + [self._fk_dirs[:, :, None], self._fk_pts[:, :, None]],
+                axis=2,
+            )
+            .transpose(0, 2, 1)
+            .copy()
+        )
 
     def __repr__(self) -> str:
         return f"ClosedFormIK(family={self.family!r}, frame_id={self.frame_id})"
@@ -359,30 +370,31 @@ class ClosedFormIK:
         `axes` every joint's axis in the base frame and a point on it, stacked per sample
         ((6, 3 n) each; else None)."""
         n = len(q)
-        # the rotations as stacked rows (3 n, 3), so that R exp(S q) = R + s (R K) +
-        # (1 - c) (R K^2) and its shift R (-(s K + (1 - c) K^2) p) are (3 n, 3) x (3, 3) and
-        # (3 n, 3) x (3,) products (about 0.4 us per pose for a path of 1000)
+        # the rotations as stacked rows, transposed: Rt (3, 3 n) with Rt[c, 3 k + r] the
+        # element (r, c) of sample k's rotation, so that R exp(S q) = R + s (R K) +
+        # (1 - c) (R K^2) and its shift R (-(s K + (1 - c) K^2) p), the axis R k and the
+        # point R p are one (10, 3) x (3, 3 n) product per joint with contiguous rows
+        # (about 0.3 us per pose for a path of 1000)
         s = np.repeat(np.sin(q.T), 3, axis=1)  # (6, 3 n): joint i's sine on every row
         v = np.repeat(1.0 - np.cos(q.T), 3, axis=1)
-        R = np.tile(np.eye(3), (n, 1))
+        Rt = np.tile(np.eye(3), (1, n))
         p = np.zeros(3 * n)
         Z = np.empty((6, 3 * n)) if axes else None  # joint axes in the base frame
         C = np.empty((6, 3 * n)) if axes else None  # a point on each [m]
+        lhs = self._fk_lhs if axes else self._fk_lhs[:, :8]
         for i in range(6):
+            X = lhs[i] @ Rt  # rows: R K p, R K^2 p, (R K)^T, (R K^2)^T, R k, R p
             if axes:
-                Z[i] = R @ self._fk_dirs[i]
-                C[i] = R @ self._fk_pts[i]
-                C[i] += p
+                Z[i] = X[8]
+                np.add(X[9], p, out=C[i])
             si, vi = s[i], v[i]
-            p -= si * (R @ self._fk_Kp[i])
-            p -= vi * (R @ self._fk_K2p[i])
-            A = R @ self._fk_K[i]
-            A *= si[:, None]
-            B = R @ self._fk_K2[i]
-            B *= vi[:, None]
-            R += A
-            R += B
-        tcp = R @ self._fk_tcp  # (3 n, 4): R M0 and the TCP's position R p_M0
+            p -= si * X[0]
+            p -= vi * X[1]
+            X[2:5] *= si
+            Rt += X[2:5]
+            X[5:8] *= vi
+            Rt += X[5:8]
+        tcp = (self._fk_tcp.T @ Rt).T  # (3 n, 4): R M0 and the TCP's position R p_M0
         T = np.zeros((n, 4, 4))
         T[:, :3, :] = tcp.reshape(n, 3, 4)
         T[:, :3, 3] += p.reshape(n, 3)
