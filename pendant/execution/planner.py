@@ -472,6 +472,7 @@ def plan_program(
                 # reported once, at the point's POINT line; the motion cannot run
                 raise ResolveError(bad)
             planner = _plan_contact if _in_contact(st) else STATEMENT_PLANNERS[_kind(st)]
+            budget.samples = keep_samples or collision_model is not None or fly.blended(index)
             seg, q = planner(robot, program, st, q, opt, budget)
             budget.check_time(st, seg.duration)
         except ResolveError as exc:
@@ -702,6 +703,10 @@ class _Budget:
     a program repeats its moves (a cycle written out, PTP a / PTP b), and the same inputs
     give the same motion. Hits cost no budget: they do no work."""
     memo_samples: int = 0
+    samples: bool = True
+    """The statement being planned keeps its samples (played, blended or swept through a
+    cell); else a LIN or CIRC is only checked (:meth:`~pendant.motion.CartesianMotion.summary`:
+    the same findings, in memory that does not grow with its duration)."""
     collision: CollisionModel | None = None
     """The robot in the program's cell, or None without one."""
     cell: CellSpec | None = None
@@ -886,7 +891,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     poses = [robot.fk(v) if k == "J" else v for k, v in targets]
     angle = st.params["angle"].value if "angle" in st.params else None
     v, a = st.param("v"), st.param("a")
-    key = (st.kind, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
+    key = (st.kind, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle, budget.samples)
     traj = budget.recall(key)
     if traj is None:
         try:
@@ -910,22 +915,26 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
         # the cheap limits first: the duration and the samples are known before any IK
         budget.check_time(st, motion.duration)
         budget.use_ik(st, motion.sample_count, st.kind)
-        traj = motion.trajectory()
-        budget.remember(key, traj, len(traj))
+        if budget.samples:
+            traj = motion.trajectory()
+            budget.remember(key, traj, len(traj))
+        else:  # checked chunk by chunk, its samples dropped as it goes
+            traj = budget.remember(key, motion.summary())
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
-    q_next = traj.q[-1] if len(traj) else q
+    solved_any = _has_samples(traj)
+    q_next = _last_q(traj) if solved_any else q
     if traj.ok and end_kind == "J" and st.params.get("angle") is None:
         changed = _taught_joints_mismatch(robot, st, q_next, end_value, traj.duration)
         if changed is not None:
             traj = traj.with_findings((changed,))
     cut_short = any(f.code in ("unreachable", "joint-limit") for f in traj.errors)
-    if config is not None and len(traj) and not cut_short:
+    if config is not None and solved_any and not cut_short:
         col = end_pos.configuration_col if st.targets[-1].position else st.targets[-1].col
         mismatch = _configuration_mismatch(robot, st, q_next, config, traj.duration, col)
         if mismatch is not None:
             traj = traj.with_findings((mismatch,))
-    if cut_short or not len(traj):
+    if cut_short or not solved_any:
         # the path stops before its end: carry on from where it was meant to end (a path
         # that is complete but too fast or near a singularity does end there)
         if end_kind == "J":
@@ -936,7 +945,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
             except PendantError:
                 solved = None
             if solved is None or isinstance(solved, PendantError):
-                solved = traj.q[-1] if len(traj) else q
+                solved = _last_q(traj) if solved_any else q
             q_next = solved
     return traj, q_next
 
@@ -1230,9 +1239,22 @@ def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     return replace(rest, findings=(finding,), kinds=(_kind(st),))
 
 
-def _at(traj: Trajectory | PtpTrajectory, line: int, col: int):
+def _has_samples(traj) -> bool:
+    """The motion solved at least one sample (a summary: its end is known)."""
+    if isinstance(traj, MotionSummary):
+        return bool(np.isfinite(traj.q_end).all())
+    return len(traj) > 0
+
+
+def _last_q(traj) -> np.ndarray:
+    return traj.q_end if isinstance(traj, MotionSummary) else traj.q[-1]
+
+
+def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):
     """`traj` attributed to `line`, its findings without a column placed at `col`."""
     findings = tuple(f.at(line=line, col=col if f.col is None else None) for f in traj.findings)
+    if isinstance(traj, MotionSummary):
+        return replace(traj, findings=findings)
     if isinstance(traj, PtpTrajectory):
         return replace(traj, line=line, findings=findings)
     return replace(traj, line=np.full(len(traj.t), line, dtype=int), findings=findings)

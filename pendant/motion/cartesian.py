@@ -13,15 +13,23 @@ from ..findings import Finding
 from ..kinematics.checks import check_transform
 from ..transforms import log_so3, slerp
 from .checks import (
+    configuration_change_finding,
+    first_jump,
+    joint_acceleration_finding,
+    joint_velocity_finding,
     jump_findings,
     limit_rate_findings,
     sample_kinematics,
     sigma_min_of,
+    singularity_finding,
     singularity_findings,
+    true_runs,
+    worst_acceleration,
+    worst_velocity,
 )
 from .profile import Trapezoid
 from .protocol import Kinematics
-from .trajectory import MotionOptions, Trajectory, sample_spacing
+from .trajectory import MotionOptions, MotionSummary, Trajectory, sample_spacing
 
 __all__ = [
     "plan_lin",
@@ -224,6 +232,12 @@ class CartesianMotion:
         """Inverse kinematics at every sample, the joint rates and every check."""
         return _solve(self)
 
+    def summary(self) -> MotionSummary:
+        """What :meth:`trajectory` finds, without keeping its samples: ``trajectory().summary()``
+        (the same findings, duration and end), in memory that does not grow with the motion's
+        duration (solved and checked :data:`CHECK_CHUNK` samples at a time)."""
+        return _solve(self, keep=False)
+
 
 def plan_lin(
     robot: Kinematics,
@@ -376,56 +390,92 @@ def _timed(robot, q0, T0, T1, path, speed, acceleration, opt, *, kind) -> Cartes
     return CartesianMotion(robot, kind, q0, T0, T1, path, w, profile, n_steps, opt, tuple(findings))
 
 
-def _solve(m: CartesianMotion) -> Trajectory:
-    robot, opt, kind, path, q0, T0, T1 = (
-        m.robot,
-        m.options,
-        m.kind,
-        m.path,
-        m.q_start,
-        m.T_start,
-        m.T_target,
-    )
-    findings = list(m.findings)
+SOLVE_CHUNK = 1024
+"""Most samples of a LIN or CIRC solved at once. A longer one is solved and checked chunk by
+chunk, each chunk's IK taken up from the sample before it, with the same samples and the
+same findings as all at once, so that what solving holds (about 1.4 kB a sample: targets, IK,
+poses, Jacobians) does not grow with its duration; without its samples kept
+(:meth:`CartesianMotion.summary`) nothing does."""
+
+CHECK_CHUNK = 512
+""":data:`SOLVE_CHUNK` of :meth:`CartesianMotion.summary`, which keeps no samples: what it
+holds at once is what a motion of 2 s at the 4 ms control period needs."""
+
+
+def _solve(m: CartesianMotion, *, keep: bool = True) -> Trajectory | MotionSummary:
+    """The motion's samples and findings (`keep`), or its summary: the same findings."""
+    robot, opt, kind, path, q0, T0 = m.robot, m.options, m.kind, m.path, m.q_start, m.T_start
     if m.profile is None:  # already there
-        return _result(
+        traj = _result(
             robot,
             np.zeros(1),
             q0[None],
             np.zeros((1, robot.dof)),
             T0[None],
-            findings,
+            list(m.findings),
             opt,
             opt.dt,
             kind,
             path,
             0.0,
         )
-    w = m.rotation
-    theta = float(np.linalg.norm(w))
-    R0, R1 = T0[:3, :3], T1[:3, :3]
+        return traj if keep else traj.summary()
     # one sample per control period, or fewer, evenly spaced, over a very slow motion
     intervals, h = sample_spacing(m.steps, opt)
-    t = np.arange(intervals + 1) * h
-    s, sd, _ = m.profile.sample(t)
-    s[-1] = 1.0
-    N = len(t)
-    targets = np.zeros((N, 4, 4))
-    targets[:, 3, 3] = 1.0
-    targets[:, :3, 3] = path.point(s)
-    targets[:, :3, :3] = slerp(R0, R1, s) if theta > 1e-12 else R0
-    if robot.full_pose and kind == "LIN":
-        targets[-1] = T1  # exact target pose
-    twist = np.zeros((N, 6))
-    twist[:, :3] = path.tangent(s) * sd[:, None]
-    twist[:, 3:] = (R0 @ w)[None, :] * sd[:, None]
+    N = intervals + 1
+    chunk = SOLVE_CHUNK if keep else CHECK_CHUNK
+    if N > chunk:
+        return _solve_in_chunks(m, h, N, chunk, keep=keep)
+    traj = _solve_whole(m, h, N)
+    return traj if keep else traj.summary()
 
+
+def _path_samples(m: CartesianMotion, lo: int, hi: int, h: float, N: int):
+    """Times, path parameter, its rate, target poses and twists of samples lo..hi-1 of N."""
+    R0, R1 = m.T_start[:3, :3], m.T_target[:3, :3]
+    w = m.rotation
+    theta = float(np.linalg.norm(w))
+    t = np.arange(lo, hi) * h
+    s, sd, _ = m.profile.sample(t)
+    if hi == N:
+        s[-1] = 1.0
+    n = hi - lo
+    targets = np.zeros((n, 4, 4))
+    targets[:, 3, 3] = 1.0
+    targets[:, :3, 3] = m.path.point(s)
+    targets[:, :3, :3] = slerp(R0, R1, s) if theta > 1e-12 else R0
+    if m.robot.full_pose and m.kind == "LIN" and hi == N:
+        targets[-1] = m.T_target  # exact target pose
+    twist = np.zeros((n, 6))
+    twist[:, :3] = m.path.tangent(s) * sd[:, None]
+    twist[:, 3:] = (R0 @ w)[None, :] * sd[:, None]
+    return t, targets, twist
+
+
+def _rates(robot, J, sigma, v_task):
+    """Joint rates J^-1 v (J^+ v for fewer task rows than joints) and which samples are
+    regular (the others, exactly singular, are left zero)."""
+    if J.shape[1] != J.shape[2]:
+        return np.einsum("kij,kj->ki", np.linalg.pinv(J), v_task), np.ones(len(J), dtype=bool)
+    regular = sigma > 1e-9
+    qd = np.zeros((len(J), J.shape[2]))
+    if regular.all():  # no copies of J for the common case
+        qd = np.linalg.solve(J, v_task[..., None])[..., 0]
+    elif regular.any():
+        qd[regular] = np.linalg.solve(J[regular], v_task[regular][..., None])[..., 0]
+    return qd, regular
+
+
+def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
+    robot, opt, kind, path, q0 = m.robot, m.options, m.kind, m.path, m.q_start
+    findings = list(m.findings)
+    t, targets, twist = _path_samples(m, 0, N, h, N)
     res = robot.ik_path(targets, q0)
     q = res.q
     if res.failed_at is not None:
         k = res.failed_at
         findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
-        t, s, sd, twist, targets = t[:k], s[:k], sd[:k], twist[:k], targets[:k]
+        t, twist = t[:k], twist[:k]
         q = q[:k]
     # the poses and Jacobians the IK computed on the way (closed forms), else robot.sample
     J = res.jacobian
@@ -435,25 +485,269 @@ def _solve(m: CartesianMotion) -> Trajectory:
         tcp, J = robot.sample(q)
     sigma = sigma_min_of(J)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
-    rows = list(robot.task_rows)
-    v_task = twist[:, rows]
-    if J.shape[1] == J.shape[2]:
-        regular = sigma > 1e-9
-        qd = np.zeros((len(q), robot.dof))
-        if regular.all():  # no copies of J for the common case
-            qd = np.linalg.solve(J, v_task[..., None])[..., 0]
-        elif regular.any():
-            qd[regular] = np.linalg.solve(J[regular], v_task[regular][..., None])[..., 0]
-        if (~regular).any():  # exactly singular samples: finite differences instead
-            fd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
-            qd[~regular] = fd[~regular]
-    else:
-        qd = np.einsum("kij,kj->ki", np.linalg.pinv(J), v_task)
+    qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
+    if not regular.all():  # exactly singular samples: finite differences instead
+        fd = np.gradient(q, h, axis=0) if len(q) > 1 else np.zeros_like(q)
+        qd[~regular] = fd[~regular]
     if len(q):
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
     dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance)
     return _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma)
+
+
+def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: bool):
+    """:func:`_solve_whole` chunk by chunk (:data:`SOLVE_CHUNK`): the same samples (kept
+    when `keep`) and findings."""
+    robot, kind, q0 = m.robot, m.kind, m.q_start
+    findings = list(m.findings)
+    rows = list(robot.task_rows)
+    checks = _StreamedChecks(m, h)
+    out = None
+    if keep:
+        out = {
+            "q": np.empty((N, robot.dof)),
+            "qd": np.empty((N, robot.dof)),
+            "qdd": np.empty((N, robot.dof)),
+            "tcp": np.empty((N, 4, 4)),
+            "sigma": np.empty(N),
+        }
+    seed, lo, count = q0, 0, N
+    while lo < N:
+        hi = min(lo + chunk, N)
+        # from the sample before on (solved again from itself: the same joint values), so
+        # that the follower continues the branch it was on, and no chunk has one sample
+        first = lo - 1 if lo else 0
+        t, targets, twist = _path_samples(m, first, hi, h, N)
+        res = robot.ik_path(targets, seed)
+        k = len(targets) if res.failed_at is None else res.failed_at
+        q = res.q[:k]
+        J = res.jacobian
+        if J is not None and len(J) == len(q) and J.shape[1] == len(rows):
+            tcp = res.tcp
+        else:
+            tcp, J = robot.sample(q) if len(q) else (np.zeros((0, 4, 4)), None)
+        skip = lo - first  # the sample before, already checked
+        if res.failed_at is not None:
+            k = max(k, skip)
+            count = first + k
+            findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
+        q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
+        if len(q):
+            sigma = sigma_min_of(J)
+            qd, regular = _rates(robot, J, sigma, twist[:, rows])
+        else:
+            sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)
+            qd, tcp = np.zeros((0, robot.dof)), np.zeros((0, 4, 4))
+        done = count <= hi
+        if out is not None:
+            out["tcp"][lo : lo + len(q)] = tcp
+        checks.feed(
+            q,
+            qd,
+            regular,
+            sigma,
+            tcp[:, :3, 3],
+            last=done,
+            failed=res.failed_at is not None,
+            out=out,
+        )
+        if done:
+            break
+        seed, lo = q[-1], hi
+    findings += checks.findings(findings)
+    if out is None:
+        q_end = checks.q_end if count else np.full(robot.dof, np.nan)
+        duration = float(checks.t_end) if count else 0.0
+        return MotionSummary(duration, q_end, tuple(findings), (kind,))
+    return Trajectory(
+        t=np.arange(count) * h,
+        q=out["q"][:count],
+        qd=out["qd"][:count],
+        qdd=out["qdd"][:count],
+        tcp=out["tcp"][:count],
+        sigma_min=out["sigma"][:count],
+        line=np.zeros(count, dtype=int),
+        findings=tuple(findings),
+        max_deviation=checks.deviation,
+        kinds=(kind,),
+    )
+
+
+class _StreamedChecks:
+    """The checks of :func:`_result` (and the rates' finishing of :func:`_solve_whole`) over
+    samples fed chunk by chunk, with the same findings: what needs the samples around one
+    (finite differences, the pairs of neighbours) waits for them; the worst values keep the
+    first of equals, as argmax over all samples does; a stretch near a singularity may span
+    chunks."""
+
+    CARRY = 4
+    """Samples kept from one chunk for the next: an exactly singular sample's rate is the
+    finite difference of its neighbours' joint values, its acceleration that of its
+    neighbours' rates."""
+
+    def __init__(self, m: CartesianMotion, h: float):
+        self.m, self.h = m, h
+        self.robot, self.opt = m.robot, m.options
+        self.buf = None  # q, qd, regular, sigma, p of samples g0 .. g0 + len - 1
+        self.g0 = 0
+        self.f = 0  # the first sample not checked yet
+        self.velocity = None  # (ratio, k, i, value) of the worst so far
+        self.acceleration = None
+        self.jump = None  # (k, i, step) of the first
+        self.speed = None  # (speed, k) of the fastest TCP pair
+        self.deviation = 0.0
+        self.open = None  # [start, k_min, sigma_min, q_min] of a stretch near a singularity
+        self.stretches = []
+        self.q_end = None
+        self.t_end = 0.0
+
+    def feed(self, q, qd, regular, sigma, p, *, last, failed, out=None):
+        new = (q, qd, regular, sigma, p)
+        if self.buf is None:
+            self.buf = new
+        else:
+            self.buf = tuple(np.concatenate([a, b]) for a, b in zip(self.buf, new, strict=True))
+        q, qd, regular, sigma, p = self.buf
+        g0, n, h = self.g0, len(q), self.h
+        g1 = g0 + n
+        if n:
+            self.q_end, self.t_end = q[-1].copy(), (g1 - 1) * h
+        end = g1 if last else g1 - 2  # samples checked now: f .. end - 1
+        if end > self.f:
+            self._check(q, qd, regular, sigma, p, g0, g1, end, last, failed, out)
+        keep = max(0, min(n, g1 - (end - 2)) if not last else 0)
+        self.buf = tuple(a[n - keep :] for a in self.buf)
+        self.g0 = g1 - keep
+        self.f = max(self.f, end)
+
+    def _check(self, q, qd, regular, sigma, p, g0, g1, end, last, failed, out):
+        robot, opt, h = self.robot, self.opt, self.h
+        n = len(q)
+        qd = qd.copy()
+        # the rates as _solve_whole finishes them: finite differences at exactly singular
+        # samples (np.gradient's formulas), zero at the start and, unless cut short, the end
+        for j in np.flatnonzero(~regular):
+            g = g0 + j
+            if last and g1 == 1:
+                qd[j] = 0.0
+            elif g == 0:
+                qd[j] = (q[j + 1] - q[j]) / h
+            elif last and g == g1 - 1:
+                qd[j] = (q[j] - q[j - 1]) / h
+            elif j + 1 < n and j >= 1:
+                qd[j] = (q[j + 1] - q[j - 1]) / (2.0 * h)
+        if g0 == 0 and n:
+            qd[0] = 0.0
+        if last and not failed and n:
+            qd[-1] = 0.0
+        a, b = self.f - g0, end - g0  # the samples checked now, in the buffer
+        qdd = np.empty((b - a, q.shape[1]))
+        if last and g1 == 1:
+            qdd[:] = 0.0
+        else:
+            lo, hi = max(a, 1), min(b, n - 1)
+            if hi > lo:
+                qdd[lo - a : hi - a] = (qd[lo + 1 : hi + 1] - qd[lo - 1 : hi - 1]) / (2.0 * h)
+            if g0 + a == 0:
+                qdd[0] = (qd[1] - qd[0]) / h
+            if last and b == n:
+                qdd[-1] = (qd[n - 1] - qd[n - 2]) / h
+        if out is not None:
+            sl = slice(g0 + a, g0 + b)
+            out["q"][sl], out["qd"][sl], out["qdd"][sl] = q[a:b], qd[a:b], qdd
+            out["sigma"][sl] = sigma[a:b]
+        total_at_least_two = g1 >= 2
+        if not total_at_least_two:
+            self._singular(q, sigma, g0, a, b, last)
+            return
+        # pairs k, k + 1 for k in a .. c - 1
+        c = min(b, n - 1)
+        if c > a:
+            k, i, ratio, value = worst_velocity(robot, q[a : c + 1], qd[a:c], h)
+            if self.velocity is None or ratio > self.velocity[0]:
+                self.velocity = (ratio, g0 + a + k, i, value)
+            if self.jump is None:
+                jump = first_jump(robot, q[a : c + 1], opt)
+                if jump is not None:
+                    self.jump = (g0 + a + jump[0], jump[1], jump[2])
+            self.deviation = max(
+                self.deviation,
+                _deviation(robot, q[a : c + 1], self.m.path, p[a : c + 1], opt.path_tolerance),
+            )
+            if opt.reduced_speed:
+                speed = np.linalg.norm(np.diff(p[a : c + 1], axis=0), axis=1) / h
+                k = int(np.argmax(speed))
+                if self.speed is None or speed[k] > self.speed[0]:
+                    self.speed = (float(speed[k]), g0 + a + k)
+        k, i, ratio, value = worst_acceleration(robot, qdd)
+        if self.acceleration is None or ratio > self.acceleration[0]:
+            self.acceleration = (ratio, g0 + a + k, i, value)
+        self._singular(q, sigma, g0, a, b, last)
+
+    def _singular(self, q, sigma, g0, a, b, last):
+        """The stretches of samples a .. b - 1 under the singularity threshold, joined to the
+        one open at the end of the samples before."""
+        below = sigma[a:b] < self.opt.singularity_threshold
+        if self.open is not None and (b == a or not below[0]):
+            self._close(g0 + a - 1)
+        for ra, rb in true_runs(below):
+            k = ra + int(np.argmin(sigma[a + ra : a + rb]))
+            s = float(sigma[a + k])
+            if ra == 0 and self.open is not None:
+                if s < self.open[2]:
+                    self.open[1:] = [g0 + a + k, s, q[a + k].copy()]
+            else:
+                self.open = [g0 + a + ra, g0 + a + k, s, q[a + k].copy()]
+            if rb < b - a:
+                self._close(g0 + a + rb - 1)
+        if last and self.open is not None:
+            self._close(g0 + b - 1)
+
+    def _close(self, g_last):
+        start, k, _, q_worst = self.open
+        self.stretches.append((start, g_last, k, q_worst))
+        self.open = None
+
+    def findings(self, before) -> list[Finding]:
+        """The findings, in :func:`_result`'s order (`before`: what was found already)."""
+        robot, opt, h, kind = self.robot, self.opt, self.h, self.m.kind
+        out = []
+        if self.velocity is not None and self.velocity[0] > 1.0 + 1e-6:
+            ratio, k, i, value = self.velocity
+            out.append(joint_velocity_finding(robot, i, value, ratio, float(k * h)))
+        if (
+            self.acceleration is not None
+            and self.acceleration[0] > 1.0 + 1e-6
+            and (self.velocity is not None)
+        ):
+            ratio, k, i, value = self.acceleration
+            out.append(joint_acceleration_finding(robot, i, value, ratio, float(k * h)))
+        if self.jump is not None:
+            k, i, step = self.jump
+            out.append(configuration_change_finding(robot, i, step, float((k + 1) * h)))
+        for start, g_last, k, q_worst in self.stretches:
+            out.append(
+                singularity_finding(
+                    robot,
+                    q_worst,
+                    float(k * h),
+                    float(start * h),
+                    float(g_last * h),
+                    opt,
+                    "error",
+                    kind,
+                )
+            )
+        if self.deviation > opt.path_tolerance:
+            out.append(_deviation_finding(kind, self.deviation, opt))
+        if self.speed is not None and opt.reduced_speed:
+            speed, k = self.speed
+            if speed > opt.reduced_speed_limit * 1.001 and not any(
+                f.code == "tcp-speed" for f in list(before) + out
+            ):
+                out.append(_t1_speed_finding(kind, speed, float(k * h), opt))
+        return out
 
 
 def _deviation(robot, q, path, p, tolerance) -> float:
@@ -473,7 +767,10 @@ def _deviation(robot, q, path, p, tolerance) -> float:
     worst = float(np.max(bound[~exact])) if (~exact).any() else 0.0
     if exact.any():
         mid = 0.5 * (q[1:][exact] + q[:-1][exact])
-        worst = max(worst, float(np.max(path.distance(robot.fk_positions(mid)))))
+        # never one configuration alone: the batch's numbers whatever the count (a motion
+        # checked in chunks has the same worst)
+        p_mid = robot.fk_positions(np.vstack([mid, mid[-1:]]))[:-1]
+        worst = max(worst, float(np.max(path.distance(p_mid))))
     return worst
 
 
@@ -509,32 +806,14 @@ def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=No
         findings += jump_findings(robot, t, q, opt)
         findings += singularity_findings(robot, t, q, sigma, opt, severity="error", what=kind)
     if dev > opt.path_tolerance:
-        findings.append(
-            Finding(
-                "path-deviation",
-                "warning",
-                f"{kind}: the TCP deviates up to {dev * 1e3:.3f} mm from the path between samples "
-                f"(tolerance {opt.path_tolerance * 1e3:.3f} mm): use a shorter control period or "
-                "a lower speed",
-                data={"deviation": dev},
-            )
-        )
+        findings.append(_deviation_finding(kind, dev, opt))
     if opt.reduced_speed and len(t) > 1:
         speed = np.linalg.norm(np.diff(tcp[:, :3, 3], axis=0), axis=1) / h
         k = int(np.argmax(speed))
         if speed[k] > opt.reduced_speed_limit * 1.001 and not any(
             f.code == "tcp-speed" for f in findings
         ):
-            findings.append(
-                Finding(
-                    "tcp-speed",
-                    "error",
-                    f"{kind}: TCP at {speed[k] * 1e3:.0f} mm/s, over the T1 limit of "
-                    f"{opt.reduced_speed_limit * 1e3:.0f} mm/s",
-                    time=float(t[k]),
-                    data={"speed": float(speed[k])},
-                )
-            )
+            findings.append(_t1_speed_finding(kind, float(speed[k]), float(t[k]), opt))
     return Trajectory(
         t=t,
         q=q,
@@ -546,4 +825,26 @@ def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=No
         findings=tuple(findings),
         max_deviation=dev,
         kinds=(kind,),
+    )
+
+
+def _deviation_finding(kind, dev, opt) -> Finding:
+    return Finding(
+        "path-deviation",
+        "warning",
+        f"{kind}: the TCP deviates up to {dev * 1e3:.3f} mm from the path between samples "
+        f"(tolerance {opt.path_tolerance * 1e3:.3f} mm): use a shorter control period or "
+        "a lower speed",
+        data={"deviation": dev},
+    )
+
+
+def _t1_speed_finding(kind, speed, time, opt) -> Finding:
+    return Finding(
+        "tcp-speed",
+        "error",
+        f"{kind}: TCP at {speed * 1e3:.0f} mm/s, over the T1 limit of "
+        f"{opt.reduced_speed_limit * 1e3:.0f} mm/s",
+        time=time,
+        data={"speed": speed},
     )

@@ -19,6 +19,12 @@ __all__ = [
     "limit_rate_findings",
     "jump_findings",
     "joint_limit_finding",
+    "worst_velocity",
+    "worst_acceleration",
+    "joint_velocity_finding",
+    "joint_acceleration_finding",
+    "first_jump",
+    "configuration_change_finding",
 ]
 
 
@@ -114,62 +120,96 @@ def limit_rate_findings(robot, t, q, qd, qdd, dt):
     out = []
     if len(t) < 2:
         return out
+    k, i, ratio, value = worst_velocity(robot, q, qd[:-1], dt)
+    if ratio > 1.0 + 1e-6:
+        out.append(joint_velocity_finding(robot, i, value, ratio, float(t[k])))
+    k, i, ratio, value = worst_acceleration(robot, qdd)
+    if ratio > 1.0 + 1e-6:
+        out.append(joint_acceleration_finding(robot, i, value, ratio, float(t[k])))
+    return out
+
+
+def worst_velocity(robot, q, qd, dt) -> tuple[int, int, float, float]:
+    """(k, i, ratio, value): the pair of samples k, k + 1 and the joint i where the joint
+    velocity is largest against its limit (the first of equals), of (K + 1, n) joint values
+    `q` and the (K, n) exact rates `qd` at the first of each pair, samples `dt` [s] apart."""
     fd = np.diff(q, axis=0) / dt
-    vel = np.maximum(np.abs(qd[:-1]), np.abs(fd))
+    vel = np.maximum(np.abs(qd), np.abs(fd))
     ratio = vel / robot.velocity_limits
     k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    if ratio[k, i] > 1.0 + 1e-6:
-        factor = float(ratio[k, i])
-        out.append(
-            Finding(
-                "joint-velocity",
-                "error",
-                f"joint {robot.joint_names[i]} would need "
-                f"{_joint_text(robot, i, vel[k, i], 's')}, over its limit of "
-                f"{_joint_text(robot, i, robot.velocity_limits[i], 's')}: the motion must run "
-                f"{factor:.2f} times slower",
-                time=float(t[k]),
-                data={"joint": robot.joint_names[i], "factor": factor, "value": float(vel[k, i])},
-            )
-        )
+    return int(k), int(i), float(ratio[k, i]), float(vel[k, i])
+
+
+def worst_acceleration(robot, qdd) -> tuple[int, int, float, float]:
+    """(k, i, ratio, value) of the largest joint acceleration against its limit (the first of
+    equals) in (K, n) accelerations `qdd`."""
     acc = np.abs(qdd)
     ratio = acc / robot.acceleration_limits
     k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    if ratio[k, i] > 1.0 + 1e-6:
-        factor = float(math.sqrt(ratio[k, i]))
-        out.append(
-            Finding(
-                "joint-acceleration",
-                "error",
-                f"joint {robot.joint_names[i]} would need "
-                f"{_joint_text(robot, i, acc[k, i], 's^2')}, over its limit of "
-                f"{_joint_text(robot, i, robot.acceleration_limits[i], 's^2')}: "
-                "the motion must run "
-                f"{factor:.2f} times slower",
-                time=float(t[k]),
-                data={"joint": robot.joint_names[i], "factor": factor, "value": float(acc[k, i])},
-            )
-        )
-    return out
+    return int(k), int(i), float(ratio[k, i]), float(acc[k, i])
+
+
+def joint_velocity_finding(robot, i: int, value: float, ratio: float, time: float) -> Finding:
+    """'joint-velocity': joint `i` would need `value`, `ratio` times its limit."""
+    return Finding(
+        "joint-velocity",
+        "error",
+        f"joint {robot.joint_names[i]} would need "
+        f"{_joint_text(robot, i, value, 's')}, over its limit of "
+        f"{_joint_text(robot, i, robot.velocity_limits[i], 's')}: the motion must run "
+        f"{ratio:.2f} times slower",
+        time=time,
+        data={"joint": robot.joint_names[i], "factor": ratio, "value": value},
+    )
+
+
+def joint_acceleration_finding(robot, i: int, value: float, ratio: float, time: float) -> Finding:
+    """'joint-acceleration': joint `i` would need `value`, `ratio` times its limit (the motion
+    must run sqrt(ratio) times slower)."""
+    factor = float(math.sqrt(ratio))
+    return Finding(
+        "joint-acceleration",
+        "error",
+        f"joint {robot.joint_names[i]} would need "
+        f"{_joint_text(robot, i, value, 's^2')}, over its limit of "
+        f"{_joint_text(robot, i, robot.acceleration_limits[i], 's^2')}: "
+        "the motion must run "
+        f"{factor:.2f} times slower",
+        time=time,
+        data={"joint": robot.joint_names[i], "factor": factor, "value": value},
+    )
 
 
 def jump_findings(robot, t, q, opt):
     """A jump in q between neighbouring samples: the IK changed branch in mid-path."""
     if len(t) < 2:
         return []
+    jump = first_jump(robot, q, opt)
+    if jump is None:
+        return []
+    k, i, step = jump
+    return [configuration_change_finding(robot, i, step, float(t[k + 1]))]
+
+
+def first_jump(robot, q, opt) -> tuple[int, int, float] | None:
+    """(k, i, step): the first pair of samples k, k + 1 (and its first joint i) between which
+    joint i moves by more than a branch change allows, or None."""
     step = np.abs(np.diff(q, axis=0))
     allowed = np.maximum(opt.jump_threshold, 10 * robot.velocity_limits * opt.dt)
     bad = step > allowed
     if not bad.any():
-        return []
+        return None
     k, i = np.argwhere(bad)[0]
-    return [
-        Finding(
-            "configuration-change",
-            "error",
-            f"the arm changes configuration in mid-path: joint {robot.joint_names[i]} jumps by "
-            f"{_joint_text(robot, i, step[k, i], 'sample')} at t={t[k + 1]:.3f}s",
-            time=float(t[k + 1]),
-            data={"joint": robot.joint_names[i], "jump": float(step[k, i])},
-        )
-    ]
+    return int(k), int(i), float(step[k, i])
+
+
+def configuration_change_finding(robot, i: int, step: float, time: float) -> Finding:
+    """'configuration-change': joint `i` jumps by `step` at `time` [s]."""
+    return Finding(
+        "configuration-change",
+        "error",
+        f"the arm changes configuration in mid-path: joint {robot.joint_names[i]} jumps by "
+        f"{_joint_text(robot, i, step, 'sample')} at t={time:.3f}s",
+        time=time,
+        data={"joint": robot.joint_names[i], "jump": step},
+    )

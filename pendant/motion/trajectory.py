@@ -290,3 +290,7 @@ class MotionSummary(WithFindings):
 
     def summary(self) -> MotionSummary:
         return self
+
+    def with_findings(self, findings: Iterable[Finding]) -> MotionSummary:
+        """The summary with `findings` added after its own."""
+        return replace(self, findings=self.findings + tuple(findings))

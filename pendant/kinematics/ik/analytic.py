@@ -212,14 +212,18 @@ class ClosedFormSolver(IkSolver):
         sample after the last of `Qc` has no solution (None: every sample has one)."""
         two_pi = _TWO_PI
         K = len(Qc)
+        # q = Qc + 2 pi m, m whole turns: from the seed at the first sample, then one turn
+        # more or less where a step crosses the cut. Exact (no sum of steps to drift), and
+        # the same numbers whichever sample the path is taken up from with that sample's q
+        # as the seed (what a path solved in chunks does)
+        m = -np.floor((Qc[0] - seed + math.pi) * (1.0 / two_pi))
         steps = np.diff(Qc, axis=0)
-        # wrapped into [-pi, pi) where a step crosses the cut (np.remainder over the whole
-        # array was 130 us a path of 1000; the steps are small but there)
-        cross = np.abs(steps) >= math.pi
+        cross = np.abs(steps) >= math.pi  # np.remainder over every step was 130 us a path
         if cross.any():
-            steps[cross] = (steps[cross] + math.pi) % two_pi - math.pi
-        q0 = seed + ((Qc[0] - seed + math.pi) % two_pi - math.pi)
-        q = np.concatenate([q0[None], q0 + np.cumsum(steps, axis=0)]) if K > 1 else q0[None]
+            turns = np.zeros((K, Qc.shape[1]))
+            turns[1:][cross] = -np.floor((steps[cross] + math.pi) * (1.0 / two_pi))
+            m = m + np.cumsum(turns, axis=0)
+        q = Qc + two_pi * m
         lower, upper = self.joints.lower, self.joints.upper
         outside = (q < lower - 1e-9) | (q > upper + 1e-9)
         if outside.any():
