@@ -554,7 +554,9 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
         )
         if done:
             break
-        seed, lo = q[-1], hi
+        seed, lo = q[-1].copy(), hi
+        # this chunk's arrays go before the next is solved (what is held is one chunk's)
+        del res, targets, twist, q, qd, tcp, J, sigma, regular
     findings += checks.findings(findings)
     if out is None:
         q_end = checks.q_end if count else np.full(robot.dof, np.nan)
