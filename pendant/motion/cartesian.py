@@ -527,6 +527,8 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             tcp = res.tcp
         else:
             tcp, J = robot.sample(q) if len(q) else (np.zeros((0, 4, 4)), None)
+        if J is None:
+            J = np.zeros((0, len(rows), robot.dof))
         skip = lo - first  # the sample before, already checked
         if res.failed_at is not None:
             k = max(k, skip)
