@@ -153,3 +153,22 @@ def test_a_slow_program_checked_without_samples_finds_what_its_plan_finds(ur5):
     assert slim.cycle_time == full.cycle_time
     for a, b in zip(slim.segments, full.segments, strict=True):
         np.testing.assert_array_equal(a.q_end, b.q_end)
+
+
+def test_the_follower_unwraps_by_whole_turns(ur5):
+    """A LIN turning the tool about its axis across joint 6's +-pi: joint 6 goes on past pi
+    (no jump), every sample is its branch's closed-form value plus whole turns, and reaches
+    its pose."""
+    q0 = np.radians([-60.0, -90.0, 90.0, -90.0, -90.0, 170.0])
+    T0 = ur5.fk(q0)
+    turn = transform_from_xyz_abc(0.0, 0.0, 0.0, np.radians(40.0), 0.0, 0.0)  # A: about z
+    traj = lin_motion(ur5, q0, T0 @ turn, speed=0.1, acceleration=1.0).trajectory()
+    assert traj.ok, traj.findings
+    q = traj.q
+    assert np.abs(np.diff(q, axis=0)).max() < 0.05
+    assert q[:, 5].max() > np.pi + 0.3  # past the cut, unwrapped
+    branch = (q + np.pi) % (2 * np.pi) - np.pi  # the closed form's values, in (-pi, pi]
+    turns = (q - branch) / (2 * np.pi)
+    np.testing.assert_allclose(turns, np.round(turns), atol=1e-12)
+    tcp, _ = ur5.sample(q)
+    np.testing.assert_allclose(tcp, traj.tcp, atol=1e-12)
