@@ -704,6 +704,10 @@ class _Budget:
     give the same motion. Hits cost no budget: they do no work. Each entry is (value, its
     samples); the least recently used go first when the memo is full."""
     memo_samples: int = 0
+    samples: bool = True
+    """The statement being planned keeps its samples (played, blended or swept through a
+    cell); else a LIN or CIRC is only checked (:meth:`~pendant.motion.CartesianMotion.summary`:
+    the same findings, in memory that does not grow with its duration)."""
     collision: CollisionModel | None = None
     """The robot in the program's cell, or None without one."""
     cell: CellSpec | None = None
@@ -932,10 +936,8 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     v, a = st.param("v"), st.param("a")
     samples = budget.samples
     key = (st.kind, samples, q.tobytes(), *(p.tobytes() for p in poses), v, a, angle)
-    known = budget.recall(key)
-    if known is not None:
-        traj, n = known
-    else:
+    traj = budget.recall(key)
+    if traj is None:
         try:
             if st.kind == "LIN":
                 motion = lin_motion(robot, q, poses[0], speed=v, acceleration=a, options=opt)
@@ -957,25 +959,26 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
         # the cheap limits first: the duration and the samples are known before any IK
         budget.check_time(st, motion.duration)
         budget.use_ik(st, motion.sample_count, st.kind)
-        traj = motion.trajectory()
-        n = len(traj)
-        if not samples:
-            traj = traj.summary()  # all that is used of it (its end: q_end, the same values)
-        budget.remember(key, (traj, n), n if samples else 0)
+        if samples:
+            traj = motion.trajectory()
+            budget.remember(key, traj, len(traj))
+        else:  # checked chunk by chunk, its samples dropped as it goes
+            traj = budget.remember(key, motion.summary())
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
-    q_next = _last(traj) if n else q
+    solved_any = _has_samples(traj)
+    q_next = _last_q(traj) if solved_any else q
     if traj.ok and end_kind == "J" and st.params.get("angle") is None:
         changed = _taught_joints_mismatch(robot, st, q_next, end_value, traj.duration)
         if changed is not None:
-            traj = replace(traj, findings=(*traj.findings, changed))
+            traj = traj.with_findings((changed,))
     cut_short = any(f.code in ("unreachable", "joint-limit") for f in traj.errors)
-    if config is not None and n and not cut_short:
+    if config is not None and solved_any and not cut_short:
         col = end_pos.configuration_col if st.targets[-1].position else st.targets[-1].col
         mismatch = _configuration_mismatch(robot, st, q_next, config, traj.duration, col)
         if mismatch is not None:
-            traj = replace(traj, findings=(*traj.findings, mismatch))
-    if cut_short or not n:
+            traj = traj.with_findings((mismatch,))
+    if cut_short or not solved_any:
         # the path stops before its end: carry on from where it was meant to end (a path
         # that is complete but too fast or near a singularity does end there)
         if end_kind == "J":
@@ -986,7 +989,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
             except PendantError:
                 solved = None
             if solved is None or isinstance(solved, PendantError):
-                solved = _last(traj) if n else q
+                solved = _last_q(traj) if solved_any else q
             q_next = solved
     return traj, q_next
 
@@ -1280,18 +1283,24 @@ def _failed(robot: Robot, q, st: Statement, finding: Finding) -> Trajectory:
     return replace(rest, findings=(finding,), kinds=(_kind(st),))
 
 
-def _last(motion: Trajectory | MotionSummary) -> np.ndarray:
-    """(n,) the joint values a LIN or CIRC ends at: its last sample's (a summary keeps them)."""
-    return motion.q[-1] if isinstance(motion, Trajectory) else motion.q_end
+def _has_samples(traj) -> bool:
+    """The motion solved at least one sample (a summary: its end is known)."""
+    if isinstance(traj, MotionSummary):
+        return bool(np.isfinite(traj.q_end).all())
+    return len(traj) > 0
+
+
+def _last_q(traj) -> np.ndarray:
+    return traj.q_end if isinstance(traj, MotionSummary) else traj.q[-1]
 
 
 def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):
     """`traj` attributed to `line`, its findings without a column placed at `col`."""
     findings = tuple(f.at(line=line, col=col if f.col is None else None) for f in traj.findings)
-    if isinstance(traj, PtpTrajectory):
-        return replace(traj, line=line, findings=findings)
     if isinstance(traj, MotionSummary):
         return replace(traj, findings=findings)
+    if isinstance(traj, PtpTrajectory):
+        return replace(traj, line=line, findings=findings)
     return replace(traj, line=np.full(len(traj.t), line, dtype=int), findings=findings)
 
 

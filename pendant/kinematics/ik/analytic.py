@@ -282,7 +282,9 @@ class ClosedFormSolver(IkSolver):
         if N < 3:
             return None
         two_pi = _TWO_PI
-        Q0 = self.closed_form.solutions_batch(T_path[:1])[0]  # (8, n)
+        # the single-pose closed form (the batch's overhead on one pose is 100 us); it only
+        # picks the branch, by a margin, and branch_batch's own first row must agree
+        Q0 = self.closed_form.solutions(T_path[0])  # (8, n)
         d0 = (Q0 - seed + math.pi) % two_pi - math.pi
         d0 = np.sum(d0 * d0, axis=1)
         d0[np.isnan(d0)] = np.inf
@@ -305,10 +307,18 @@ class ClosedFormSolver(IkSolver):
         sample after the last of `Qc` has no solution (None: every sample has one)."""
         two_pi = _TWO_PI
         K = len(Qc)
+        # q = Qc + 2 pi m, m whole turns: from the seed at the first sample, then one turn
+        # more or less where a step crosses the cut. Exact (no sum of steps to drift), and
+        # the same numbers whichever sample the path is taken up from with that sample's q
+        # as the seed (what a path solved in chunks does)
+        m = -np.floor((Qc[0] - seed + math.pi) * (1.0 / two_pi))
         steps = np.diff(Qc, axis=0)
-        steps = (steps + math.pi) % two_pi - math.pi
-        q0 = seed + ((Qc[0] - seed + math.pi) % two_pi - math.pi)
-        q = np.concatenate([q0[None], q0 + np.cumsum(steps, axis=0)]) if K > 1 else q0[None]
+        cross = np.abs(steps) >= math.pi  # np.remainder over every step was 130 us a path
+        if cross.any():
+            turns = np.zeros((K, Qc.shape[1]))
+            turns[1:][cross] = -np.floor((steps[cross] + math.pi) * (1.0 / two_pi))
+            m = m + np.cumsum(turns, axis=0)
+        q = Qc + two_pi * m
         lower, upper = self.joints.lower, self.joints.upper
         outside = (q < lower - 1e-9) | (q > upper + 1e-9)
         if outside.any():
