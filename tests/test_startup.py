@@ -1,6 +1,7 @@
 """Start-up is lazy, as promised: ``import pendant``, ``pendant --version`` and
-``pendant check --help`` import neither Pinocchio nor viser; ``pendant check`` imports
-Pinocchio (it plans) but never viser."""
+``pendant check --help`` import neither Pinocchio nor viser; ``pendant check`` of a
+closed-form arm without a cell imports neither Pinocchio nor coal (nor numpy.random), with a
+cell it imports Pinocchio, and never viser."""
 
 from __future__ import annotations
 
@@ -28,7 +29,11 @@ with contextlib.redirect_stdout(out), contextlib.redirect_stderr(io.StringIO()):
             code = main(argv)
         except SystemExit as exc:
             code = exc.code
-heavy = [m for m in ("pinocchio", "viser", "matplotlib", "trimesh", "yourdfpy") if m in sys.modules]
+heavy = [
+    m
+    for m in ("pinocchio", "coal", "numpy.random", "viser", "matplotlib", "trimesh", "yourdfpy")
+    if m in sys.modules
+]
 print(json.dumps({"code": code, "heavy": heavy, "out": out.getvalue()}))
 """
 
@@ -63,9 +68,27 @@ def test_version_is_printed():
     assert _probe(["--version"])["out"].strip() == f"pendant {__version__}"
 
 
-def test_check_plans_without_viser(tmp_path):
+@pytest.mark.parametrize("robot", ["ur5", "irb120", "kr6_r900"])
+def test_check_of_a_closed_form_arm_imports_no_pinocchio(tmp_path, robot):
+    """A check of a UR or spherical-wrist arm without a cell: joint and Cartesian points,
+    PTP and LIN (single-pose IK, a path, every check), without Pinocchio or coal."""
     program = tmp_path / "p.pnd"
-    program.write_text("ROBOT ur5\nPOINT h = J(0, -90, 90, -90, -90, 0)\nPTP h\n")
+    program.write_text(
+        f"ROBOT {robot}\n"
+        "TOOL tool0 X(0, 0, 50, 0, 0, 0)\n"
+        "POINT a = X(350, 0, 350, 0, 0, 180)\n"
+        "POINT b = X(350, 100, 300, 0, 0, 180)\n"
+        "PTP a\n"
+        "LIN b v=100mm/s\n"
+    )
+    result = _probe(["check", str(program)])
+    assert result["code"] == 0, result
+    assert result["heavy"] == []
+
+
+def test_check_of_a_numeric_arm_or_in_a_cell_imports_pinocchio_and_never_viser(tmp_path):
+    program = tmp_path / "p.pnd"
+    program.write_text("ROBOT panda\nPOINT h = J(0, -45, 0, -135, 0, 90, 45)\nPTP h\n")
     result = _probe(["check", str(program)])
     assert result["code"] == 0
     assert "pinocchio" in result["heavy"]

@@ -95,6 +95,17 @@ class Chain:
         M = pin.updateFramePlacement(model, data, self.frame_id)
         return M.rotation, M.translation
 
+    def pose_list(self, q: np.ndarray) -> list[float]:
+        """The 16 numbers of T_base_tcp at `q`, row-major (what an IK answer is verified
+        with: one forward kinematics, about 1 us)."""
+        model, data = self.model, self._scratch.data
+        pin.forwardKinematics(model, data, q)
+        return pin.updateFramePlacement(model, data, self.frame_id).homogeneous.ravel().tolist()
+
+    def frame_pose_named(self, q: np.ndarray, frame: str) -> np.ndarray:
+        """(4, 4) T_base_frame [m] of the frame named `frame` at `q` (see :func:`frame_id`)."""
+        return self.frame_pose(q, frame_id(self.model, frame))
+
     def frame_pose(self, q: np.ndarray, frame_id: int) -> np.ndarray:
         """(4, 4) T_base_frame [m] of frame `frame_id` at `q`."""
         model, data = self.model, self._scratch.data

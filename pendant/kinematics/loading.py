@@ -14,19 +14,25 @@ from __future__ import annotations
 
 import re
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import RobotLoadError, UnknownFrameError
 from ..units import from_deg_mm
 from .catalog import RobotSpec, resolve_package_uri, resolve_robot, toml_key_line
-from .chain import Chain, frame_id
 from .joints import Joints
+from .serial import SerialChain, SerialModel, serial_model
 from .tool import Tool
 from .urdf import UrdfInfo, read_urdf
+
+if TYPE_CHECKING:
+    import pinocchio as pin
+
+    from .chain import Chain
 
 __all__ = ["RobotDefinition", "load_definition"]
 
@@ -46,8 +52,9 @@ class RobotDefinition:
     """URDF joints held fixed (not in the joint vector), name -> value [rad or m]."""
     joints: Joints
     """The moving joints: names, kinds, limits, home."""
-    model: pin.Model
-    """The Pinocchio model (never modified: every tool works on a copy)."""
+    built_model: Callable[[], pin.Model] | pin.Model
+    """The Pinocchio model, or what builds it on first use of :attr:`model` (a serial arm
+    loaded without Pinocchio, :attr:`serial`)."""
     frame_names: tuple[str, ...]
     """Every frame of the model (links, joints, fixed frames)."""
     default_tool: Tool
@@ -66,9 +73,33 @@ class RobotDefinition:
     industrial_6r: bool = False
     """A 6R arm whose axes 2 and 3 are parallel (the industrial geometry, UR included): its
     singularities are named wrist, elbow and shoulder."""
+    serial: SerialModel | None = None
+    """A closed-form arm loaded without Pinocchio: its kinematics from the URDF (every tool
+    of it is a :class:`~pendant.kinematics.serial.SerialChain`); None: Pinocchio's."""
     views: dict = field(default_factory=dict, repr=False)
     """Cache: tool -> the robot with that tool (an implementation detail, not state)."""
     views_lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    model_lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model (never modified: every tool works on a copy); built on the
+        first call for an arm loaded without it."""
+        model = self.built_model
+        if callable(model):
+            with self.model_lock:
+                if callable(self.built_model):
+                    object.__setattr__(self, "built_model", self.built_model())
+                model = self.built_model
+        return model
+
+    def chain_for(self, tool: Tool) -> Chain | SerialChain:
+        """The kinematics of the TCP `tool` (whose frame the caller has checked)."""
+        if self.serial is not None:
+            return SerialChain(self.serial, tool, lambda: self.model)
+        from .chain import Chain
+
+        return Chain(self.model, tool)
 
     def mesh_paths(self) -> list[Path]:
         """Files the URDF's visual meshes resolve to (some may be missing)."""
@@ -103,14 +134,25 @@ _TIP = re.compile(r"tcp|tool|grasp|end_effector|ee_link|flange", re.IGNORECASE)
 """Frame names preferred as the TCP at the tip of the default chain."""
 
 
-def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
-    info = read_urdf(rs.urdf_path)
+def _build_model(rs: RobotSpec, info: UrdfInfo) -> pin.Model:
+    import pinocchio as pin
+
     try:
-        model = pin.buildModelFromXML(info.xml)
+        return pin.buildModelFromXML(info.xml)
     except Exception as exc:  # Pinocchio raises plain RuntimeError/ValueError
         raise RobotLoadError(
             f"{rs.urdf_path}: Pinocchio cannot build a model: {exc}", spec=rs.name
         ) from exc
+
+
+def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
+    info = read_urdf(rs.urdf_path)
+    definition = _without_pinocchio(rs, info, tcp_frame=tcp_frame, tool=tool)
+    if definition is not None:
+        return definition
+    import pinocchio as pin
+
+    model = _build_model(rs, info)
     kinds = {j.name: j.type for j in info.joints}
     locked = dict(rs.locked_joints)
     for j in info.joints:
@@ -188,47 +230,16 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
                 "one-axis revolute or prismatic joint",
                 spec=rs.name,
             )
-    joint_kinds = tuple(kinds[n] for n in names)
-    revolute = [k == "revolute" for k in joint_kinds]
-    acc = np.array(
-        [rs.acceleration_limits.get(n, rs.acceleration_limits.get("default", 10.0)) for n in names]
+    joints = _joints(
+        rs,
+        names,
+        tuple(kinds[n] for n in names),
+        np.array(model.lowerPositionLimit, dtype=float),
+        np.array(model.upperPositionLimit, dtype=float),
+        np.array(model.velocityLimit, dtype=float),
     )
-    if np.any(acc <= 0):
-        raise RobotLoadError(f"{rs.name}: acceleration limits must be positive", spec=rs.name)
-    velocity = np.array(model.velocityLimit, dtype=float)
-    for i, n in enumerate(names):
-        given = rs.velocity_limits.get(n, rs.velocity_limits.get("default"))
-        if given is not None:
-            if given <= 0:
-                raise RobotLoadError(
-                    f"{rs.name}: [velocity_limits] {n} must be positive [deg/s or mm/s], "
-                    f"got {given:g}",
-                    spec=rs.name,
-                )
-            velocity[i] = float(from_deg_mm([given], [revolute[i]])[0])
-    lower = np.array(model.lowerPositionLimit, dtype=float)
-    upper = np.array(model.upperPositionLimit, dtype=float)
-    if rs.home_deg_mm is not None:
-        if len(rs.home_deg_mm) != len(names):
-            raise RobotLoadError(
-                f"{rs.name}: 'home' has {len(rs.home_deg_mm)} values, the robot has "
-                f"{len(names)} joints",
-                spec=rs.name,
-            )
-        home = from_deg_mm(rs.home_deg_mm, revolute)
-    else:
-        home = np.clip(np.zeros(len(names)), lower, upper)
     if rs.controller is not None:
-        _check_controller(rs, model, len(names))
-    joints = Joints(
-        names=tuple(names),
-        kinds=joint_kinds,
-        lower=lower,
-        upper=upper,
-        velocity=velocity,
-        acceleration=acc,
-        home=home,
-    )
+        _check_controller(rs, _frame_names(model), _parent_joint(model), model.njoints - 1)
     frame_names = tuple(f.name for f in model.frames)
     definition = RobotDefinition(
         name=rs.name,
@@ -237,7 +248,7 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
         mesh_uris=tuple(info.mesh_uris),
         locked_joints=locked,
         joints=joints,
-        model=model,
+        built_model=model,
         frame_names=frame_names,
         default_tool=_tool(frame, tool, frame_names),
         spec=rs,
@@ -248,7 +259,106 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
     return _with_geometry(definition)
 
 
-def _check_controller(rs: RobotSpec, model: pin.Model, n_joints: int) -> None:
+def _joints(rs: RobotSpec, names, joint_kinds, lower, upper, velocity) -> Joints:
+    """The moving joints: the URDF's limits with the robot.toml's velocity and acceleration
+    limits and home."""
+    revolute = [k == "revolute" for k in joint_kinds]
+    acc = np.array(
+        [rs.acceleration_limits.get(n, rs.acceleration_limits.get("default", 10.0)) for n in names]
+    )
+    if np.any(acc <= 0):
+        raise RobotLoadError(f"{rs.name}: acceleration limits must be positive", spec=rs.name)
+    velocity = np.array(velocity, dtype=float)
+    for i, n in enumerate(names):
+        given = rs.velocity_limits.get(n, rs.velocity_limits.get("default"))
+        if given is not None:
+            if given <= 0:
+                raise RobotLoadError(
+                    f"{rs.name}: [velocity_limits] {n} must be positive [deg/s or mm/s], "
+                    f"got {given:g}",
+                    spec=rs.name,
+                )
+            velocity[i] = float(from_deg_mm([given], [revolute[i]])[0])
+    if rs.home_deg_mm is not None:
+        if len(rs.home_deg_mm) != len(names):
+            raise RobotLoadError(
+                f"{rs.name}: 'home' has {len(rs.home_deg_mm)} values, the robot has "
+                f"{len(names)} joints",
+                spec=rs.name,
+            )
+        home = from_deg_mm(rs.home_deg_mm, revolute)
+    else:
+        home = np.clip(np.zeros(len(names)), lower, upper)
+    return Joints(
+        names=tuple(names),
+        kinds=tuple(joint_kinds),
+        lower=lower,
+        upper=upper,
+        velocity=velocity,
+        acceleration=acc,
+        home=home,
+    )
+
+
+def _without_pinocchio(rs: RobotSpec, info: UrdfInfo, *, tcp_frame, tool) -> RobotDefinition | None:
+    """The definition of a six-axis serial arm whose closed form is recognised from its
+    URDF (:mod:`pendant.kinematics.serial`), its Pinocchio model built on first use; None
+    for every other robot, or when anything is wrong (the Pinocchio path then says what)."""
+    if rs.locked_joints or info.fixed_bases:
+        return None
+    serial = serial_model(info)
+    if serial is None or serial.dof != 6:
+        return None
+    names = serial.frame_names
+    if any(n != "default" and n not in serial.joint_names for n in rs.velocity_limits):
+        return None
+    frame = tcp_frame or rs.tcp_frame or ("tool0" if "tool0" in names else names[-1])
+    if frame not in names or serial.parent_joint(frame) != serial.dof:
+        return None
+    _check_limits_of_moving_joints(rs, info, set(serial.joint_names))
+    joints = _joints(
+        rs,
+        serial.joint_names,
+        ("revolute",) * serial.dof,
+        serial.lower.copy(),
+        serial.upper.copy(),
+        serial.velocity,
+    )
+    if rs.controller is not None:
+        _check_controller(rs, names, serial.parent_joint, serial.dof)
+    definition = RobotDefinition(
+        name=rs.name,
+        description=rs.description,
+        urdf_path=rs.urdf_path,
+        mesh_uris=tuple(info.mesh_uris),
+        locked_joints={},
+        joints=joints,
+        built_model=lambda: _build_model(rs, info),
+        frame_names=names,
+        default_tool=_tool(frame, tool, names),
+        spec=rs,
+        serial=serial,
+        industrial_6r=bool(np.linalg.norm(np.cross(serial.axes0[1], serial.axes0[2])) <= 1e-6),
+    )
+    chain = definition.chain_for(definition.default_tool)
+    from .ik import recognise_screws
+
+    if recognise_screws(serial.axes0, serial.points0, chain.M0, chain.reference, chain.frame_id):
+        return definition
+    return None
+
+
+def _frame_names(model) -> list[str]:
+    return [f.name for f in model.frames]
+
+
+def _parent_joint(model) -> Callable[[str], int]:
+    return lambda frame: model.frames[model.getFrameId(frame)].parentJoint
+
+
+def _check_controller(
+    rs: RobotSpec, names, parent_joint: Callable[[str], int], n_joints: int
+) -> None:
     """The robot.toml's ``[controller]`` against the (reduced) model: one axis per moving
     joint, a ``base_frame`` fixed to the root, a ``flange_frame`` on the last link (moved by
     every joint)."""
@@ -261,10 +371,9 @@ def _check_controller(rs: RobotSpec, model: pin.Model, n_joints: int) -> None:
 
     if len(ctrl.axis_sign) != n_joints:
         raise bad(f"has {len(ctrl.axis_sign)} axes, the robot has {n_joints} joints", "axis_sign")
-    names = [f.name for f in model.frames]
     for key, frame, joint, where in (
         ("base_frame", ctrl.base_frame, 0, "fixed to the URDF's root (no joint moves it)"),
-        ("flange_frame", ctrl.flange_frame, model.njoints - 1, "on the arm's last link"),
+        ("flange_frame", ctrl.flange_frame, n_joints, "on the arm's last link"),
     ):
         if frame is None:
             continue
@@ -274,7 +383,7 @@ def _check_controller(rs: RobotSpec, model: pin.Model, n_joints: int) -> None:
                 + ", ".join(dict.fromkeys(names[1:])),
                 key,
             )
-        if model.frames[model.getFrameId(frame)].parentJoint != joint:
+        if parent_joint(frame) != joint:
             raise bad(f"{key} {frame!r} must be {where}", key)
 
 
@@ -283,6 +392,8 @@ def _default_tip(model: pin.Model, moving: list[int]) -> str:
     the most moving joints from the root, not counting chains through a hand, a gripper or a
     wheel (ties: the first joint name); at the tip, a frame named like a tool (tcp, tool,
     grasp, end_effector, ...), else the one farthest down the fixed joints (ties: by name)."""
+    import pinocchio as pin
+
     moving_set = set(moving)
 
     def depth(jid: int, *, any_name: bool) -> int:
@@ -318,6 +429,8 @@ def _default_tip(model: pin.Model, moving: list[int]) -> str:
 
 def _chain_to(model: pin.Model, frame: str, moving: list[int]) -> list[int]:
     """The moving joints from the root to `frame`, root first."""
+    from .chain import frame_id
+
     moving_set = set(moving)
     parent = model.frames[frame_id(model, frame)].parentJoint
     return [j for j in model.supports[parent] if j in moving_set]
@@ -386,6 +499,8 @@ def _with_geometry(d: RobotDefinition) -> RobotDefinition:
     j = d.joints
     if j.dof != 6 or not all(j.revolute):
         return d
+    from .chain import Chain
+
     q = j.clip(np.random.default_rng(1).uniform(-1, 1, 6))
     axes, _ = Chain(d.model, d.default_tool).joint_axes(q)
     parallel = bool(np.linalg.norm(np.cross(axes[1], axes[2])) <= 1e-6)

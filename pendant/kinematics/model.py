@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
 from .catalog import RobotSpec
-from .chain import Chain, frame_id
 from .checks import check_q, check_transform, check_twist
 from .differential import damped_solve, rate_limited
 from .ik import IkPathResult, IkSolver, make_solver
@@ -30,6 +29,12 @@ from .joints import Joints
 from .loading import RobotDefinition, load_definition
 from .singularity import Singularity, measure_singularity, six_axis_measures
 from .tool import Tool
+
+if TYPE_CHECKING:
+    import pinocchio as pin
+
+    from .chain import Chain
+    from .serial import SerialChain
 
 __all__ = ["Robot"]
 
@@ -69,7 +74,7 @@ class Robot:
                 f"robot with that frame as its TCP (tcp_frame={tool.frame!r}; pendant "
                 f"--tcp {tool.frame}, or TOOL {tool.frame} in a program without --tcp)",
             )
-        chain = Chain(definition.model, tool)
+        chain = definition.chain_for(tool)
         joints = definition.joints
         task_rows = _find_task_rows(chain, joints)
         if not task_rows:
@@ -411,7 +416,7 @@ class Robot:
         q = self.check_q(q)
         if frame not in self._definition.frame_names:
             raise UnknownFrameError(frame, self._definition.frame_names)
-        return self._chain.frame_pose(q, frame_id(self._chain.model, frame))
+        return self._chain.frame_pose_named(q, frame)
 
     def joint_axes(self, q) -> tuple[np.ndarray, np.ndarray]:
         """The joint axes at `q`: ((n, 3) unit directions, (n, 3) points on them [m]), in the
@@ -522,6 +527,8 @@ class Robot:
         )
         if not (math.isfinite(dt) and dt > 0):
             raise InvalidInputError(f"must be a positive duration [s], got {dt}", argument="dt")
+        import pinocchio as pin  # jogging: the web pendant has it loaded
+
         T = self._chain.fk(q)
         err = np.concatenate([Td[:3, 3] - T[:3, 3], pin.log3(Td[:3, :3] @ T[:3, :3].T)])
         qdot = self.inverse_velocity(q, xd_dot + gain * err, damping=damping)
@@ -632,16 +639,19 @@ class Robot:
         )
 
 
-def _find_task_rows(chain: Chain, joints: Joints) -> tuple[int, ...]:
-    """The rows of the Jacobian that some joint moves (at 16 random configurations); below
-    six axes, only position rows (or, when no joint moves the TCP point, as many rotation
-    rows as there are joints). None: the TCP is fixed to the base."""
-    rng = np.random.default_rng(0)
+def _find_task_rows(chain: Chain | SerialChain, joints: Joints) -> tuple[int, ...]:
+    """The rows of the Jacobian that some joint moves (at 16 configurations spread over the
+    limits); below six axes, only position rows (or, when no joint moves the TCP point, as
+    many rotation rows as there are joints). None: the TCP is fixed to the base."""
     lo = np.where(np.isfinite(joints.lower), joints.lower, -math.pi)
     hi = np.where(np.isfinite(joints.upper), joints.upper, math.pi)
+    # a Kronecker sequence (the fractional parts of k sqrt(p)): numpy.random costs 10 ms of
+    # import at start-up
+    alpha = np.sqrt([2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37][: joints.dof] + [41] * 99)
+    alpha = alpha[: joints.dof] % 1.0
     peak = np.zeros(6)
-    for _ in range(16):
-        J = chain.jacobian(rng.uniform(lo, hi))
+    for k in range(1, 17):
+        J = chain.jacobian(lo + (0.5 + k * alpha) % 1.0 * (hi - lo))
         peak = np.maximum(peak, np.abs(J).max(axis=1))
     moving = [i for i in range(6) if peak[i] > 1e-9]
     if joints.dof < 6:

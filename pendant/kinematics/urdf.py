@@ -22,7 +22,7 @@ from pathlib import Path
 
 from ..errors import RobotLoadError
 
-__all__ = ["UrdfJoint", "UrdfInfo", "read_urdf", "MAX_URDF_BYTES"]
+__all__ = ["UrdfJoint", "UrdfInfo", "UrdfPlacement", "read_urdf", "MAX_URDF_BYTES"]
 
 MAX_URDF_BYTES = 20 * 1024 * 1024
 """URDF files larger than this are refused (a robot description is kilobytes)."""
@@ -46,6 +46,30 @@ class UrdfJoint:
 
 
 @dataclass(frozen=True)
+class UrdfPlacement:
+    """One joint of the checked URDF as Pinocchio builds it (continuous joints as revolute,
+    floating and planar ones fixed): where it sits on its parent link, and how it moves."""
+
+    name: str
+    type: str
+    """'revolute', 'prismatic' or 'fixed'."""
+    parent: str
+    child: str
+    xyz: tuple[float, float, float]
+    """Origin of the joint frame in the parent link's frame [m]."""
+    rpy: tuple[float, float, float]
+    """Its orientation there: roll, pitch, yaw [rad] (R = Rz(yaw) Ry(pitch) Rx(roll))."""
+    axis: tuple[float, float, float]
+    """Unit axis in the joint frame (moving joints)."""
+    lower: float = 0.0
+    """Position limits [rad or m] and velocity limit [rad/s or m/s] as Pinocchio reads them
+    (moving joints; the placeholders of :attr:`UrdfInfo.limit_problems` included)."""
+    upper: float = 0.0
+    velocity: float = 0.0
+    mimic: bool = False
+
+
+@dataclass(frozen=True)
 class UrdfInfo:
     """A checked URDF, ready for Pinocchio."""
 
@@ -66,6 +90,9 @@ class UrdfInfo:
     fixed or given limits by a ``robot.toml``."""
     fixed_bases: tuple[str, ...] = ()
     """Names of the floating and planar joints made fixed (the base held at their origin)."""
+    placements: tuple[UrdfPlacement, ...] | None = None
+    """Every joint (fixed ones too) in file order, for kinematics without Pinocchio; None
+    when an origin or a limit is not plain numbers (Pinocchio then decides what it means)."""
 
 
 def _fail(path: Path, message: str) -> RobotLoadError:
@@ -203,7 +230,58 @@ def read_urdf(path: Path) -> UrdfInfo:
         mesh_uris=meshes,
         limit_problems=problems,
         fixed_bases=tuple(fixed_bases),
+        placements=_placements(root),
     )
+
+
+def _numbers(text: str | None, default: tuple[float, ...]) -> tuple[float, ...]:
+    if text is None:
+        return default
+    values = tuple(float(v) for v in text.split())
+    if len(values) != len(default) or not all(map(math.isfinite, values)):
+        raise ValueError(text)
+    return values
+
+
+def _placements(root: ET.Element) -> tuple[UrdfPlacement, ...] | None:
+    """The joints of the checked (rewritten) URDF `root` as :class:`UrdfPlacement`, or None
+    when one is not written in plain numbers."""
+    out = []
+    try:
+        for el in root.findall("joint"):
+            origin = el.find("origin")
+            xyz = _numbers(origin.get("xyz") if origin is not None else None, (0.0, 0.0, 0.0))
+            rpy = _numbers(origin.get("rpy") if origin is not None else None, (0.0, 0.0, 0.0))
+            jtype = el.get("type")
+            lower = upper = velocity = 0.0
+            axis = (1.0, 0.0, 0.0)
+            if jtype != "fixed":
+                axis_el = el.find("axis")
+                x, y, z = _numbers(axis_el.get("xyz") if axis_el is not None else None, axis)
+                norm = math.sqrt(x * x + y * y + z * z)
+                axis = (x / norm, y / norm, z / norm)
+                lim = el.find("limit")
+                lower = float(lim.get("lower", "0"))
+                upper = float(lim.get("upper", "0"))
+                velocity = float(lim.get("velocity", "0"))
+            out.append(
+                UrdfPlacement(
+                    name=el.get("name"),
+                    type=jtype,
+                    parent=el.find("parent").get("link"),
+                    child=el.find("child").get("link"),
+                    xyz=xyz,
+                    rpy=rpy,
+                    axis=axis,
+                    lower=lower,
+                    upper=upper,
+                    velocity=velocity,
+                    mimic=el.find("mimic") is not None,
+                )
+            )
+    except (ValueError, TypeError, AttributeError):
+        return None
+    return tuple(out)
 
 
 def _check_limits(path: Path, el: ET.Element, where: str, jtype: str) -> tuple[str, str] | None:

@@ -77,21 +77,38 @@ and every thread has its own Pinocchio and geometry data.
 
 from __future__ import annotations
 
+import importlib
 import os
 import threading
 import xml.etree.ElementTree as ET
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
-import coal
 import numpy as np
-import pinocchio as pin
 
 from ..errors import InvalidInputError
 from ..kinematics import Robot
 from ..kinematics.catalog import mesh_file_problem, package_search_path, resolve_package_uri
 from ..kinematics.urdf import read_urdf
 from .spec import CellSpec, Shape
+
+
+class _OnFirstUse:
+    """Pinocchio and coal, imported when a collision model is first built (not when the
+    planner imports this module: a check without a cell never needs them, and they are
+    60-80 ms of its start-up); the real module then takes this one's place."""
+
+    def __init__(self, module: str, alias: str):
+        self._module, self._alias = module, alias
+
+    def __getattr__(self, name: str):
+        module = importlib.import_module(self._module)
+        globals()[self._alias] = module
+        return getattr(module, name)
+
+
+coal = _OnFirstUse("coal", "coal")
+pin = _OnFirstUse("pinocchio", "pin")
 
 __all__ = [
     "CollisionModel",

@@ -12,20 +12,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..joints import Joints
-from .base import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, IkPathResult, IkSolver
+from .base import (
+    ORIENTATION_TOLERANCE,
+    POSITION_TOLERANCE,
+    IkPathResult,
+    IkSolver,
+    distinct_branches,
+)
 from .closed_form import ClosedFormIK
-from .numeric import NumericSolver, distinct_branches
+
+if TYPE_CHECKING:
+    from .numeric import NumericSolver
 
 __all__ = ["ClosedFormSolver"]
 
 _TWO_PI = 2.0 * math.pi
-_forward_kinematics = pin.forwardKinematics
-_frame_placement = pin.updateFramePlacement
 _dist = math.dist
 
 
@@ -46,8 +52,6 @@ class ClosedFormSolver(IkSolver):
         self.numeric = numeric
         self.reach = numeric.reach
         self._chain = numeric.chain
-        self._model = numeric.chain.model
-        self._frame_id = numeric.chain.frame_id
         self._limits = closed_form.limits(joints.lower_list, joints.upper_list, joints.seed_weights)
 
     def solve(self, T, seed, *, restarts: int = 0, max_iterations: int = 0):
@@ -63,12 +67,9 @@ class ClosedFormSolver(IkSolver):
                 for v, lo, hi in zip(q, j.lower_exact, j.upper_exact)  # noqa: B905
             ]
         )
-        # verified by one Pinocchio FK (NumericSolver.verified, inlined: this is the hot
-        # path): sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
-        model, data = self._model, self._chain.data
-        _forward_kinematics(model, data, q)
-        h = _frame_placement(model, data, self._frame_id).homogeneous
-        if _dist(h.ravel().tolist(), T.ravel().tolist()) <= POSITION_TOLERANCE:
+        # verified by one FK (NumericSolver.verified, inlined: this is the hot path):
+        # sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
+        if _dist(self._chain.pose_list(q), T.ravel().tolist()) <= POSITION_TOLERANCE:
             return q
         if self.numeric.residual(q, T) is not None:
             return q

@@ -28,6 +28,8 @@ __all__ = [
     "POSITION_TOLERANCE",
     "ORIENTATION_TOLERANCE",
     "distance_from_base",
+    "distinct_branches",
+    "pose_residual",
 ]
 
 IK_TOLERANCE = 1e-9
@@ -46,6 +48,30 @@ def distance_from_base(T: np.ndarray) -> float:
     exceeds the largest float)."""
     x, y, z = T[:3, 3].tolist()
     return math.hypot(x, y, z)
+
+
+def pose_residual(R: np.ndarray, p: np.ndarray, T: np.ndarray, full_pose: bool):
+    """(position [m], orientation [rad]) error of the TCP pose (R, p) from `T` when within
+    the 1e-6 m / 1e-6 rad tolerance (the position alone unless `full_pose`), else None."""
+    dp = math.hypot(*(p - T[:3, 3]).tolist())  # no overflow for a target at 1e200 m
+    if not full_pose:
+        return (dp, 0.0) if dp <= POSITION_TOLERANCE else None
+    # |R_a - R_b|_F = 2 sqrt(2) sin(angle / 2) ~ sqrt(2) angle for small angles
+    dR = R - T[:3, :3]
+    dr = math.sqrt(float(np.einsum("ij,ij->", dR, dR)) / 2.0)
+    return (dp, dr) if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE else None
+
+
+def distinct_branches(found: list[np.ndarray], joints) -> list[np.ndarray]:
+    """The solutions of `found` that differ by more than 1e-4 once revolute joints are
+    wrapped (joint values differing by whole turns are one branch), sorted."""
+    distinct: list[np.ndarray] = []
+    for q in found:
+        wrapped = joints.wrap(q)
+        if all(np.max(np.abs(joints.wrap(wrapped - joints.wrap(d)))) > 1e-4 for d in distinct):
+            distinct.append(q)
+    distinct.sort(key=lambda q: tuple(np.round(q, 6)))
+    return distinct
 
 
 @dataclass(frozen=True)

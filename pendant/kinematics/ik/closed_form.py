@@ -83,11 +83,10 @@ import math
 from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
-import pinocchio as pin
 
 from .base import POSITION_TOLERANCE
 
-__all__ = ["ClosedFormIK", "recognise"]
+__all__ = ["ClosedFormIK", "recognise", "recognise_screws"]
 
 _PI = math.pi
 _TAU = 2.0 * math.pi
@@ -771,7 +770,7 @@ def _ur_singular_wrists(dx0, dz0, b, x00, x02, a20, a22, dlx, dlz, cc):
 # ------------------------------------------------------------------------------------------
 
 
-def recognise(model: pin.Model, frame_id: int) -> ClosedFormIK | None:
+def recognise(model, frame_id: int) -> ClosedFormIK | None:
     """Return a closed-form solver for the TCP frame ``frame_id`` of ``model``, or None.
 
     The model must be a serial chain of exactly 6 revolute joints (nq == nv == 1 each) and
@@ -794,13 +793,74 @@ def recognise(model: pin.Model, frame_id: int) -> ClosedFormIK | None:
         data = model.createData()
         for build in (_build_spherical, _build_ur):
             try:
-                ik = build(model, data, frame_id)
+                ik = build(lambda q: _axes(model, data, frame_id, q), frame_id)
             except _Reject:
                 continue
             return ik if _verify(model, data, frame_id, ik) else None
         return None
     except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
         return None
+
+
+def recognise_screws(dirs, points, M0, reference, frame_id: int) -> ClosedFormIK | None:
+    """:func:`recognise` without Pinocchio: from the screws of six revolute joints at q = 0
+    (`dirs` (6, 3) unit axes, `points` (6, 3) a point on each [m], in the base frame, joint 1
+    first) and the TCP pose `M0` (4, 4) there, verified against `reference`, an independent
+    forward kinematics: (N, 6) joint values -> ((N, 4, 4) T_base_tcp, (N, 6, 6) Jacobians,
+    the base frame at the TCP point), as :func:`recognise` verifies against Pinocchio.
+
+    Args:
+        frame_id: What :attr:`ClosedFormIK.frame_id` says (the TCP frame's index in the
+            Pinocchio model of the same TCP).
+
+    Returns:
+        A :class:`ClosedFormIK`, or None when the arm is not of a recognised family.
+    """
+    try:
+        axes = _screw_axes(np.asarray(dirs, float), np.asarray(points, float), np.asarray(M0))
+        for build in (_build_spherical, _build_ur):
+            try:
+                ik = build(axes, frame_id)
+            except _Reject:
+                continue
+            return ik if _verify_against(ik, reference, _sample_configurations()) else None
+        return None
+    except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
+        return None
+
+
+def _screw_axes(dirs0, pts0, M0):
+    """The joint axes at q from the screws at q = 0, as :func:`_axes` reads them from
+    Pinocchio: q -> (unit directions (6, 3), points (6, 3) [m], T_base_tcp (4, 4))."""
+    if dirs0.shape != (6, 3) or pts0.shape != (6, 3) or M0.shape != (4, 4):
+        raise _Reject
+    if np.abs(np.linalg.norm(dirs0, axis=1) - 1.0).max() > 1e-12:
+        raise _Reject
+
+    def axes(q):
+        R, p = np.eye(3), np.zeros(3)
+        dirs, pts = np.empty((6, 3)), np.empty((6, 3))
+        for i in range(6):
+            d, c = dirs0[i], pts0[i]
+            dirs[i] = R @ d
+            pts[i] = R @ c + p
+            K = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+            E = np.eye(3) + math.sin(q[i]) * K + (1.0 - math.cos(q[i])) * (K @ K)
+            p = R @ (c - E @ c) + p  # about the axis through c: x -> E (x - c) + c
+            R = R @ E
+        M = np.eye(4)
+        M[:3, :3], M[:3, 3] = R, p
+        return dirs, pts, M @ M0
+
+    return axes
+
+
+def _sample_configurations() -> np.ndarray:
+    """(_N_VERIFY, 6) joint values spread over (-pi, pi) [rad], the same every time (a
+    Kronecker sequence: numpy.random costs 10 ms of import at start-up)."""
+    alpha = np.sqrt([2.0, 3.0, 5.0, 7.0, 11.0, 13.0]) % 1.0
+    k = np.arange(1, _N_VERIFY + 1)[:, None]
+    return (0.5 + k * alpha) % 1.0 * _TAU - _PI
 
 
 def _is_6r_chain(model, frame_id) -> bool:
@@ -819,6 +879,8 @@ def _is_6r_chain(model, frame_id) -> bool:
 
 def _axes(model, data, frame_id, q):
     """Joint axes at q in the base frame: unit directions (6, 3), points (6, 3) [m], TCP."""
+    import pinocchio as pin
+
     q = np.asarray(q, dtype=float)
     pin.computeJointJacobians(model, data, q)
     M = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
@@ -904,8 +966,8 @@ def _front_constants(RB, pB, M_home, point):
     return [*(RB.T @ pB), *K.ravel(), *t]
 
 
-def _build_spherical(model, data, frame_id) -> ClosedFormIK:
-    dirs, pts, M0 = _axes(model, data, frame_id, np.zeros(6))
+def _build_spherical(axes, frame_id) -> ClosedFormIK:
+    dirs, pts, M0 = axes(np.zeros(6))
     RB, pB = _base_frame(dirs, pts)
     d = dirs
     if not (_parallel(d[1], d[2]) and _perpendicular(d[2], d[3])):
@@ -923,11 +985,11 @@ def _build_spherical(model, data, frame_id) -> ClosedFormIK:
     o3 = sign3 * math.atan2(d4[2], d4[0])
     q = np.zeros(6)
     q[2] = o3
-    d5 = RB.T @ _axes(model, data, frame_id, q)[0][4]
+    d5 = RB.T @ axes(q)[0][4]
     q[3] = math.atan2(-d5[2], d5[1])
-    d6 = RB.T @ _axes(model, data, frame_id, q)[0][5]
+    d6 = RB.T @ axes(q)[0][5]
     q[4] = math.atan2(d6[2], d6[0])
-    dirs_h, pts_h, M_h = _axes(model, data, frame_id, q)
+    dirs_h, pts_h, M_h = axes(q)
     expect = np.array([[0, 0, 1], [0, 1, 0], [0, sign3, 0], [1, 0, 0], [0, 1, 0], [1, 0, 0]])
     if np.abs(dirs_h @ RB - expect).max() > 1e-7:
         raise _Reject
@@ -942,8 +1004,8 @@ def _build_spherical(model, data, frame_id) -> ClosedFormIK:
     return _SphericalWristIK("spherical-wrist", frame_id, screw, q, sign, RB, pB, const)
 
 
-def _build_ur(model, data, frame_id) -> ClosedFormIK:
-    dirs, pts, M0 = _axes(model, data, frame_id, np.zeros(6))
+def _build_ur(axes, frame_id) -> ClosedFormIK:
+    dirs, pts, M0 = axes(np.zeros(6))
     RB, pB = _base_frame(dirs, pts)
     d = dirs
     if not (_parallel(d[1], d[2]) and _parallel(d[1], d[3])):
@@ -961,9 +1023,9 @@ def _build_ur(model, data, frame_id) -> ClosedFormIK:
     d5 = RB.T @ d[4]
     q = np.zeros(6)
     q[3] = sign4 * math.atan2(-d5[0], d5[2])
-    d6 = RB.T @ _axes(model, data, frame_id, q)[0][5]
+    d6 = RB.T @ axes(q)[0][5]
     q[4] = math.atan2(d6[0], d6[1])
-    dirs_h, pts_h, M_h = _axes(model, data, frame_id, q)
+    dirs_h, pts_h, M_h = axes(q)
     expect = np.array([[0, 0, 1], [0, 1, 0], [0, sign3, 0], [0, sign4, 0], [0, 0, 1], [0, 1, 0]])
     if np.abs(dirs_h @ RB - expect).max() > 1e-7:
         raise _Reject
@@ -985,32 +1047,45 @@ def _angle_diff(a, b):
 
 def _verify(model, data, frame_id, ik: ClosedFormIK) -> bool:
     """Check ``ik`` against Pinocchio at _N_VERIFY random configurations (fixed seed)."""
+    import pinocchio as pin
+
     rng = np.random.default_rng(20240611)
     Q = rng.uniform(-_PI, _PI, size=(_N_VERIFY, 6))
 
-    def fk(q):
-        pin.forwardKinematics(model, data, q)
-        return pin.updateFramePlacement(model, data, frame_id).homogeneous
+    def reference(Q):
+        T, J = np.empty((len(Q), 4, 4)), np.empty((len(Q), 6, 6))
+        for n, q in enumerate(Q):
+            J[n] = pin.computeFrameJacobian(
+                model, data, q, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
+            T[n] = data.oMf[frame_id].homogeneous
+        return T, J
 
-    T = np.array([fk(q) for q in Q])
+    return _verify_against(ik, reference, Q)
+
+
+def _verify_against(ik: ClosedFormIK, reference, Q: np.ndarray) -> bool:
+    """Check ``ik`` against the forward kinematics `reference` ((N, 6) -> (N, 4, 4) poses,
+    (N, 6, 6) Jacobians) at the configurations `Q`: its own forward kinematics, the batch
+    against the single-pose branches, every branch's pose, and (away from singularities)
+    one branch being the sample itself."""
+    T, J = reference(Q)
     if not np.abs(ik.forward(Q) - T).max() <= _TOL_VERIFY:
         return False
     batch = ik.solutions_batch(T)
-    for n in range(_N_VERIFY):
+    rows_of, owner = [], []
+    for n in range(len(Q)):
         rows = ik.solutions(T[n])
         if rows.shape != (8, 6) or not np.array_equal(np.isnan(rows), np.isnan(batch[n])):
             return False
         ok = ~np.isnan(rows[:, 0])
         if not ok.any() or not _angle_diff(rows[ok], batch[n][ok]).max() <= 1e-9:
             return False
-        for row in rows[ok]:
-            if not np.abs(fk(row) - T[n]).max() <= _TOL_VERIFY:
-                return False
         # one branch must be the sample itself, unless the sample is (nearly) singular
-        J = pin.computeFrameJacobian(
-            model, data, Q[n], frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-        )
-        if np.linalg.svd(J, compute_uv=False)[-1] > 1e-3:
+        if np.linalg.svd(J[n], compute_uv=False)[-1] > 1e-3:
             if not _angle_diff(rows[ok], Q[n]).max(axis=1).min() <= _TOL_Q_VERIFY:
                 return False
-    return True
+        rows_of.append(rows[ok])
+        owner += [n] * int(ok.sum())
+    T_rows, _ = reference(np.concatenate(rows_of))
+    return bool(np.abs(T_rows - T[owner]).max() <= _TOL_VERIFY)

@@ -19,11 +19,12 @@ from ..differential import damped_solve
 from ..joints import Joints
 from .base import (
     IK_TOLERANCE,
-    ORIENTATION_TOLERANCE,
     POSITION_TOLERANCE,
     IkPathResult,
     IkSolver,
     distance_from_base,
+    distinct_branches,
+    pose_residual,
 )
 
 __all__ = ["NumericSolver", "distinct_branches"]
@@ -176,13 +177,7 @@ class NumericSolver(IkSolver):
         """(position [m], orientation [rad]) error of the TCP at `q` from `T` when within the
         1e-6 m / 1e-6 rad tolerance, else None."""
         R, p = self.chain.fk_rotation_translation(q)
-        dp = math.hypot(*(p - T[:3, 3]).tolist())  # no overflow for a target at 1e200 m
-        if not self.full_pose:
-            return (dp, 0.0) if dp <= POSITION_TOLERANCE else None
-        # |R_a - R_b|_F = 2 sqrt(2) sin(angle / 2) ~ sqrt(2) angle for small angles
-        dR = R - T[:3, :3]
-        dr = math.sqrt(float(np.einsum("ij,ij->", dR, dR)) / 2.0)
-        return (dp, dr) if dp <= POSITION_TOLERANCE and dr <= ORIENTATION_TOLERANCE else None
+        return pose_residual(R, p, T, self.full_pose)
 
     def verified(self, q: np.ndarray, T: np.ndarray) -> bool:
         """True when the TCP at `q` is within the tolerance of :meth:`residual` of `T`: one
@@ -242,15 +237,3 @@ class NumericSolver(IkSolver):
         dp = float(np.linalg.norm(p - T[:3, 3]))
         dr = float(np.linalg.norm(pin.log3(R.T @ T[:3, :3]))) if self.full_pose else 0.0
         return best, dp, dr
-
-
-def distinct_branches(found: list[np.ndarray], joints: Joints) -> list[np.ndarray]:
-    """The solutions of `found` that differ by more than 1e-4 once revolute joints are
-    wrapped (joint values differing by whole turns are one branch), sorted."""
-    distinct: list[np.ndarray] = []
-    for q in found:
-        wrapped = joints.wrap(q)
-        if all(np.max(np.abs(joints.wrap(wrapped - joints.wrap(d)))) > 1e-4 for d in distinct):
-            distinct.append(q)
-    distinct.sort(key=lambda q: tuple(np.round(q, 6)))
-    return distinct
