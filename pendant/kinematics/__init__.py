@@ -2,8 +2,11 @@
 as a value, inverse kinematics (closed forms and numeric), loading robots by name or URDF.
 
 Layers inside, each importing only those below it: ``checks``, ``tool``, ``joints`` (values)
-< ``catalog``, ``urdf`` (files) < ``chain`` (the Pinocchio model of one TCP) <
-``singularity``, ``differential`` < ``ik`` < ``loading`` < ``model``.
+< ``catalog``, ``urdf`` (files) < ``chain`` (the Pinocchio model of one TCP), ``serial``
+(the same without Pinocchio, for closed-form arms) < ``singularity``, ``differential`` <
+``ik`` < ``loading`` < ``model``. Importing this package does not import Pinocchio: a
+closed-form arm is loaded without it, and its Pinocchio model is built on first use of
+what needs it (Newton, collision geometry); every other robot is loaded on Pinocchio.
 """
 
 from __future__ import annotations

@@ -301,9 +301,10 @@ def _joints(rs: RobotSpec, names, joint_kinds, lower, upper, velocity) -> Joints
 
 
 def _without_pinocchio(rs: RobotSpec, info: UrdfInfo, *, tcp_frame, tool) -> RobotDefinition | None:
-    """The definition of a six-axis serial arm whose closed form is recognised from its
-    URDF (:mod:`pendant.kinematics.serial`), its Pinocchio model built on first use; None
-    for every other robot, or when anything is wrong (the Pinocchio path then says what)."""
+    """The definition of a six-axis serial arm of revolute joints from its URDF alone
+    (:mod:`pendant.kinematics.serial`; the closed form of the UR and spherical-wrist arms is
+    recognised from its screws), its Pinocchio model built on first use; None for every
+    other robot, or when anything is wrong (the Pinocchio path then says what)."""
     if rs.locked_joints or info.fixed_bases:
         return None
     serial = serial_model(info)
@@ -340,12 +341,7 @@ def _without_pinocchio(rs: RobotSpec, info: UrdfInfo, *, tcp_frame, tool) -> Rob
         serial=serial,
         industrial_6r=bool(np.linalg.norm(np.cross(serial.axes0[1], serial.axes0[2])) <= 1e-6),
     )
-    chain = definition.chain_for(definition.default_tool)
-    from .ik import recognise_screws
-
-    if recognise_screws(serial.axes0, serial.points0, chain.M0, chain.reference, chain.frame_id):
-        return definition
-    return None
+    return definition
 
 
 def _frame_names(model) -> list[str]:

@@ -36,6 +36,11 @@ if TYPE_CHECKING:
 
 __all__ = ["SerialModel", "SerialChain", "serial_model"]
 
+_RENT = 8000
+"""Single-pose verifications by the product of exponentials (8.5 us more each than
+Pinocchio's) before the Pinocchio chain is built for them: 70 ms, about what importing
+Pinocchio and building the model cost (ski rental)."""
+
 
 def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
@@ -224,6 +229,7 @@ class SerialChain:
         self._pinocchio_model = pinocchio_model
         self._lock = threading.Lock()
         self._pin: Chain | None = None
+        self._verifications = 0
         # exp(S_i q) = [I + s K + v K^2, -(s K + v K^2) p] with s = sin q, v = 1 - cos q, for
         # the unit axis k_i (K its cross-product matrix) through the point p_i, as flat lists
         consts = []
@@ -373,8 +379,14 @@ class SerialChain:
         """The 16 numbers of T_base_tcp at `q`, row-major: what a single-pose IK answer is
         verified with. Pinocchio's forward kinematics (0.7 us) once Pinocchio is in the
         process anyway (its model is then built in a few milliseconds), else the product of
-        exponentials (8 us), equal to it to rounding."""
-        if self._pin is not None or "pinocchio" in sys.modules:
+        exponentials (8 us), equal to it to rounding, until that has cost about what
+        importing Pinocchio does (:data:`_RENT` calls: a process that solves many poses
+        then pays at most twice what knowing it in advance would have cost)."""
+        chain = self._pin
+        if chain is not None:
+            return chain.pose_list(q)
+        self._verifications += 1  # racy across threads: a count near enough
+        if "pinocchio" in sys.modules or self._verifications > _RENT:
             return self.pinocchio().pose_list(q)
         return [*self._pose12(q.tolist()), 0.0, 0.0, 0.0, 1.0]
 
@@ -433,9 +445,9 @@ class SerialChain:
     def reach_bound(self) -> float:
         """As :meth:`Chain.reach_bound`: the joint placements after the first one and the
         TCP's placement on its joint, end to end [m]."""
-        reach = sum(float(np.linalg.norm(P[:3, 3])) for P in self.serial.placements[1:])
-        return reach + float(np.linalg.norm(self.T_joint_tcp[:3, 3]))
+        reach = sum(math.hypot(*P[:3, 3].tolist()) for P in self.serial.placements[1:])
+        return reach + math.hypot(*self.T_joint_tcp[:3, 3].tolist())
 
     def distance_bound(self) -> float:
         """As :meth:`Chain.distance_bound`: every joint placement and the TCP's [m]."""
-        return float(np.linalg.norm(self.serial.placements[0][:3, 3])) + self.reach_bound()
+        return math.hypot(*self.serial.placements[0][:3, 3].tolist()) + self.reach_bound()

@@ -2,8 +2,10 @@
 form (:mod:`pendant.kinematics.ik.closed_form`): joint limits, the branch nearest a seed,
 and branch following along a path.
 
-Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
-single pose (about 1 us), the closed form's vectorised product of exponentials for a path
+Every answer is verified by forward kinematics before it is returned: one FK of the chain
+for a single pose (``pose_list``: Pinocchio's, about 1 us; an arm loaded without Pinocchio,
+until Pinocchio is in the process, the product of exponentials in plain Python, about 8 us),
+the closed form's vectorised product of exponentials for a path
 (with the Jacobians, which the path result hands on: about 0.6 us a sample). Where the
 closed form's answer misses the target by more than 1e-6 m or 1e-6 rad (it never has within
 the reach; it is the guard against numerical trouble), Newton from that answer decides."""

@@ -1073,6 +1073,7 @@ def _verify_against(ik: ClosedFormIK, reference, Q: np.ndarray) -> bool:
     if not np.abs(ik.forward(Q) - T).max() <= _TOL_VERIFY:
         return False
     batch = ik.solutions_batch(T)
+    sigma_min = np.linalg.svd(J, compute_uv=False)[:, -1]
     rows_of, owner = [], []
     for n in range(len(Q)):
         rows = ik.solutions(T[n])
@@ -1082,7 +1083,7 @@ def _verify_against(ik: ClosedFormIK, reference, Q: np.ndarray) -> bool:
         if not ok.any() or not _angle_diff(rows[ok], batch[n][ok]).max() <= 1e-9:
             return False
         # one branch must be the sample itself, unless the sample is (nearly) singular
-        if np.linalg.svd(J[n], compute_uv=False)[-1] > 1e-3:
+        if sigma_min[n] > 1e-3:
             if not _angle_diff(rows[ok], Q[n]).max(axis=1).min() <= _TOL_Q_VERIFY:
                 return False
         rows_of.append(rows[ok])
