@@ -118,6 +118,23 @@ def make_program(seed: int, instructions: int = 100) -> str:
     return "\n".join(head + body) + "\n"
 
 
+def site_import_hooks() -> list[str]:
+    """The .pth files of site-packages that import a module at every start (as a sandbox's
+    ``_sandboxing_egress_ca.pth`` imports certifi): start-up a user's machine does not pay."""
+    import site
+
+    found = []
+    for folder in site.getsitepackages():
+        for pth in sorted(Path(folder).glob("*.pth")):
+            try:
+                lines = pth.read_text(errors="replace").splitlines()
+            except OSError:
+                continue
+            if any(line.startswith("import ") for line in lines) and "editable" not in pth.name:
+                found.append(pth.name)
+    return found
+
+
 def median_wall(cmd, repeat) -> float:
     times = []
     for _ in range(repeat):
@@ -180,6 +197,7 @@ def main(argv=None) -> int:
 
     py = sys.executable
     bare = median_wall([py, "-c", "pass"], args.repeat)
+    no_site = median_wall([py, "-S", "-c", "pass"], args.repeat)
     startup = median_wall([py, "-m", "pendant", "check", str(empty)], args.repeat)
     # beyond start-up, two ways: in-process, exactly the work after it (read, parse, plan,
     # report; the robot loaded), and as the difference of paired command runs (noisier)
@@ -252,6 +270,15 @@ def main(argv=None) -> int:
     row = "{:<66}{:>10}"
     print(row.format("what", "median"))
     print(row.format("python -c pass (the interpreter alone)", f"{bare * 1e3:.0f} ms"))
+    hooks = site_import_hooks()
+    if hooks:
+        print(
+            row.format(
+                f"  of which site and its .pth imports ({', '.join(hooks)}; -S -c pass "
+                "as the baseline; _sandboxing_* is a sandbox's, not on a user's machine)",
+                f"{(bare - no_site) * 1e3:.0f} ms",
+            )
+        )
     print(row.format("start-up: pendant check on an empty UR5 program", f"{startup * 1e3:.0f} ms"))
     print(
         row.format(

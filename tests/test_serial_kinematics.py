@@ -168,3 +168,32 @@ def test_recognition_from_the_pinocchio_model_is_the_same_closed_form():
     assert np.array_equal(
         np.isnan(cf.solutions_batch(T)), np.isnan(robot.solver.closed_form.solutions_batch(T))
     )
+
+
+def test_a_six_axis_arm_without_a_closed_form_solves_by_newton_on_demand(tmp_path):
+    """A serial 6R arm whose wrist is not spherical (joint 5 offset sideways): loaded without
+    Pinocchio all the same, numeric IK (the Pinocchio chain built then), the same answers as
+    on Pinocchio."""
+    text = (Path(__file__).resolve().parents[1] / "robots/irb120/irb120.urdf").read_text()
+    text = text.replace(
+        '<origin xyz="0.302 0 0" rpy="0 0 0"/><axis xyz="0 1 0"/>',
+        ('<origin xyz="0.302 0.02 0.01" rpy="0.1 0 0"/><axis xyz="0 1 0"/>'),
+    )
+    urdf = tmp_path / "bent.urdf"
+    urdf.write_text(text)
+    lazy = Robot.load(urdf, tcp_frame="tool0")
+    assert isinstance(lazy._chain, SerialChain) and lazy.closed_form_family is None
+    assert lazy._chain._pin is None
+    d = load_definition(urdf, tcp_frame="tool0")
+    d = type(d)(**{**d.__dict__, "serial": None, "views": {}})
+    eager = Robot(d, d.default_tool)
+    assert eager.closed_form_family is None and isinstance(eager._chain, Chain)
+    for q in _q(lazy, 10, 11):
+        assert np.abs(lazy.fk(q) - eager.fk(q)).max() <= 1e-12
+        assert np.abs(lazy.jacobian(q) - eager.jacobian(q)).max() <= 1e-12
+    q = lazy.clip(np.array([0.2, 0.3, -0.2, 0.4, 0.8, -0.3]))
+    T = lazy.fk(q)
+    seed = q + 0.02
+    a, b = lazy.ik(T, seed), eager.ik(T, seed)
+    assert np.abs(a - b).max() <= 1e-9
+    assert lazy._chain._pin is not None  # Newton ran on Pinocchio
