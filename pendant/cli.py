@@ -5,11 +5,26 @@
 from __future__ import annotations
 
 import argparse
+import gc
 import sys
 
 __all__ = ["main", "build_parser"]
 
 # nothing of pendant at the top: --help and --version answer before any of it is imported
+
+
+class _Collector:
+    """The garbage collector is off while numpy, pendant and the parser are imported (what
+    they allocate lives on: its 40-odd collections found nothing to free in 6-14 ms of a
+    check's start-up), and runs again once the command's modules are (:meth:`started`)."""
+
+    def __init__(self):
+        self.was_on = gc.isenabled()
+        gc.disable()
+
+    def started(self) -> None:
+        if self.was_on:
+            gc.enable()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -259,12 +274,13 @@ def _cmd_robots(args) -> int:
     return EXIT_OK
 
 
-def _cmd_check(args) -> int:
+def _cmd_check(args, collector: _Collector) -> int:
     from .check import FORMATS, check_programs, exit_code
     from .check.progress import TerminalProgress
     from .check.selection import collect_programs, shard_of
     from .findings import EXIT_NO_PROGRAMS, EXIT_UNUSABLE
 
+    collector.started()
     selected = collect_programs(args.programs)
     for folder in selected.empty_folders:
         _note(f"no programs (*.pnd) in {folder}")
@@ -346,9 +362,10 @@ def _drop_stdout() -> None:
         pass  # not a real file (a test's capture): nothing to drop
 
 
-def _cmd_run(args) -> int:
+def _cmd_run(args, collector: _Collector) -> int:
     from .check import run_program
 
+    collector.started()
     return run_program(
         args.program,
         args.robot,
@@ -362,6 +379,14 @@ def _cmd_run(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    collector = _Collector()
+    try:
+        return _main(argv, collector)
+    finally:
+        collector.started()
+
+
+def _main(argv: list[str] | None, collector: _Collector) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     from .errors import PendantError
@@ -370,14 +395,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return EXIT_OK
+    if args.command not in ("check", "run"):
+        collector.started()
 
     try:
         if args.command == "robots":
             return _cmd_robots(args)
         if args.command == "check":
-            return _cmd_check(args)
+            return _cmd_check(args, collector)
         if args.command == "run":
-            return _cmd_run(args)
+            return _cmd_run(args, collector)
         if args.command == "export":
             from .export import export_command
 

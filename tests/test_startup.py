@@ -139,3 +139,25 @@ def test_check_does_without_importlib_metadata(tmp_path):
         assert share is None
         return
     assert share == Path(str(dist.locate_file("cmeel.prefix/share")))
+
+
+def test_main_leaves_the_garbage_collector_as_it_found_it(tmp_path):
+    """The collector is off while the command's modules are imported, and on again for the
+    check itself, unless it was off before."""
+    import gc
+
+    from pendant.cli import main
+
+    program = tmp_path / "p.pnd"
+    program.write_text("ROBOT ur5\nPOINT h = J(0, -90, 90, -90, -90, 0)\nPTP h\n")
+    was = gc.isenabled()
+    try:
+        for on in (True, False):
+            (gc.enable if on else gc.disable)()
+            assert main(["check", str(program)]) == 0
+            assert gc.isenabled() is on
+            with pytest.raises(SystemExit):
+                main(["check", "--help"])
+            assert gc.isenabled() is on
+    finally:
+        (gc.enable if was else gc.disable)()
