@@ -197,3 +197,28 @@ def test_a_six_axis_arm_without_a_closed_form_solves_by_newton_on_demand(tmp_pat
     a, b = lazy.ik(T, seed), eager.ik(T, seed)
     assert np.abs(a - b).max() <= 1e-9
     assert lazy._chain._pin is not None  # Newton ran on Pinocchio
+
+
+@pytest.mark.parametrize("name", ["ur5", "kr6_r900"])
+def test_recognition_from_screws_is_refused_when_the_reference_disagrees(name):
+    """The closed form recognised without Pinocchio is verified against the URDF's chain of
+    transforms: a reference 2 um off (or one Jacobian off, making a sample look regular
+    when it is not the branch's) refuses it."""
+    from pendant.kinematics.ik import recognise_screws
+
+    chain = Robot.load(name)._chain
+    serial = chain.serial
+
+    def recognised(reference):
+        return recognise_screws(serial.axes0, serial.points0, chain.M0, reference, chain.frame_id)
+
+    assert recognised(chain.reference) is not None
+
+    def shifted(Q):
+        T, J = chain.reference(Q)
+        T[:, 0, 3] += 2e-6
+        return T, J
+
+    assert recognised(shifted) is None
+    other = Robot.load(name).with_tcp("tool0", tool=transform_from_xyz_abc(0, 0, 0.01))._chain
+    assert recognised(other.reference) is None

@@ -1073,20 +1073,24 @@ def _verify_against(ik: ClosedFormIK, reference, Q: np.ndarray) -> bool:
     if not np.abs(ik.forward(Q) - T).max() <= _TOL_VERIFY:
         return False
     batch = ik.solutions_batch(T)
-    sigma_min = np.linalg.svd(J, compute_uv=False)[:, -1]
-    rows_of, owner = [], []
-    for n in range(len(Q)):
-        rows = ik.solutions(T[n])
-        if rows.shape != (8, 6) or not np.array_equal(np.isnan(rows), np.isnan(batch[n])):
-            return False
-        ok = ~np.isnan(rows[:, 0])
-        if not ok.any() or not _angle_diff(rows[ok], batch[n][ok]).max() <= 1e-9:
-            return False
-        # one branch must be the sample itself, unless the sample is (nearly) singular
-        if sigma_min[n] > 1e-3:
-            if not _angle_diff(rows[ok], Q[n]).max(axis=1).min() <= _TOL_Q_VERIFY:
-                return False
-        rows_of.append(rows[ok])
-        owner += [n] * int(ok.sum())
-    T_rows, _ = reference(np.concatenate(rows_of))
+    rows = [ik.solutions(T[n]) for n in range(len(Q))]
+    if any(r.shape != (8, 6) for r in rows):
+        return False
+    rows = np.array(rows)  # (N, 8, 6)
+    if not np.array_equal(np.isnan(rows), np.isnan(batch)):
+        return False
+    ok = ~np.isnan(rows[:, :, 0])  # (N, 8)
+    if not ok.any(axis=1).all():
+        return False
+    if not _angle_diff(rows[ok], batch[ok]).max() <= 1e-9:
+        return False
+    # one branch must be the sample itself, unless the sample is (nearly) singular
+    regular = np.linalg.svd(J, compute_uv=False)[:, -1] > 1e-3
+    off = np.where(
+        ok, _angle_diff(np.where(ok[..., None], rows, 0.0), Q[:, None, :]).max(axis=2), np.inf
+    )
+    if not (off.min(axis=1)[regular] <= _TOL_Q_VERIFY).all():
+        return False
+    T_rows, _ = reference(rows[ok])
+    owner = np.nonzero(ok)[0]
     return bool(np.abs(T_rows - T[owner]).max() <= _TOL_VERIFY)
