@@ -222,3 +222,28 @@ def test_recognition_from_screws_is_refused_when_the_reference_disagrees(name):
     assert recognised(shifted) is None
     other = Robot.load(name).with_tcp("tool0", tool=transform_from_xyz_abc(0, 0, 0.01))._chain
     assert recognised(other.reference) is None
+
+
+def test_single_pose_verification_without_pinocchio_then_with_it(monkeypatch):
+    """Without Pinocchio in the process a single-pose IK answer is verified by the product of
+    exponentials (the same 16 numbers to rounding), and after _RENT verifications by the
+    Pinocchio chain, built then; with Pinocchio in the process, by it at once."""
+    import types
+
+    from pendant.kinematics import serial as serial_module
+
+    robot = Robot.load("ur5").with_tcp("tool0", tool=transform_from_xyz_abc(0, 0, 0.02))
+    chain = robot._chain
+    eager = _eager("ur5", robot.tool)
+    q = _q(robot, 1, 4)[0]
+    # as in a process without Pinocchio (the module itself cannot be imported twice)
+    monkeypatch.setattr(serial_module, "sys", types.SimpleNamespace(modules={}))
+    monkeypatch.setattr(serial_module, "_RENT", 3)
+    for _ in range(3):
+        h = chain.pose_list(q)
+        assert chain._pin is None
+        assert np.abs(np.array(h) - eager.fk(q).ravel()).max() <= 1e-12
+    T = eager.fk(q)
+    assert np.abs(robot.ik(T, q + 0.01) - q).max() <= 1e-9  # the fourth: Pinocchio's
+    assert chain._pin is not None
+    assert np.abs(np.array(chain.pose_list(q)) - T.ravel()).max() <= 1e-12

@@ -1,6 +1,8 @@
 """The robot model: an immutable fixed-base serial robot with a TCP. Forward kinematics,
 the Jacobian, singularity measures, inverse velocity, resolved-motion-rate control and
-inverse kinematics, on Pinocchio.
+inverse kinematics, on Pinocchio, or for a six-axis serial arm of revolute joints (the UR and
+spherical-wrist arms) on its URDF's screws, its Pinocchio model built on first use of what
+needs it (:mod:`pendant.kinematics.serial`).
 
 Everything is SI: joint values [rad] (revolute) or [m] (prismatic), poses as 4x4 homogeneous
 ``T_base_tcp`` arrays [m], twists as (vx, vy, vz, wx, wy, wz) [m/s, rad/s] in the base frame.
@@ -195,8 +197,9 @@ class Robot:
     @property
     def model(self) -> pin.Model:
         """The Pinocchio model of the joints this robot moves (on a tree-shaped robot or with
-        locked joints, the reduced model). Shared: read it, never modify it (for collision
-        geometry built on it, :mod:`pendant.workcell.collision`)."""
+        locked joints, the reduced model; built on the first call for an arm loaded without
+        Pinocchio). Shared: read it, never modify it (for collision geometry built on it,
+        :mod:`pendant.workcell.collision`)."""
         return self._definition.model
 
     @property
