@@ -6,11 +6,22 @@ from __future__ import annotations
 
 import argparse
 import gc
+import os
 import sys
 
 __all__ = ["main", "build_parser"]
 
 # nothing of pendant at the top: --help and --version answer before any of it is imported
+
+
+def _one_blas_thread() -> None:
+    """OpenBLAS starts a thread per core when numpy is first imported (7 ms of a check's
+    start-up on a quiet 2-core machine, tens of ms on a busy one), for matrix sizes pendant
+    never has (its are 6 x 6; the checks run in parallel processes, --jobs): a command runs
+    with one, unless OPENBLAS_NUM_THREADS says otherwise. Nothing changes once numpy is
+    imported (main() called from a program that uses it)."""
+    if "numpy" not in sys.modules:
+        os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 class _Collector:
@@ -350,8 +361,6 @@ def _note(message: str) -> None:
 def _drop_stdout() -> None:
     """Point stdout at /dev/null once it cannot be written (a full disk, a closed pipe): what
     its buffer still holds is lost anyway, and exiting must not fail on it again."""
-    import os
-
     try:
         null = os.open(os.devnull, os.O_WRONLY)
         try:
@@ -379,6 +388,7 @@ def _cmd_run(args, collector: _Collector) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    _one_blas_thread()
     collector = _Collector()
     try:
         return _main(argv, collector)

@@ -6,6 +6,7 @@ cell it imports Pinocchio, and never viser."""
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -161,3 +162,31 @@ def test_main_leaves_the_garbage_collector_as_it_found_it(tmp_path):
             assert gc.isenabled() is on
     finally:
         (gc.enable if was else gc.disable)()
+
+
+def test_a_command_runs_numpy_with_one_blas_thread_unless_told_otherwise(tmp_path):
+    probe = (
+        "import os, sys\n"
+        "from pendant.cli import main\n"
+        "try:\n"
+        "    main(['robots'])\n"
+        "except SystemExit:\n"
+        "    pass\n"
+        "import numpy\n"
+        "print(os.environ.get('OPENBLAS_NUM_THREADS'))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    for given, expected in ((None, "1"), ("2", "2")):
+        if given is not None:
+            env["OPENBLAS_NUM_THREADS"] = given
+        r = subprocess.run(
+            [sys.executable, "-c", probe],
+            capture_output=True,
+            text=True,
+            check=False,
+            cwd=ROOT,
+            env=env,
+            timeout=120,
+        )
+        assert r.returncode == 0, r.stderr
+        assert r.stdout.split()[-1] == expected
