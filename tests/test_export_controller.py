@@ -305,7 +305,7 @@ def test_export_import_undoes_the_controller(tmp_path, to):
         done = subprocess.run(
             [sys.executable, "-m", "pendant", "export", str(_program(tmp_path, name)), "--robot",
              spec, "--to", to, "-o", str(out)],
-            capture_output=True, text=True, cwd=ROOT, timeout=300,
+            capture_output=True, text=True, cwd=ROOT, timeout=300, check=False,
         )  # fmt: skip
         assert done.returncode == 0, done.stderr
         pnd = folder / f"{name}.pnd"

@@ -249,7 +249,7 @@ def test_numeric_newton_reaches_pinocchios_pose(name):
     assert solved >= 36
 
 
-#: the six-axis closed forms (the Panda's seven-axis one, tests/test_redundant_ik.py, is not searched)
+#: the six-axis closed forms (the Panda's seven-axis one: tests/test_redundant_ik.py)
 CLOSED_FORM_SHIPPED = [
     n for n in ROBOTS if Robot.load(n).closed_form_family in ("ur", "spherical-wrist")
 ]

@@ -1,6 +1,8 @@
 """The robot model: an immutable fixed-base serial robot with a TCP. Forward kinematics,
 the Jacobian, singularity measures, inverse velocity, resolved-motion-rate control and
-inverse kinematics, on Pinocchio.
+inverse kinematics, on Pinocchio, or for a six-axis serial arm of revolute joints (the UR and
+spherical-wrist arms) on its URDF's screws, its Pinocchio model built on first use of what
+needs it (:mod:`pendant.kinematics.serial`).
 
 Everything is SI: joint values [rad] (revolute) or [m] (prismatic), poses as 4x4 homogeneous
 ``T_base_tcp`` arrays [m], twists as (vx, vy, vz, wx, wy, wz) [m/s, rad/s] in the base frame.
@@ -15,13 +17,12 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..errors import InvalidInputError, RobotLoadError, UnknownFrameError, UnreachableError
 from .catalog import RobotSpec
-from .chain import Chain, frame_id
 from .checks import (
     check_q,
     check_q_floats,
@@ -36,6 +37,12 @@ from .joints import Joints
 from .loading import RobotDefinition, load_definition
 from .singularity import Singularity, measure_singularity, six_axis_measures
 from .tool import Tool
+
+if TYPE_CHECKING:
+    import pinocchio as pin
+
+    from .chain import Chain
+    from .serial import SerialChain
 
 __all__ = ["Robot"]
 
@@ -75,7 +82,7 @@ class Robot:
                 f"robot with that frame as its TCP (tcp_frame={tool.frame!r}; pendant "
                 f"--tcp {tool.frame}, or TOOL {tool.frame} in a program without --tcp)",
             )
-        chain = Chain(definition.model, tool)
+        chain = definition.chain_for(tool)
         joints = definition.joints
         task_rows = _find_task_rows(chain, joints)
         if not task_rows:
@@ -196,8 +203,9 @@ class Robot:
     @property
     def model(self) -> pin.Model:
         """The Pinocchio model of the joints this robot moves (on a tree-shaped robot or with
-        locked joints, the reduced model). Shared: read it, never modify it (for collision
-        geometry built on it, :mod:`pendant.workcell.collision`)."""
+        locked joints, the reduced model; built on the first call for an arm loaded without
+        Pinocchio). Shared: read it, never modify it (for collision geometry built on it,
+        :mod:`pendant.workcell.collision`)."""
         return self._definition.model
 
     @property
@@ -417,7 +425,7 @@ class Robot:
         q = self.check_q(q)
         if frame not in self._definition.frame_names:
             raise UnknownFrameError(frame, self._definition.frame_names)
-        return self._chain.frame_pose(q, frame_id(self._chain.model, frame))
+        return self._chain.frame_pose_named(q, frame)
 
     def joint_axes(self, q) -> tuple[np.ndarray, np.ndarray]:
         """The joint axes at `q`: ((n, 3) unit directions, (n, 3) points on them [m]), in the
@@ -528,6 +536,8 @@ class Robot:
         )
         if not (math.isfinite(dt) and dt > 0):
             raise InvalidInputError(f"must be a positive duration [s], got {dt}", argument="dt")
+        import pinocchio as pin  # jogging: the web pendant has it loaded
+
         T = self._chain.fk(q)
         err = np.concatenate([Td[:3, 3] - T[:3, 3], pin.log3(Td[:3, :3] @ T[:3, :3].T)])
         qdot = self.inverse_velocity(q, xd_dot + gain * err, damping=damping)
@@ -648,16 +658,19 @@ class Robot:
         )
 
 
-def _find_task_rows(chain: Chain, joints: Joints) -> tuple[int, ...]:
-    """The rows of the Jacobian that some joint moves (at 16 random configurations); below
-    six axes, only position rows (or, when no joint moves the TCP point, as many rotation
-    rows as there are joints). None: the TCP is fixed to the base."""
-    rng = np.random.default_rng(0)
+def _find_task_rows(chain: Chain | SerialChain, joints: Joints) -> tuple[int, ...]:
+    """The rows of the Jacobian that some joint moves (at 16 configurations spread over the
+    limits); below six axes, only position rows (or, when no joint moves the TCP point, as
+    many rotation rows as there are joints). None: the TCP is fixed to the base."""
     lo = np.where(np.isfinite(joints.lower), joints.lower, -math.pi)
     hi = np.where(np.isfinite(joints.upper), joints.upper, math.pi)
+    # a Kronecker sequence (the fractional parts of k sqrt(p)): numpy.random costs 10 ms of
+    # import at start-up
+    alpha = np.sqrt([2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37][: joints.dof] + [41] * 99)
+    alpha = alpha[: joints.dof] % 1.0
     peak = np.zeros(6)
-    for _ in range(16):
-        J = chain.jacobian(rng.uniform(lo, hi))
+    for k in range(1, 17):
+        J = chain.jacobian(lo + (0.5 + k * alpha) % 1.0 * (hi - lo))
         peak = np.maximum(peak, np.abs(J).max(axis=1))
     moving = [i for i in range(6) if peak[i] > 1e-9]
     if joints.dof < 6:

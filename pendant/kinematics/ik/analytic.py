@@ -9,8 +9,10 @@ limits (:meth:`ClosedFormIK.compile_nearest`, 3.7 us), on the floats that the po
 made (:meth:`solve_floats`). :meth:`ClosedFormSolver.try_solve`, Robot.ik's fast path, is
 one generated function of the checks, that search and the verification (7 us in all).
 
-Every answer is verified by forward kinematics before it is returned: one Pinocchio FK for a
-single pose (about 1 us), the closed form's vectorised product of exponentials for a path
+Every answer is verified by forward kinematics before it is returned: one FK of the chain
+for a single pose (``pose_list``: Pinocchio's, about 1 us; an arm loaded without Pinocchio,
+until Pinocchio is in the process, the product of exponentials in plain Python, about 8 us),
+the closed form's vectorised product of exponentials for a path
 (with the Jacobians, which the path result hands on: about 0.6 us a sample). Where the
 closed form's answer misses the target by more than 1e-6 m or 1e-6 rad (it never has within
 the reach; it is the guard against numerical trouble), Newton from that answer decides."""
@@ -19,20 +21,26 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from ..joints import Joints
-from .base import ORIENTATION_TOLERANCE, POSITION_TOLERANCE, IkPathResult, IkSolver
+from .base import (
+    ORIENTATION_TOLERANCE,
+    POSITION_TOLERANCE,
+    IkPathResult,
+    IkSolver,
+    distinct_branches,
+)
 from .closed_form import ClosedFormIK
-from .numeric import NumericSolver, distinct_branches
+
+if TYPE_CHECKING:
+    from .numeric import NumericSolver
 
 __all__ = ["ClosedFormSolver"]
 
 _TWO_PI = 2.0 * math.pi
-_forward_kinematics = pin.forwardKinematics
-_frame_placement = pin.updateFramePlacement
 _dist = math.dist
 
 # The head of ClosedFormSolver.try_solve: the conditions of check_transform_floats and
@@ -73,16 +81,14 @@ def try_solve(T, seed_array):
     q1s, q2s, q3s, q4s, q5s, q6s = seed
 """
 
-# its tail: the answer verified by one Pinocchio FK, sqrt(|dp|^2 + |dR|_F^2) within 1e-6
-# (which bounds both errors); a miss is left to the general path (Newton from the answer)
+# its tail: the answer verified by one FK of the chain (Chain.pose_list or
+# SerialChain.pose_list), sqrt(|dp|^2 + |dR|_F^2) within 1e-6 (which bounds both errors);
+# a miss is left to the general path (Newton from the answer)
 _TRY_SOLVE_TAIL = """\
     if best is None:
         return None
     q = _np_array(best)
-    data = _CHAIN.data
-    _forward_kinematics(_MODEL, data, q)
-    h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
-    if _dist(h.ravel().tolist(), flat) <= _POSITION_TOLERANCE:
+    if _dist(_POSE_LIST(q), flat) <= _POSITION_TOLERANCE:
         return q
     return None
 """
@@ -106,8 +112,6 @@ class ClosedFormSolver(IkSolver):
         self.numeric = numeric
         self.reach = numeric.reach
         self._chain = numeric.chain
-        self._model = numeric.chain.model
-        self._frame_id = numeric.chain.frame_id
         self._limits = closed_form.limits(
             joints.lower_exact, joints.upper_exact, joints.seed_weights, slack=1e-9
         )
@@ -122,12 +126,9 @@ class ClosedFormSolver(IkSolver):
         if q is None:
             return None
         q = np.array(q)
-        # verified by one Pinocchio FK (NumericSolver.verified, inlined: this is the hot
-        # path): sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
-        model, data = self._model, self._chain.data
-        _forward_kinematics(model, data, q)
-        h = _frame_placement(model, data, self._frame_id).homogeneous
-        if _dist(h.ravel().tolist(), floats) <= POSITION_TOLERANCE:
+        # verified by one FK (NumericSolver.verified, inlined: this is the hot path):
+        # sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both errors
+        if _dist(self._chain.pose_list(q), floats) <= POSITION_TOLERANCE:
             return q
         if self.numeric.residual(q, T) is not None:
             return q
@@ -137,7 +138,7 @@ class ClosedFormSolver(IkSolver):
         """:meth:`IkSolver.try_solve` by a function generated for this arm and these limits:
         the checks of the pose and the seed, the search of
         :meth:`ClosedFormIK.compile_nearest` (its source, :meth:`ClosedFormIK.nearest_source`)
-        and the verification by one Pinocchio FK, in one Python function (no calls but the
+        and the verification by one FK of the chain, in one Python function (no calls but the
         FK's). Compiled on the first call (2 to 3 ms, which a program without single-pose IK
         does not spend): it replaces this method."""
         body, namespace = self.closed_form.nearest_source(self._limits)
@@ -146,11 +147,7 @@ class ClosedFormSolver(IkSolver):
             "_F64": np.dtype(np.float64),
             "_hypot": math.hypot,
             "_dist": _dist,
-            "_forward_kinematics": _forward_kinematics,
-            "_frame_placement": _frame_placement,
-            "_CHAIN": self._chain,
-            "_MODEL": self._model,
-            "_FRAME_ID": self._frame_id,
+            "_POSE_LIST": self._chain.pose_list,
             "_POSITION_TOLERANCE": POSITION_TOLERANCE,
         }
         assert not extra.keys() & namespace.keys()
