@@ -167,7 +167,8 @@ def test_krl_applies_the_controller(tmp_path, name):
         else:
             T = T_base @ krl_T(values)
             assert_pose(T, T_base_root @ robot.fk(seg.q_end), f"line {line}")
-            assert int(values["T"]) == sum(2**i for i in range(6) if a[i] < 0)
+            # T of the axes as written (to 1e-6 deg: -1e-15 deg of solver noise is 0)
+            assert int(values["T"]) == sum(2**i for i in range(6) if round(a[i], 6) < 0)
         if kind == "PTP":
             assert int(state["$VEL_AXIS[6]"]) == round(100 * program_v(program, line))
         seen += 1

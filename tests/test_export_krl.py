@@ -54,8 +54,9 @@ ptp start v=50% a=40%
 
 def _status_turn(robot, q) -> tuple[int, int]:
     """KUKA's rule, again: S bit 0 wrist root point behind A1 (x < 0 in the A1 frame), bit 1
-    A3 >= phi, bit 2 A5 <= 0; T bit i where A(i+1) < 0 (the KR 6's axes are the joints)."""
-    a = np.degrees(q)
+    A3 >= phi, bit 2 A5 <= 0; T bit i where A(i+1) < 0 (the KR 6's axes are the joints), of
+    the axes as the file writes them (to 1e-6 deg: -1e-15 deg of solver noise is 0)."""
+    a = np.round(np.degrees(q), 6)
     T1 = robot.frame_pose(q, "link_1")
     wrist = robot.frame_pose(q, "link_5")[:3, 3]
     x = (np.linalg.inv(T1) @ np.r_[wrist, 1.0])[0]
@@ -172,6 +173,9 @@ def test_status_and_turn_on_the_kr6():
     assert status_turn(robot, np.radians([0, -90, 90, 0, 30, 0])) == (2, 2)
     # A5 negative: S bit 2; A1, A2, A4, A5, A6 negative: T bits 0, 1, 3, 4, 5
     assert status_turn(robot, np.radians([-10, -90, 90, -20, -30, -40])) == (6, 1 + 2 + 8 + 16 + 32)
+    # an axis taught as 0 that the solver returns as -1e-15 deg is written 0, and is 0 for T
+    assert status_turn(robot, np.radians([10, -90, 90, -1e-15, 30, 1e-15])) == (2, 2)
+    assert status_turn(robot, np.radians([10, -90, 90, -2e-6, 30, 0]))[1] == 2 + 8
     # A3 below phi (the forearm bent past the stretched line): bit 1 clear
     assert status_turn(robot, np.radians([0, -80, 0, 0, 30, 0]))[0] == 0
     # upper arm straight up, A3 0: the 35 mm A3-A4 offset puts the wrist 10 mm behind A1

@@ -308,9 +308,11 @@ def kuka_status_turn(robot, q, phi: float | None = None) -> tuple[int, int]:
     """KUKA's (S, T) of the joints `q` [rad] (system software manual, "Status" / "Turn"):
     S bit 0 = the wrist point behind axis 1 (shoulder ``back``), bit 1 = A3 >= phi
     (:func:`kuka_a3_phi`; elbow ``up``), bit 2 = A5 <= 0 (wrist ``flip``, and A5 = 0);
-    T bit i-1 = Ai < 0. `phi` may be given to save computing it per call."""
+    T bit i-1 = Ai < 0, of the axis values rounded to 1e-6 deg as E6POS/E6AXIS are written
+    (a taught 0 deg that the solver returns as -1e-15 deg is 0, as the controller reads it).
+    `phi` may be given to save computing it per call."""
     q = robot.check_q(q)
-    a = controller_axes(robot, q)
+    a = np.round(controller_axes(robot, q), 6)
     phi = kuka_a3_phi(robot) if phi is None else phi
     shoulder, _, _ = _shoulder_elbow(robot, q)
     s = int(shoulder < 0) | (int(a[2] >= phi) << 1) | (int(a[4] <= 0) << 2)
