@@ -22,6 +22,7 @@ returns is exact up to rounding; the solver verifies every answer by forward kin
 from __future__ import annotations
 
 import math
+import string
 
 import numpy as np
 import pinocchio as pin
@@ -46,6 +47,7 @@ _REVOLUTE = frozenset(
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
+_hypot = math.hypot
 
 
 def _mat(m, v):
@@ -650,6 +652,45 @@ class RedundantSolver(IkSolver):
                 return polished
         return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
 
+    def try_solve(self, T, seed):
+        """:meth:`IkSolver.try_solve` by a function generated for this arm and these limits:
+        the checks of the pose and the seed, what :meth:`solve` computes where joint 7 held
+        at the seed's value gives the answer (:meth:`ShoulderWristIK.pose`,
+        :meth:`ShoulderWristIK.near`, the limits, the seed's pose error beyond
+        :attr:`STEP_SLACK`) and the verification by one Pinocchio FK, in one Python function
+        with every constant a literal (the same floats as :meth:`solve`'s, bit for bit).
+        Anything else (no branch at that joint-7 value, an answer farther than the seed's
+        pose error allows, a miss) is None: :meth:`solve` decides. Compiled on the first
+        call (a few ms): it replaces this method."""
+        source = _try_solve_source(
+            self.redundant, self._lower, self._upper, self.reach + POSITION_TOLERANCE
+        )
+        namespace = {
+            "_ndarray": np.ndarray,
+            "_F64": np.dtype(np.float64),
+            "_hypot": math.hypot,
+            "_dist": _dist,
+            "_cos": math.cos,
+            "_sin": math.sin,
+            "_acos": _acos,
+            "_atan2": _atan2,
+            "_sqrt": _sqrt,
+            "_np_array": np.array,
+            "_forward_kinematics": _forward_kinematics,
+            "_frame_placement": _frame_placement,
+            "_CHAIN": self._chain,
+            "_MODEL": self._model,
+            "_FRAME_ID": self._frame_id,
+            "_POSITION_TOLERANCE": POSITION_TOLERANCE,
+            "_STEP_SLACK": self.STEP_SLACK,
+            "_STEP_GAIN": self.STEP_GAIN,
+            "_NEAR": self.NEAR,
+        }
+        exec(compile(source, f"<redundant try_solve: {self.family}>", "exec"), namespace)
+        self.try_solve = namespace["try_solve"]
+        self.try_solve_source = source
+        return self.try_solve(T, seed)
+
     def _verified(self, q: np.ndarray, T: np.ndarray) -> bool:
         """True when the TCP at `q` is within 1e-6 m and 1e-6 rad of `T`: one Pinocchio FK
         (as ClosedFormSolver.solve: sqrt(|dp|^2 + |dR|_F^2) within 1e-6 bounds both
@@ -825,3 +866,299 @@ class RedundantSolver(IkSolver):
         if v < lo - 1e-9 or v > hi + 1e-9:
             return None
         return lo if v < lo else hi if v > hi else v
+
+
+# ------------------------------------------------------------------------------------------
+# Robot.ik's fast path as generated straight-line code
+# ------------------------------------------------------------------------------------------
+#
+# RedundantSolver.try_solve is the text of what solve does in its common cases (pose, near,
+# _in_limits, the seed's pose error, the verifying FK) for one arm and its limits, every
+# constant a literal and every rotation and subproblem inline: the same operations in the
+# same order on the same values as the methods above, so the same floats, bit for bit.
+
+# the checks of check_transform_floats and check_q_floats on a float64 pose and a (7,)
+# seed; any failure leaves the decision (and the error message) to Robot.ik's general path
+# (keep them in step with pendant.kinematics.checks, as analytic._TRY_SOLVE_HEAD)
+_TRY_HEAD = """\
+def try_solve(T, seed_array):
+    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+        return None
+    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
+        return None
+    if seed_array.shape != (7,):
+        return None
+    flat = T.ravel().tolist()
+    R00, R01, R02, p0, R10, R11, R12, p1, R20, R21, R22, p2, l0, l1, l2, l3 = flat
+    if not (p0 - p0 == 0.0 and p1 - p1 == 0.0 and p2 - p2 == 0.0):
+        return None
+    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
+        return None
+    if not (
+        -1e-06 <= R00 * R00 + R10 * R10 + R20 * R20 - 1.0 <= 1e-06
+        and -1e-06 <= R01 * R01 + R11 * R11 + R21 * R21 - 1.0 <= 1e-06
+        and -1e-06 <= R02 * R02 + R12 * R12 + R22 * R22 - 1.0 <= 1e-06
+        and -1e-06 <= R00 * R01 + R10 * R11 + R20 * R21 <= 1e-06
+        and -1e-06 <= R01 * R02 + R11 * R12 + R21 * R22 <= 1e-06
+        and -1e-06 <= R02 * R00 + R12 * R10 + R22 * R20 <= 1e-06
+    ):
+        return None
+    if (
+        R00 * (R11 * R22 - R12 * R21)
+        - R01 * (R10 * R22 - R12 * R20)
+        + R02 * (R10 * R21 - R11 * R20)
+    ) < 0:
+        return None
+    seed = seed_array.tolist()
+    if not _hypot(*seed) < 1e150:
+        return None
+    s0, s1, s2, s3, s4, s5, s6 = seed
+    if _hypot(p0, p1, p2) > $FAR:
+        return None
+"""
+
+
+def _lit(x: float) -> str:
+    """Python source of the finite float `x` (repr reads back as the same float), in
+    parentheses when negative."""
+    x = float(x)
+    if not math.isfinite(x):
+        raise ValueError(f"not a finite constant: {x}")
+    return f"({x!r})" if math.copysign(1.0, x) < 0 else repr(x)
+
+
+class _Source:
+    """Lines of generated code and fresh local names."""
+
+    def __init__(self, indent: str = "    "):
+        self.lines: list[str] = []
+        self.indent = indent
+        self._n = 0
+
+    def add(self, line: str) -> None:
+        self.lines.append(self.indent + line)
+
+    def let(self, expr: str, stem: str = "t") -> str:
+        self._n += 1
+        name = f"{stem}_{self._n}"
+        self.add(f"{name} = {expr}")
+        return name
+
+    def vec(self, exprs, stem: str = "v") -> tuple[str, str, str]:
+        return tuple(self.let(e, stem) for e in exprs)
+
+    def rot(self, w, c: str, s: str, v) -> tuple[str, str, str]:
+        """_rotator(w)(c, s, v) (or _rot), w a constant axis, c and s names or literals."""
+        k = [i for i in range(3) if abs(w[i]) == 1.0]
+        v0, v1, v2 = v
+        if k:
+            s = s if w[k[0]] == 1.0 else f"(-{s})"  # s * -1.0 is -s exactly
+            if k[0] == 0:
+                out = (v0, f"{v1} * {c} - {v2} * {s}", f"{v2} * {c} + {v1} * {s}")
+            elif k[0] == 1:
+                out = (f"{v0} * {c} + {v2} * {s}", v1, f"{v2} * {c} - {v0} * {s}")
+            else:
+                out = (f"{v0} * {c} - {v1} * {s}", f"{v1} * {c} + {v0} * {s}", v2)
+            return self.vec(out)
+        w0, w1, w2 = (_lit(x) for x in w)
+        kk = self.let(f"({w0} * {v0} + {w1} * {v1} + {w2} * {v2}) * (1.0 - {c})", "k")
+        return self.vec(
+            (
+                f"{v0} * {c} + ({w1} * {v2} - {w2} * {v1}) * {s} + {w0} * {kk}",
+                f"{v1} * {c} + ({w2} * {v0} - {w0} * {v2}) * {s} + {w1} * {kk}",
+                f"{v2} * {c} + ({w0} * {v1} - {w1} * {v0}) * {s} + {w2} * {kk}",
+            )
+        )
+
+    @staticmethod
+    def angle(w, u, v) -> str:
+        """The expression of _angler(w)(u, v) (or _angle)."""
+        k = [i for i in range(3) if abs(w[i]) == 1.0]
+        if k:
+            i = k[0]
+            j, l = (i + 1) % 3, (i + 2) % 3
+            det = f"({u[j]} * {v[l]} - {u[l]} * {v[j]})"
+            det = det if w[i] == 1.0 else f"-{det}"  # -1.0 * x is -x exactly
+            return f"_atan2({det}, {u[j]} * {v[j]} + {u[l]} * {v[l]})"
+        w0, w1, w2 = (_lit(x) for x in w)
+        u0, u1, u2 = u
+        v0, v1, v2 = v
+        det = (
+            f"{w0} * ({u1} * {v2} - {u2} * {v1}) + {w1} * ({u2} * {v0} - {u0} * {v2})"
+            f" + {w2} * ({u0} * {v1} - {u1} * {v0})"
+        )
+        dot = (
+            f"{u0} * {v0} + {u1} * {v1} + {u2} * {v2}"
+            f" - ({w0} * {u0} + {w1} * {u1} + {w2} * {u2})"
+            f" * ({w0} * {v0} + {w1} * {v1} + {w2} * {v2})"
+        )
+        return f"_atan2({det}, {dot})"
+
+    def mat(self, m, v) -> tuple[str, str, str]:
+        """_mat(m, v), m nine names."""
+        v0, v1, v2 = v
+        return self.vec(
+            tuple(
+                f"{m[3 * i]} * {v0} + {m[3 * i + 1]} * {v1} + {m[3 * i + 2]} * {v2}"
+                for i in range(3)
+            )
+        )
+
+    def toward(self, two: _TwoAxes, x, y, sb: str, fail: str) -> tuple[str, str]:
+        """_TwoAxes.toward inline: the names of (ta, tb); `fail` the statement where no pair
+        exists."""
+        a = [_lit(t) for t in two.a]
+        b = [_lit(t) for t in two.b]
+        n0, n1, n2 = (_lit(t) for t in two.n)
+        c = _lit(two.c)
+        x0, x1, x2 = x
+        y0, y1, y2 = y
+        ay = self.let(f"{a[0]} * {y0} + {a[1]} * {y1} + {a[2]} * {y2}", "ay")
+        bx = self.let(f"{b[0]} * {x0} + {b[1]} * {x1} + {b[2]} * {x2}", "bx")
+        al = self.let(f"({ay} - {c} * {bx}) * {_lit(two.inv)}", "al")
+        be = self.let(f"({bx} - {c} * {ay}) * {_lit(two.inv)}", "be")
+        xx = self.let(f"{x0} * {x0} + {x1} * {x1} + {x2} * {x2}", "xx")
+        g2 = self.let(
+            f"({xx} - {al} * {al} - {be} * {be} - 2.0 * {al} * {be} * {c}) * {_lit(two.inv_n2)}",
+            "g2",
+        )
+        self.add(f"if {g2} < 0.0:")
+        self.add(f"    if {g2} < -{_lit(_SLACK)} * (1.0 + abs({al}) + abs({be})):")
+        self.add(f"        {fail}")
+        self.add(f"    {g2} = 0.0")
+        g = self.let(f"_sqrt({g2})", "g")
+        side = self.let(
+            f"_cos({sb}) * ({n0} * {x0} + {n1} * {x1} + {n2} * {x2}) + _sin({sb}) * ("
+            f"{n0} * ({b[1]} * {x2} - {b[2]} * {x1})"
+            f" + {n1} * ({b[2]} * {x0} - {b[0]} * {x2})"
+            f" + {n2} * ({b[0]} * {x1} - {b[1]} * {x0}))",
+            "side",
+        )
+        self.add(f"if {side} < 0.0:")
+        self.add(f"    {g} = -{g}")
+        z = self.vec(
+            (
+                f"{al} * {a[0]} + {be} * {b[0]} + {g} * {n0}",
+                f"{al} * {a[1]} + {be} * {b[1]} + {g} * {n1}",
+                f"{al} * {a[2]} + {be} * {b[2]} + {g} * {n2}",
+            ),
+            "z",
+        )
+        ta = self.let(self.angle(two.a, z, y), "ta")
+        tb = self.let(self.angle(two.b, x, z), "tb")
+        return ta, tb
+
+
+def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
+    """The source of RedundantSolver.try_solve for the closed form `ik`, the joint limits
+    and the reach test `far` [m] (see the section's comment)."""
+    L = _lit
+    src = _Source()
+    add, let = src.add, src.let
+    # pose (ShoulderWristIK.pose)
+    S, r7, m = ik.S, ik.r[6], ik._RMinv
+    e = src.vec([f"{L(S[i])} - p{i}" for i in range(3)], "e")
+    g = src.vec([f"R0{i} * {e[0]} + R1{i} * {e[1]} + R2{i} * {e[2]}" for i in range(3)], "g")
+    b, u1, u2 = ik._b7, ik._u1, ik._u2
+    a = src.vec([f"{L(b[i])} - {g[i]}" for i in range(3)], "a")
+    P = let(f"{a[0]} * {a[0]} + {a[1]} * {a[1]} + {a[2]} * {a[2]} + {L(ik._up7_2)}", "P")
+    Q = let(f"2.0 * ({a[0]} * {L(u1[0])} + {a[1]} * {L(u1[1])} + {a[2]} * {L(u1[2])})", "Q")
+    R = let(f"-2.0 * ({a[0]} * {L(u2[0])} + {a[1]} * {L(u2[1])} + {a[2]} * {L(u2[2])})", "R")
+    M_, pM = ik._RM, ik._pM
+    f = src.vec(
+        [
+            f"{L(M_[3 * i])} * {g[0]} + {L(M_[3 * i + 1])} * {g[1]} + {L(M_[3 * i + 2])} * {g[2]}"
+            f" + {L(pM[i])} - {L(r7[i])}"
+            for i in range(3)
+        ],
+        "f",
+    )
+    RG = src.vec(
+        [
+            f"R{i}0 * {L(m[j])} + R{i}1 * {L(m[3 + j])} + R{i}2 * {L(m[6 + j])}"
+            for i in range(3)
+            for j in range(3)
+        ],
+        "rg",
+    )
+    # near (ShoulderWristIK.near), q7 the seed's clipped into its limits
+    add(f"q7 = min(max(s6, {L(lower[6])}), {L(upper[6])})")
+    add("c7 = _cos(q7)")
+    add("s7 = _sin(q7)")
+    add(f"cos4 = ({L(ik._C0)} - 0.5 * ({P} + {Q} * c7 + {R} * s7)) / {L(ik._rho)}")
+    add("if cos4 > 1.0 or cos4 < -1.0:")
+    add(f"    if abs(cos4) > {L(1.0 + _SLACK)}:")
+    add("        return None")
+    add("    cos4 = 1.0 if cos4 > 0.0 else -1.0")
+    add("a4 = _acos(cos4)")
+    phi, pi, tau = L(ik._phi), L(_PI), L(_TWO_PI)
+    add(f"q4 = {phi} + a4 if (s3 - {phi} + {pi}) % {tau} >= {pi} else {phi} - a4")
+    add(f"q4 = (q4 + {pi}) % {tau} - {pi}")
+    w = ik.w
+    ev = src.rot(w[6], "c7", "s7", f)
+    xo = ik._x_offset
+    x = src.vec([f"{ev[i]} + {L(xo[i])}" for i in range(3)], "x")
+    add("c4 = _cos(q4)")
+    add("s4n = -_sin(q4)")
+    yv = src.rot(w[3], "c4", "s4n", [L(t) for t in ik._v4])
+    yo = ik._y_offset
+    y = src.vec([f"{yv[i]} + {L(yo[i])}" for i in range(3)], "y")
+    q5, q6 = src.toward(ik._wrist, x, y, "s5", "return None")
+    add(f"c5 = _cos({q5})")
+    add(f"s5n = -_sin({q5})")
+    add(f"c6 = _cos({q6})")
+    add(f"s6n = -_sin({q6})")
+    axis3, across = ik._pair
+
+    def down(v):
+        v = src.rot(w[3], "c4", "s4n", [L(t) for t in v])
+        v = src.rot(w[4], "c5", "s5n", v)
+        v = src.rot(w[5], "c6", "s6n", v)
+        return src.mat(RG, src.rot(w[6], "c7", "(-s7)", v))
+
+    y3 = down(axis3)
+    ya = down(across)
+    q1, q2 = src.toward(ik._shoulder, [L(t) for t in axis3], y3, "s1", "return None")
+    v = src.rot(w[0], f"_cos({q1})", f"(-_sin({q1}))", ya)
+    v = src.rot(w[1], f"_cos({q2})", f"(-_sin({q2}))", v)
+    q3 = let(src.angle(ik._axis3, [L(t) for t in across], v), "q3")
+    # RedundantSolver._in_limits
+    add("step = abs(q7 - s6)")
+    for i, val in enumerate((q1, q2, q3, "q4", q5, q6)):
+        lo, hi, s = L(lower[i]), L(upper[i]), f"s{i}"
+        add(f"v = {val}")
+        add(f"if v - {s} > {pi} or {s} - v > {pi}:")
+        add(f"    v += {tau} * round(({s} - v) / {tau})")
+        add(f"if v > {hi}:")
+        add(f"    v -= {tau}")
+        add(f"elif v < {lo}:")
+        add(f"    v += {tau}")
+        add(f"if v < {L(lower[i] - 1e-9)} or v > {L(upper[i] + 1e-9)}:")
+        add("    return None")
+        add(f"v{i} = {lo} if v < {lo} else {hi} if v > {hi} else v")
+        add(f"d = v{i} - {s} if v{i} > {s} else {s} - v{i}")
+        add("if d > step:")
+        add("    step = d")
+    text = src.lines
+    head = string.Template(_TRY_HEAD).substitute(FAR=L(far))
+    return head + "\n".join(text) + "\n" + _TRY_TAIL
+
+
+# the tail: the seed's pose error where the step is beyond STEP_SLACK (a nearby seed whose
+# answer is farther than STEP_SLACK + STEP_GAIN e is left to solve's other branches), and
+# the answer verified by one Pinocchio FK (a miss is left to solve's exact test and Newton)
+_TRY_TAIL = """\
+    data = _CHAIN.data
+    if step > _STEP_SLACK:
+        _forward_kinematics(_MODEL, data, seed_array)
+        h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
+        e = _dist(h.ravel().tolist(), flat)
+        if e < _NEAR and step > _STEP_SLACK + _STEP_GAIN * e:
+            return None
+    q = _np_array([v0, v1, v2, v3, v4, v5, q7])
+    _forward_kinematics(_MODEL, data, q)
+    h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
+    if _dist(h.ravel().tolist(), flat) <= _POSITION_TOLERANCE:
+        return q
+    return None
+"""
