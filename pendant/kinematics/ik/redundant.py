@@ -658,7 +658,8 @@ class RedundantSolver(IkSolver):
         at the seed's value gives the answer (:meth:`ShoulderWristIK.pose`,
         :meth:`ShoulderWristIK.near`, the limits, the seed's pose error beyond
         :attr:`STEP_SLACK`) and the verification by one Pinocchio FK, in one Python function
-        with every constant a literal (the same floats as :meth:`solve`'s, bit for bit).
+        with every constant a literal (the same floats as :meth:`solve`'s, bit for bit
+        but for signed zeros: see the comment of :func:`_try_solve_source`).
         Anything else (no branch at that joint-7 value, an answer farther than the seed's
         pose error allows, a miss) is None: :meth:`solve` decides. Compiled on the first
         call (a few ms): it replaces this method."""
@@ -874,8 +875,12 @@ class RedundantSolver(IkSolver):
 #
 # RedundantSolver.try_solve is the text of what solve does in its common cases (pose, near,
 # _in_limits, the seed's pose error, the verifying FK) for one arm and its limits, every
-# constant a literal and every rotation and subproblem inline: the same operations in the
-# same order on the same values as the methods above, so the same floats, bit for bit.
+# constant a literal and every rotation and subproblem inline (_E, _Source): the same
+# operations in the same order on the same values as the methods above, but for the
+# products with the arm's structural zeros, which it leaves out. The answers are the same
+# floats, bit for bit (tests compare them), except where an intermediate is exactly zero
+# and the sign of that zero decides an atan2 on its branch cut (the angles then agree
+# modulo 2 pi; the joint values after the limits' whole-turn shifts to rounding).
 
 # the checks of check_transform_floats and check_q_floats on a float64 pose and a (7,)
 # seed; any failure leaves the decision (and the error message) to Robot.ik's general path
@@ -927,6 +932,113 @@ def _lit(x: float) -> str:
     return f"({x!r})" if math.copysign(1.0, x) < 0 else repr(x)
 
 
+class _E:
+    """An expression of the generated code, simplified where the value cannot change:
+    constant operands folded (what the interpreter computes), x * 1.0 = x, x * -1.0 = -x,
+    -(-x) = x, (-x) * y = -(x * y), x + (-y) = x - y, x - (-y) = x + y, all exact in IEEE
+    arithmetic; and the products with a structural 0.0 of the arm left out of their sums
+    (x * 0.0 is a zero for finite x, and a + (+-0.0) == a), which changes at most the sign
+    of an intermediate that is exactly zero (a third of the arithmetic for the Panda's
+    axis-aligned joints)."""
+
+    __slots__ = ("text", "value", "neg")
+
+    def __init__(self, text: str | None = None, value: float | None = None, neg=None):
+        self.text, self.value, self.neg = text, value, neg
+
+    def __str__(self) -> str:
+        if self.value is not None:
+            return _lit(self.value)
+        if self.neg is not None:
+            return f"(-{self.neg})"
+        return self.text
+
+    @staticmethod
+    def of(x) -> _E:
+        if isinstance(x, _E):
+            return x
+        if isinstance(x, str):
+            return _E(text=x)
+        return _E(value=float(x))
+
+    def _is(self, v: float) -> bool:
+        return (
+            self.value is not None
+            and self.value == v
+            and math.copysign(1.0, self.value) == math.copysign(1.0, v)
+        )
+
+    def _zero(self):
+        return self.value is not None and self.value == 0.0
+
+    def __neg__(self) -> _E:
+        if self.value is not None:
+            return _E(value=-self.value)
+        if self.neg is not None:
+            return self.neg
+        return _E(neg=self)
+
+    def __add__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value + b.value)
+        if b._zero():
+            return a
+        if a._zero():
+            return b
+        if b.neg is not None:
+            return a - b.neg
+        return _E(text=f"({a} + {b})")
+
+    def __radd__(self, other) -> _E:
+        return _E.of(other) + self
+
+    def __sub__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value - b.value)
+        if b._zero():
+            return a
+        if a._zero():
+            return -b
+        if b.neg is not None:
+            return a + b.neg
+        return _E(text=f"({a} - {b})")
+
+    def __rsub__(self, other) -> _E:
+        return _E.of(other) - self
+
+    def __mul__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value * b.value)
+        if a._zero() or b._zero():
+            return _E(value=0.0)
+        if a.neg is not None:
+            return -(a.neg * b)
+        if b.neg is not None:
+            return -(a * b.neg)
+        for x, y in ((a, b), (b, a)):
+            if x._is(1.0):
+                return y
+            if x._is(-1.0):
+                return -y
+        return _E(text=f"({a} * {b})")
+
+    def __rmul__(self, other) -> _E:
+        return _E.of(other) * self
+
+    def __truediv__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value / b.value)
+        return _E(text=f"({a} / {b})")
+
+
+def _consts(v) -> tuple[_E, _E, _E]:
+    return tuple(_E(value=float(x)) for x in v)
+
+
 class _Source:
     """Lines of generated code and fresh local names."""
 
@@ -935,118 +1047,134 @@ class _Source:
         self.indent = indent
         self._n = 0
 
-    def add(self, line: str) -> None:
-        self.lines.append(self.indent + line)
+    def add(self, line) -> None:
+        self.lines.append(self.indent + str(line))
 
-    def let(self, expr: str, stem: str = "t") -> str:
+    def let(self, expr, stem: str = "t") -> _E:
+        """`expr` as a local (a constant or a name stays as it is)."""
+        expr = _E.of(expr)
+        if expr.value is not None or (expr.neg is None and expr.text.isidentifier()):
+            return expr
+        if expr.neg is not None and expr.neg.text is not None and expr.neg.text.isidentifier():
+            return expr
         self._n += 1
         name = f"{stem}_{self._n}"
         self.add(f"{name} = {expr}")
-        return name
+        return _E(text=name)
 
-    def vec(self, exprs, stem: str = "v") -> tuple[str, str, str]:
+    def vec(self, exprs, stem: str = "v") -> tuple[_E, _E, _E]:
         return tuple(self.let(e, stem) for e in exprs)
 
-    def rot(self, w, c: str, s: str, v) -> tuple[str, str, str]:
-        """_rotator(w)(c, s, v) (or _rot), w a constant axis, c and s names or literals."""
+    def rot(self, w, c, s, v) -> tuple[_E, _E, _E]:
+        """_rotator(w)(c, s, v) (or _rot) for the constant axis `w`."""
         k = [i for i in range(3) if abs(w[i]) == 1.0]
         v0, v1, v2 = v
+        c, s = _E.of(c), _E.of(s)
         if k:
-            s = s if w[k[0]] == 1.0 else f"(-{s})"  # s * -1.0 is -s exactly
+            s = s * w[k[0]]
             if k[0] == 0:
-                out = (v0, f"{v1} * {c} - {v2} * {s}", f"{v2} * {c} + {v1} * {s}")
+                out = (v0, v1 * c - v2 * s, v2 * c + v1 * s)
             elif k[0] == 1:
-                out = (f"{v0} * {c} + {v2} * {s}", v1, f"{v2} * {c} - {v0} * {s}")
+                out = (v0 * c + v2 * s, v1, v2 * c - v0 * s)
             else:
-                out = (f"{v0} * {c} - {v1} * {s}", f"{v1} * {c} + {v0} * {s}", v2)
+                out = (v0 * c - v1 * s, v1 * c + v0 * s, v2)
             return self.vec(out)
-        w0, w1, w2 = (_lit(x) for x in w)
-        kk = self.let(f"({w0} * {v0} + {w1} * {v1} + {w2} * {v2}) * (1.0 - {c})", "k")
+        w0, w1, w2 = _consts(w)
+        kk = self.let((w0 * v0 + w1 * v1 + w2 * v2) * (1.0 - c), "k")
         return self.vec(
             (
-                f"{v0} * {c} + ({w1} * {v2} - {w2} * {v1}) * {s} + {w0} * {kk}",
-                f"{v1} * {c} + ({w2} * {v0} - {w0} * {v2}) * {s} + {w1} * {kk}",
-                f"{v2} * {c} + ({w0} * {v1} - {w1} * {v0}) * {s} + {w2} * {kk}",
+                v0 * c + (w1 * v2 - w2 * v1) * s + w0 * kk,
+                v1 * c + (w2 * v0 - w0 * v2) * s + w1 * kk,
+                v2 * c + (w0 * v1 - w1 * v0) * s + w2 * kk,
             )
         )
 
     @staticmethod
-    def angle(w, u, v) -> str:
-        """The expression of _angler(w)(u, v) (or _angle)."""
+    def angle(w, u, v) -> _E:
+        """_angler(w)(u, v) (or _angle)."""
         k = [i for i in range(3) if abs(w[i]) == 1.0]
         if k:
             i = k[0]
             j, l = (i + 1) % 3, (i + 2) % 3
-            det = f"({u[j]} * {v[l]} - {u[l]} * {v[j]})"
-            det = det if w[i] == 1.0 else f"-{det}"  # -1.0 * x is -x exactly
-            return f"_atan2({det}, {u[j]} * {v[j]} + {u[l]} * {v[l]})"
-        w0, w1, w2 = (_lit(x) for x in w)
+            det = w[i] * (u[j] * v[l] - u[l] * v[j])
+            return _E(text=f"_atan2({det}, {u[j] * v[j] + u[l] * v[l]})")
+        w0, w1, w2 = _consts(w)
         u0, u1, u2 = u
         v0, v1, v2 = v
-        det = (
-            f"{w0} * ({u1} * {v2} - {u2} * {v1}) + {w1} * ({u2} * {v0} - {u0} * {v2})"
-            f" + {w2} * ({u0} * {v1} - {u1} * {v0})"
-        )
+        det = w0 * (u1 * v2 - u2 * v1) + w1 * (u2 * v0 - u0 * v2) + w2 * (u0 * v1 - u1 * v0)
         dot = (
-            f"{u0} * {v0} + {u1} * {v1} + {u2} * {v2}"
-            f" - ({w0} * {u0} + {w1} * {u1} + {w2} * {u2})"
-            f" * ({w0} * {v0} + {w1} * {v1} + {w2} * {v2})"
+            u0 * v0
+            + u1 * v1
+            + u2 * v2
+            - (w0 * u0 + w1 * u1 + w2 * u2) * (w0 * v0 + w1 * v1 + w2 * v2)
         )
-        return f"_atan2({det}, {dot})"
+        return _E(text=f"_atan2({det}, {dot})")
 
-    def mat(self, m, v) -> tuple[str, str, str]:
-        """_mat(m, v), m nine names."""
+    def mat(self, m, v) -> tuple[_E, _E, _E]:
+        """_mat(m, v) for nine expressions `m`."""
         v0, v1, v2 = v
         return self.vec(
-            tuple(
-                f"{m[3 * i]} * {v0} + {m[3 * i + 1]} * {v1} + {m[3 * i + 2]} * {v2}"
-                for i in range(3)
-            )
+            tuple(m[3 * i] * v0 + m[3 * i + 1] * v1 + m[3 * i + 2] * v2 for i in range(3))
         )
 
-    def toward(self, two: _TwoAxes, x, y, sb: str, fail: str) -> tuple[str, str]:
-        """_TwoAxes.toward inline: the names of (ta, tb); `fail` the statement where no pair
-        exists."""
-        a = [_lit(t) for t in two.a]
-        b = [_lit(t) for t in two.b]
-        n0, n1, n2 = (_lit(t) for t in two.n)
-        c = _lit(two.c)
+    def toward(self, two: _TwoAxes, x, y, sb: str) -> tuple[_E, _E]:
+        """_TwoAxes.toward inline, returning None where no pair exists: (ta, tb)."""
+        a, b, n = _consts(two.a), _consts(two.b), _consts(two.n)
+        c = _E(value=two.c)
         x0, x1, x2 = x
         y0, y1, y2 = y
-        ay = self.let(f"{a[0]} * {y0} + {a[1]} * {y1} + {a[2]} * {y2}", "ay")
-        bx = self.let(f"{b[0]} * {x0} + {b[1]} * {x1} + {b[2]} * {x2}", "bx")
-        al = self.let(f"({ay} - {c} * {bx}) * {_lit(two.inv)}", "al")
-        be = self.let(f"({bx} - {c} * {ay}) * {_lit(two.inv)}", "be")
-        xx = self.let(f"{x0} * {x0} + {x1} * {x1} + {x2} * {x2}", "xx")
-        g2 = self.let(
-            f"({xx} - {al} * {al} - {be} * {be} - 2.0 * {al} * {be} * {c}) * {_lit(two.inv_n2)}",
-            "g2",
+        ay = self.let(a[0] * y0 + a[1] * y1 + a[2] * y2, "ay")
+        bx = self.let(b[0] * x0 + b[1] * x1 + b[2] * x2, "bx")
+        al = self.let((ay - c * bx) * two.inv, "al")
+        be = self.let((bx - c * ay) * two.inv, "be")
+        xx = self.let(x0 * x0 + x1 * x1 + x2 * x2, "xx")
+        g2 = (xx - al * al - be * be - 2.0 * al * be * c) * two.inv_n2
+        if g2.value is not None:
+            g2v = g2.value
+            if g2v < 0.0:
+                g = None if g2v < -_SLACK * (1.0 + abs(al.value) + abs(be.value)) else 0.0
+            else:
+                g = math.sqrt(g2v)
+            if g is None:
+                raise ValueError("a constant subproblem without a solution")
+            g = _E(value=g)
+            gname = None
+        else:
+            g2 = self.let(g2, "g2")
+            self.add(f"if {g2} < 0.0:")
+            self.add(f"    if {g2} < -{_lit(_SLACK)} * (1.0 + abs({al}) + abs({be})):")
+            self.add("        return None")
+            self.add(f"    {g2} = 0.0")
+            gname = self._fresh("g")
+            self.add(f"{gname} = _sqrt({g2})")
+        nx = n[0] * x0 + n[1] * x1 + n[2] * x2
+        nbx = (
+            n[0] * (b[1] * x2 - b[2] * x1)
+            + n[1] * (b[2] * x0 - b[0] * x2)
+            + n[2] * (b[0] * x1 - b[1] * x0)
         )
-        self.add(f"if {g2} < 0.0:")
-        self.add(f"    if {g2} < -{_lit(_SLACK)} * (1.0 + abs({al}) + abs({be})):")
-        self.add(f"        {fail}")
-        self.add(f"    {g2} = 0.0")
-        g = self.let(f"_sqrt({g2})", "g")
-        side = self.let(
-            f"_cos({sb}) * ({n0} * {x0} + {n1} * {x1} + {n2} * {x2}) + _sin({sb}) * ("
-            f"{n0} * ({b[1]} * {x2} - {b[2]} * {x1})"
-            f" + {n1} * ({b[2]} * {x0} - {b[0]} * {x2})"
-            f" + {n2} * ({b[0]} * {x1} - {b[1]} * {x0}))",
-            "side",
-        )
+        side = self.let(_E(text=f"_cos({sb})") * nx + _E(text=f"_sin({sb})") * nbx, "side")
+        if gname is None:
+            gname = self._fresh("g")
+            self.add(f"{gname} = {g}")
         self.add(f"if {side} < 0.0:")
-        self.add(f"    {g} = -{g}")
+        self.add(f"    {gname} = -{gname}")
+        g = _E(text=gname)
         z = self.vec(
             (
-                f"{al} * {a[0]} + {be} * {b[0]} + {g} * {n0}",
-                f"{al} * {a[1]} + {be} * {b[1]} + {g} * {n1}",
-                f"{al} * {a[2]} + {be} * {b[2]} + {g} * {n2}",
+                al * a[0] + be * b[0] + g * n[0],
+                al * a[1] + be * b[1] + g * n[1],
+                al * a[2] + be * b[2] + g * n[2],
             ),
             "z",
         )
         ta = self.let(self.angle(two.a, z, y), "ta")
         tb = self.let(self.angle(two.b, x, z), "tb")
         return ta, tb
+
+    def _fresh(self, stem: str) -> str:
+        self._n += 1
+        return f"{stem}_{self._n}"
 
 
 def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
@@ -1055,27 +1183,33 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
     L = _lit
     src = _Source()
     add, let = src.add, src.let
+    X = _E.of
+    Rt = [[X(f"R{i}{j}") for j in range(3)] for i in range(3)]
+    p = [X("p0"), X("p1"), X("p2")]
     # pose (ShoulderWristIK.pose)
-    S, r7, m = ik.S, ik.r[6], ik._RMinv
-    e = src.vec([f"{L(S[i])} - p{i}" for i in range(3)], "e")
-    g = src.vec([f"R0{i} * {e[0]} + R1{i} * {e[1]} + R2{i} * {e[2]}" for i in range(3)], "g")
-    b, u1, u2 = ik._b7, ik._u1, ik._u2
-    a = src.vec([f"{L(b[i])} - {g[i]}" for i in range(3)], "a")
-    P = let(f"{a[0]} * {a[0]} + {a[1]} * {a[1]} + {a[2]} * {a[2]} + {L(ik._up7_2)}", "P")
-    Q = let(f"2.0 * ({a[0]} * {L(u1[0])} + {a[1]} * {L(u1[1])} + {a[2]} * {L(u1[2])})", "Q")
-    R = let(f"-2.0 * ({a[0]} * {L(u2[0])} + {a[1]} * {L(u2[1])} + {a[2]} * {L(u2[2])})", "R")
-    M_, pM = ik._RM, ik._pM
+    S, r7, m = (
+        ik.S,
+        ik.r[6],
+        _consts(ik._RMinv[:3]) + _consts(ik._RMinv[3:6]) + _consts(ik._RMinv[6:]),
+    )
+    e = src.vec([S[i] - p[i] for i in range(3)], "e")
+    g = src.vec([Rt[0][i] * e[0] + Rt[1][i] * e[1] + Rt[2][i] * e[2] for i in range(3)], "g")
+    b, u1, u2 = _consts(ik._b7), _consts(ik._u1), _consts(ik._u2)
+    a = src.vec([b[i] - g[i] for i in range(3)], "a")
+    P = let(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + ik._up7_2, "P")
+    Q = let(2.0 * (a[0] * u1[0] + a[1] * u1[1] + a[2] * u1[2]), "Q")
+    R = let(-2.0 * (a[0] * u2[0] + a[1] * u2[1] + a[2] * u2[2]), "R")
+    M_ = ik._RM
     f = src.vec(
         [
-            f"{L(M_[3 * i])} * {g[0]} + {L(M_[3 * i + 1])} * {g[1]} + {L(M_[3 * i + 2])} * {g[2]}"
-            f" + {L(pM[i])} - {L(r7[i])}"
+            M_[3 * i] * g[0] + M_[3 * i + 1] * g[1] + M_[3 * i + 2] * g[2] + ik._pM[i] - r7[i]
             for i in range(3)
         ],
         "f",
     )
     RG = src.vec(
         [
-            f"R{i}0 * {L(m[j])} + R{i}1 * {L(m[3 + j])} + R{i}2 * {L(m[6 + j])}"
+            Rt[i][0] * m[j] + Rt[i][1] * m[3 + j] + Rt[i][2] * m[6 + j]
             for i in range(3)
             for j in range(3)
         ],
@@ -1085,7 +1219,8 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
     add(f"q7 = min(max(s6, {L(lower[6])}), {L(upper[6])})")
     add("c7 = _cos(q7)")
     add("s7 = _sin(q7)")
-    add(f"cos4 = ({L(ik._C0)} - 0.5 * ({P} + {Q} * c7 + {R} * s7)) / {L(ik._rho)}")
+    c7, s7 = X("c7"), X("s7")
+    add(f"cos4 = {(ik._C0 - 0.5 * (P + Q * c7 + R * s7)) / ik._rho}")
     add("if cos4 > 1.0 or cos4 < -1.0:")
     add(f"    if abs(cos4) > {L(1.0 + _SLACK)}:")
     add("        return None")
@@ -1095,33 +1230,37 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
     add(f"q4 = {phi} + a4 if (s3 - {phi} + {pi}) % {tau} >= {pi} else {phi} - a4")
     add(f"q4 = (q4 + {pi}) % {tau} - {pi}")
     w = ik.w
-    ev = src.rot(w[6], "c7", "s7", f)
-    xo = ik._x_offset
-    x = src.vec([f"{ev[i]} + {L(xo[i])}" for i in range(3)], "x")
+    ev = src.rot(w[6], c7, s7, f)
+    x = src.vec([ev[i] + ik._x_offset[i] for i in range(3)], "x")
     add("c4 = _cos(q4)")
     add("s4n = -_sin(q4)")
-    yv = src.rot(w[3], "c4", "s4n", [L(t) for t in ik._v4])
-    yo = ik._y_offset
-    y = src.vec([f"{yv[i]} + {L(yo[i])}" for i in range(3)], "y")
-    q5, q6 = src.toward(ik._wrist, x, y, "s5", "return None")
+    c4, s4n = X("c4"), X("s4n")
+    yv = src.rot(w[3], c4, s4n, _consts(ik._v4))
+    y = src.vec([yv[i] + ik._y_offset[i] for i in range(3)], "y")
+    q5, q6 = src.toward(ik._wrist, x, y, "s5")
     add(f"c5 = _cos({q5})")
     add(f"s5n = -_sin({q5})")
     add(f"c6 = _cos({q6})")
     add(f"s6n = -_sin({q6})")
+    c5, s5n, c6, s6n = X("c5"), X("s5n"), X("c6"), X("s6n")
     axis3, across = ik._pair
 
     def down(v):
-        v = src.rot(w[3], "c4", "s4n", [L(t) for t in v])
-        v = src.rot(w[4], "c5", "s5n", v)
-        v = src.rot(w[5], "c6", "s6n", v)
-        return src.mat(RG, src.rot(w[6], "c7", "(-s7)", v))
+        v = src.rot(w[3], c4, s4n, _consts(v))
+        v = src.rot(w[4], c5, s5n, v)
+        v = src.rot(w[5], c6, s6n, v)
+        return src.mat(RG, src.rot(w[6], c7, -s7, v))
 
     y3 = down(axis3)
     ya = down(across)
-    q1, q2 = src.toward(ik._shoulder, [L(t) for t in axis3], y3, "s1", "return None")
-    v = src.rot(w[0], f"_cos({q1})", f"(-_sin({q1}))", ya)
-    v = src.rot(w[1], f"_cos({q2})", f"(-_sin({q2}))", v)
-    q3 = let(src.angle(ik._axis3, [L(t) for t in across], v), "q3")
+    q1, q2 = src.toward(ik._shoulder, _consts(axis3), y3, "s1")
+    add(f"c1 = _cos({q1})")
+    add(f"s1n = -_sin({q1})")
+    add(f"c2 = _cos({q2})")
+    add(f"s2n = -_sin({q2})")
+    v = src.rot(w[0], X("c1"), X("s1n"), ya)
+    v = src.rot(w[1], X("c2"), X("s2n"), v)
+    q3 = let(src.angle(ik._axis3, _consts(across), v), "q3")
     # RedundantSolver._in_limits
     add("step = abs(q7 - s6)")
     for i, val in enumerate((q1, q2, q3, "q4", q5, q6)):
@@ -1139,9 +1278,8 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
         add(f"d = v{i} - {s} if v{i} > {s} else {s} - v{i}")
         add("if d > step:")
         add("    step = d")
-    text = src.lines
     head = string.Template(_TRY_HEAD).substitute(FAR=L(far))
-    return head + "\n".join(text) + "\n" + _TRY_TAIL
+    return head + "\n".join(src.lines) + "\n" + _TRY_TAIL
 
 
 # the tail: the seed's pose error where the step is beyond STEP_SLACK (a nearby seed whose
