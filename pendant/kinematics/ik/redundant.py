@@ -621,13 +621,25 @@ class RedundantSolver(IkSolver):
         ik = self.redundant
         pose = ik.pose(T)
         q, step = self._in_limits(ik.near(pose, q7, s), s)
+        q = self._decide(T, seed, s, pose, q7, q, step, None)
+        if q is not None:
+            return q
+        return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+
+    def _decide(self, T, seed, s, pose, q7, q, step, e) -> np.ndarray | None:
+        """What :meth:`solve` answers after the branch at the seed's joint-7 value `q7`
+        (`q` within the limits, `step` its largest joint distance from the seed `s`), or
+        None where the numeric solver decides; `e` the seed's pose error when known (else
+        None). The same from :meth:`try_solve`'s generated code, which hands its cases on
+        here rather than to Robot.ik's general path (that would compute them again)."""
         if q is None or step > self.STEP_SLACK:
-            # how far the seed's pose is from T (position [m] and rotation entries
-            # together): a nearby seed's solution is about as far in joint space
-            model, data, fid = self._model, self._chain.data, self._frame_id
-            _forward_kinematics(model, data, seed)
-            h = _frame_placement(model, data, fid).homogeneous
-            e = _dist(h.ravel().tolist(), T.ravel().tolist())
+            if e is None:
+                # how far the seed's pose is from T (position [m] and rotation entries
+                # together): a nearby seed's solution is about as far in joint space
+                model, data, fid = self._model, self._chain.data, self._frame_id
+                _forward_kinematics(model, data, seed)
+                h = _frame_placement(model, data, fid).homogeneous
+                e = _dist(h.ravel().tolist(), T.ravel().tolist())
             if e < self.NEAR:
                 bound = self.STEP_SLACK + self.STEP_GAIN * e
                 if step > bound:  # none, or another branch: the nearest of all eight
@@ -647,10 +659,8 @@ class RedundantSolver(IkSolver):
             q = np.array(q)
             if self._verified(q, T):
                 return q
-            polished = self.numeric.newton(T, q, 30)
-            if polished is not None:
-                return polished
-        return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+            return self.numeric.newton(T, q, 30)
+        return None
 
     def try_solve(self, T, seed):
         """:meth:`IkSolver.try_solve` by a function generated for this arm and these limits:
@@ -686,6 +696,8 @@ class RedundantSolver(IkSolver):
             "_STEP_SLACK": self.STEP_SLACK,
             "_STEP_GAIN": self.STEP_GAIN,
             "_NEAR": self.NEAR,
+            "_INF": math.inf,
+            "_decide": self._decide,
         }
         exec(compile(source, f"<redundant try_solve: {self.family}>", "exec"), namespace)
         self.try_solve = namespace["try_solve"]
@@ -1046,6 +1058,8 @@ class _Source:
         self.lines: list[str] = []
         self.indent = indent
         self._n = 0
+        self.fail = "return None"
+        """The statement where the branch does not exist."""
 
     def add(self, line) -> None:
         self.lines.append(self.indent + str(line))
@@ -1143,7 +1157,7 @@ class _Source:
             g2 = self.let(g2, "g2")
             self.add(f"if {g2} < 0.0:")
             self.add(f"    if {g2} < -{_lit(_SLACK)} * (1.0 + abs({al}) + abs({be})):")
-            self.add("        return None")
+            self.add(f"        {self.fail}")
             self.add(f"    {g2} = 0.0")
             gname = self._fresh("g")
             self.add(f"{gname} = _sqrt({g2})")
@@ -1220,10 +1234,14 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
     add("c7 = _cos(q7)")
     add("s7 = _sin(q7)")
     c7, s7 = X("c7"), X("s7")
+    src.fail = (
+        f"return _decide(T, seed_array, seed, ({P}, {Q}, {R}, ({', '.join(map(str, f))}),"
+        f" ({', '.join(map(str, RG))})), q7, None, _INF, None)"
+    )
     add(f"cos4 = {(ik._C0 - 0.5 * (P + Q * c7 + R * s7)) / ik._rho}")
     add("if cos4 > 1.0 or cos4 < -1.0:")
     add(f"    if abs(cos4) > {L(1.0 + _SLACK)}:")
-    add("        return None")
+    add(f"        {src.fail}")
     add("    cos4 = 1.0 if cos4 > 0.0 else -1.0")
     add("a4 = _acos(cos4)")
     phi, pi, tau = L(ik._phi), L(_PI), L(_TWO_PI)
@@ -1273,30 +1291,34 @@ def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
         add(f"elif v < {lo}:")
         add(f"    v += {tau}")
         add(f"if v < {L(lower[i] - 1e-9)} or v > {L(upper[i] + 1e-9)}:")
-        add("    return None")
+        add(f"    {src.fail}")
         add(f"v{i} = {lo} if v < {lo} else {hi} if v > {hi} else v")
         add(f"d = v{i} - {s} if v{i} > {s} else {s} - v{i}")
         add("if d > step:")
         add("    step = d")
+    pose = f"({P}, {Q}, {R}, ({', '.join(map(str, f))}), ({', '.join(map(str, RG))}))"
     head = string.Template(_TRY_HEAD).substitute(FAR=L(far))
-    return head + "\n".join(src.lines) + "\n" + _TRY_TAIL
+    tail = string.Template(_TRY_TAIL).substitute(POSE=pose)
+    return head + "\n".join(src.lines) + "\n" + tail
 
 
-# the tail: the seed's pose error where the step is beyond STEP_SLACK (a nearby seed whose
-# answer is farther than STEP_SLACK + STEP_GAIN e is left to solve's other branches), and
-# the answer verified by one Pinocchio FK (a miss is left to solve's exact test and Newton)
+# the tail: the seed's pose error where the step is beyond STEP_SLACK, the answer verified
+# by one Pinocchio FK; the other cases (a nearby seed whose answer is farther than
+# STEP_SLACK + STEP_GAIN e, a miss) go on to RedundantSolver._decide with what is known
 _TRY_TAIL = """\
     data = _CHAIN.data
+    e = None
     if step > _STEP_SLACK:
         _forward_kinematics(_MODEL, data, seed_array)
         h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
         e = _dist(h.ravel().tolist(), flat)
         if e < _NEAR and step > _STEP_SLACK + _STEP_GAIN * e:
-            return None
+            row = [v0, v1, v2, v3, v4, v5, q7]
+            return _decide(T, seed_array, seed, $POSE, q7, row, step, e)
     q = _np_array([v0, v1, v2, v3, v4, v5, q7])
     _forward_kinematics(_MODEL, data, q)
     h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
     if _dist(h.ravel().tolist(), flat) <= _POSITION_TOLERANCE:
         return q
-    return None
+    return _decide(T, seed_array, seed, $POSE, q7, [v0, v1, v2, v3, v4, v5, q7], step, e)
 """
