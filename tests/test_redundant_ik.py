@@ -13,7 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from pendant import Robot, UnreachableError
+from pendant import InvalidInputError, Robot, UnreachableError
 from pendant.kinematics.ik import NumericSolver, RedundantSolver, recognise_redundant
 
 LIMITS = [  # the Panda's [rad]
@@ -28,11 +28,22 @@ LIMITS = [  # the Panda's [rad]
 HALF_PI = math.pi / 2
 
 
-def arm_urdf(d1=0.333, d3=0.316, a4=0.0825, d5=0.384, a7=0.088, flange=0.107, j6_x=0.0, tool=None):
+def arm_urdf(
+    d1=0.333,
+    d3=0.316,
+    a4=0.0825,
+    d5=0.384,
+    a7=0.088,
+    flange=0.107,
+    j6_x=0.0,
+    tool=None,
+    base_rpy=(0, 0, 0),
+):
     """A 7R URDF of the Panda's structure (its modified DH parameters by default); `j6_x`
-    moves axis 6 off axis 5, `tool` = (xyz, rpy) of a fixed TCP frame on the flange."""
+    moves axis 6 off axis 5, `tool` = (xyz, rpy) of a fixed TCP frame on the flange,
+    `base_rpy` tilts the arm on its base (no axis along a base axis)."""
     origins = [
-        ((0, 0, d1), (0, 0, 0)),
+        ((0, 0, d1), base_rpy),
         ((0, 0, 0), (-HALF_PI, 0, 0)),
         ((0, -d3, 0), (HALF_PI, 0, 0)),
         ((a4, 0, 0), (HALF_PI, 0, 0)),
@@ -247,3 +258,97 @@ def test_paths_on_the_panda_are_continuous(panda):
     for q, T in zip(res.q, T_path, strict=True):
         dp, dr = pose_errors(panda, q, T)
         assert dp <= 1e-6 and dr <= 1e-6
+
+
+def fast_and_general(robot, T, seed):
+    """(try_solve's answer, solve's answer) for one target and seed."""
+    return robot.solver.try_solve(T, seed), robot.solver.solve(T, seed)
+
+
+def at_limits(robot, rng, n):
+    """Random joint values with a few joints exactly at a limit."""
+    q = random_q(robot, rng, n)
+    for row in q:
+        for i in rng.choice(7, size=3, replace=False):
+            row[i] = robot.lower_limits[i] if rng.random() < 0.5 else robot.upper_limits[i]
+    return q
+
+
+def check_fast_path_equals_general_path(robot, rng, n):
+    """try_solve (Robot.ik's generated fast path) gives solve's answer bit for bit, from
+    seeds near and far, at the joint limits; it decides nearly every case itself."""
+    decided = total = 0
+    lo, hi = robot.lower_limits, robot.upper_limits
+    for q_true in np.concatenate([random_q(robot, rng, n), at_limits(robot, rng, n)]):
+        T = robot.fk(q_true)
+        seeds = [np.clip(q_true + rng.uniform(-d, d, 7), lo, hi) for d in (0.001, 0.01, 0.05)]
+        seeds += [random_q(robot, rng, 1)[0], q_true.copy(), robot.home]
+        seeds.append(np.where(rng.random(7) < 0.5, lo, hi))  # a seed at the limits
+        for seed in seeds:
+            fast, general = fast_and_general(robot, T, seed)
+            total += 1
+            if fast is None:
+                continue
+            decided += 1
+            assert general is not None
+            assert fast.tobytes() == general.tobytes(), (q_true, seed, fast, general)
+            assert robot.within_limits(fast)
+            dp, dr = pose_errors(robot, fast, T)
+            assert dp <= 1e-6 and dr <= 1e-6
+    assert decided >= 0.95 * total  # the rest: the numeric solver (restarts) decides
+
+
+def test_the_fast_path_equals_the_general_path_on_the_panda(panda):
+    check_fast_path_equals_general_path(panda, np.random.default_rng(10), 150)
+    assert "def try_solve" in panda.solver.try_solve_source  # the generated function ran
+
+
+def test_the_fast_path_equals_the_general_path_on_a_tilted_arm_with_a_tool(tmp_path):
+    """No axis along a base axis (the general rotations and angles of the generated code)
+    and a TCP off the flange."""
+    robot = load(tmp_path, base_rpy=(0.3, -0.2, 0.7), tool=((0.02, -0.03, 0.15), (0.3, -0.2, 0.1)))
+    assert isinstance(robot.solver, RedundantSolver)
+    check_fast_path_equals_general_path(robot, np.random.default_rng(11), 40)
+    assert "_atan2(" in robot.solver.try_solve_source
+
+
+def test_robot_ik_takes_the_fast_path_and_its_answer(panda):
+    rng = np.random.default_rng(12)
+    for q_true in random_q(panda, rng, 50):
+        T = panda.fk(q_true)
+        seed = panda.clip(q_true + rng.uniform(-0.002, 0.002, 7))
+        q = panda.ik(T, seed)
+        assert q.tobytes() == panda.solver.solve(T, seed).tobytes()
+
+
+def test_the_fast_path_leaves_invalid_arguments_to_robot_ik(panda):
+    """What try_solve does not accept (other types, shapes, invalid values, beyond the
+    reach) is None, and Robot.ik's checks raise their usual errors."""
+    solver = panda.solver
+    q0 = panda.home
+    T = panda.fk(q0)
+    assert solver.try_solve(T, q0) is not None
+    bad_poses = []
+    for i, j, v in ((0, 3, math.nan), (1, 3, math.inf), (3, 3, 2.0), (0, 0, 1.1)):
+        B = T.copy()
+        B[i, j] = v
+        bad_poses.append(B)
+    bad_poses.append(np.diag([1.0, 1.0, -1.0, 1.0]))  # a reflection
+    for B in bad_poses:
+        assert solver.try_solve(B, q0) is None
+        with pytest.raises(InvalidInputError):
+            panda.ik(B, q0)
+    for seed in (q0[:6], np.r_[q0[:6], math.nan], q0.astype(np.float32), q0.tolist()):
+        assert solver.try_solve(T, seed) is None
+    for seed in (q0[:6], np.r_[q0[:6], math.nan]):
+        with pytest.raises(InvalidInputError):
+            panda.ik(T, seed)
+    assert solver.try_solve(T.astype(np.float32), q0) is None
+    assert solver.try_solve(T[:3], q0) is None
+    far = T.copy()
+    far[0, 3] = 1e200
+    assert solver.try_solve(far, q0) is None
+    with pytest.raises(UnreachableError):
+        panda.ik(far, q0)
+    # the lists and float32 arrays the fast path leaves are solved by the general path
+    assert np.allclose(panda.ik(T.tolist(), q0.tolist()), solver.solve(T, q0), atol=1e-9)
