@@ -17,6 +17,11 @@ In product-of-exponentials form, T(q) = E1(q1) ... E7(q7) M with Ei a rotation a
 That is eight branches for each q7, in plain float arithmetic (a single pose is a few tens of
 microseconds in Python; numpy's per-call overhead would dominate 3-vectors). What a branch
 returns is exact up to rounding; the solver verifies every answer by forward kinematics.
+
+Robot.ik's fast path (:meth:`RedundantSolver.try_solve`) is the common case of
+:meth:`RedundantSolver.solve` as Python source generated for the arm and its limits, every
+constant a literal (the way IKFast writes an arm's IK as code): checks, one branch, limits
+and the verifying FK in about 8 us.
 """
 
 from __future__ import annotations
@@ -669,7 +674,7 @@ class RedundantSolver(IkSolver):
         :meth:`ShoulderWristIK.near`, the limits, the seed's pose error beyond
         :attr:`STEP_SLACK`) and the verification by one Pinocchio FK, in one Python function
         with every constant a literal (the same floats as :meth:`solve`'s, bit for bit
-        but for signed zeros: see the comment of :func:`_try_solve_source`).
+        but for signed zeros: see the comment above :class:`_E`).
         Anything else (no branch at that joint-7 value, an answer farther than the seed's
         pose error allows, a miss) is None: :meth:`solve` decides. Compiled on the first
         call (a few ms): it replaces this method."""
