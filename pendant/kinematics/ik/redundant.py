@@ -676,7 +676,9 @@ class RedundantSolver(IkSolver):
         with every constant a literal (the same floats as :meth:`solve`'s, bit for bit
         but for signed zeros: see the comment above :class:`_E`).
         Anything else (no branch at that joint-7 value, an answer farther than the seed's
-        pose error allows, a miss) is None: :meth:`solve` decides. Compiled on the first
+        pose error allows, a miss) goes on to :meth:`_decide` with what is computed, and
+        what that leaves (the numeric solver's restarts) is None: Robot.ik's general path
+        decides. Compiled on the first
         call (a few ms): it replaces this method."""
         source = _try_solve_source(
             self.redundant, self._lower, self._upper, self.reach + POSITION_TOLERANCE
