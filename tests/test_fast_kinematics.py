@@ -510,5 +510,6 @@ def test_the_fast_path_leaves_every_refusal_to_the_checks():
     assert solver.try_solve(far, q0) is None
     with pytest.raises(UnreachableError):
         robot.ik(far, q0)
-    panda = Robot.load("panda")
-    assert panda.solver.try_solve(panda.fk(panda.home), panda.home) is None
+    panda = Robot.load("panda")  # its own fast path: tests/test_redundant_ik.py
+    T7 = panda.fk(panda.home)
+    assert panda.solver.try_solve(T7, panda.home).tolist() == panda.ik(T7.tolist()).tolist()
