@@ -17,11 +17,17 @@ In product-of-exponentials form, T(q) = E1(q1) ... E7(q7) M with Ei a rotation a
 That is eight branches for each q7, in plain float arithmetic (a single pose is a few tens of
 microseconds in Python; numpy's per-call overhead would dominate 3-vectors). What a branch
 returns is exact up to rounding; the solver verifies every answer by forward kinematics.
+
+Robot.ik's fast path (:meth:`RedundantSolver.try_solve`) is the common case of
+:meth:`RedundantSolver.solve` as Python source generated for the arm and its limits, every
+constant a literal (the way IKFast writes an arm's IK as code): checks, one branch, limits
+and the verifying FK in about 8 us.
 """
 
 from __future__ import annotations
 
 import math
+import string
 
 import numpy as np
 import pinocchio as pin
@@ -46,6 +52,7 @@ _REVOLUTE = frozenset(
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
+_hypot = math.hypot
 
 
 def _mat(m, v):
@@ -619,13 +626,25 @@ class RedundantSolver(IkSolver):
         ik = self.redundant
         pose = ik.pose(T)
         q, step = self._in_limits(ik.near(pose, q7, s), s)
+        q = self._decide(T, seed, s, pose, q7, q, step, None)
+        if q is not None:
+            return q
+        return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+
+    def _decide(self, T, seed, s, pose, q7, q, step, e) -> np.ndarray | None:
+        """What :meth:`solve` answers after the branch at the seed's joint-7 value `q7`
+        (`q` within the limits, `step` its largest joint distance from the seed `s`), or
+        None where the numeric solver decides; `e` the seed's pose error when known (else
+        None). The same from :meth:`try_solve`'s generated code, which hands its cases on
+        here rather than to Robot.ik's general path (that would compute them again)."""
         if q is None or step > self.STEP_SLACK:
-            # how far the seed's pose is from T (position [m] and rotation entries
-            # together): a nearby seed's solution is about as far in joint space
-            model, data, fid = self._model, self._chain.data, self._frame_id
-            _forward_kinematics(model, data, seed)
-            h = _frame_placement(model, data, fid).homogeneous
-            e = _dist(h.ravel().tolist(), T.ravel().tolist())
+            if e is None:
+                # how far the seed's pose is from T (position [m] and rotation entries
+                # together): a nearby seed's solution is about as far in joint space
+                model, data, fid = self._model, self._chain.data, self._frame_id
+                _forward_kinematics(model, data, seed)
+                h = _frame_placement(model, data, fid).homogeneous
+                e = _dist(h.ravel().tolist(), T.ravel().tolist())
             if e < self.NEAR:
                 bound = self.STEP_SLACK + self.STEP_GAIN * e
                 if step > bound:  # none, or another branch: the nearest of all eight
@@ -645,10 +664,52 @@ class RedundantSolver(IkSolver):
             q = np.array(q)
             if self._verified(q, T):
                 return q
-            polished = self.numeric.newton(T, q, 30)
-            if polished is not None:
-                return polished
-        return self.numeric.solve(T, seed, restarts=restarts, max_iterations=max_iterations)
+            return self.numeric.newton(T, q, 30)
+        return None
+
+    def try_solve(self, T, seed):
+        """:meth:`IkSolver.try_solve` by a function generated for this arm and these limits:
+        the checks of the pose and the seed, what :meth:`solve` computes where joint 7 held
+        at the seed's value gives the answer (:meth:`ShoulderWristIK.pose`,
+        :meth:`ShoulderWristIK.near`, the limits, the seed's pose error beyond
+        :attr:`STEP_SLACK`) and the verification by one Pinocchio FK, in one Python function
+        with every constant a literal (the same floats as :meth:`solve`'s, bit for bit
+        but for signed zeros: see the comment above :class:`_E`).
+        Anything else (no branch at that joint-7 value, an answer farther than the seed's
+        pose error allows, a miss) goes on to :meth:`_decide` with what is computed, and
+        what that leaves (the numeric solver's restarts) is None: Robot.ik's general path
+        decides. Compiled on the first
+        call (a few ms): it replaces this method."""
+        source = _try_solve_source(
+            self.redundant, self._lower, self._upper, self.reach + POSITION_TOLERANCE
+        )
+        namespace = {
+            "_ndarray": np.ndarray,
+            "_F64": np.dtype(np.float64),
+            "_hypot": math.hypot,
+            "_dist": _dist,
+            "_cos": math.cos,
+            "_sin": math.sin,
+            "_acos": _acos,
+            "_atan2": _atan2,
+            "_sqrt": _sqrt,
+            "_np_array": np.array,
+            "_forward_kinematics": _forward_kinematics,
+            "_frame_placement": _frame_placement,
+            "_CHAIN": self._chain,
+            "_MODEL": self._model,
+            "_FRAME_ID": self._frame_id,
+            "_POSITION_TOLERANCE": POSITION_TOLERANCE,
+            "_STEP_SLACK": self.STEP_SLACK,
+            "_STEP_GAIN": self.STEP_GAIN,
+            "_NEAR": self.NEAR,
+            "_INF": math.inf,
+            "_decide": self._decide,
+        }
+        exec(compile(source, f"<redundant try_solve: {self.family}>", "exec"), namespace)
+        self.try_solve = namespace["try_solve"]
+        self.try_solve_source = source
+        return self.try_solve(T, seed)
 
     def _verified(self, q: np.ndarray, T: np.ndarray) -> bool:
         """True when the TCP at `q` is within 1e-6 m and 1e-6 rad of `T`: one Pinocchio FK
@@ -825,3 +886,446 @@ class RedundantSolver(IkSolver):
         if v < lo - 1e-9 or v > hi + 1e-9:
             return None
         return lo if v < lo else hi if v > hi else v
+
+
+# ------------------------------------------------------------------------------------------
+# Robot.ik's fast path as generated straight-line code
+# ------------------------------------------------------------------------------------------
+#
+# RedundantSolver.try_solve is the text of what solve does in its common cases (pose, near,
+# _in_limits, the seed's pose error, the verifying FK) for one arm and its limits, every
+# constant a literal and every rotation and subproblem inline (_E, _Source): the same
+# operations in the same order on the same values as the methods above, but for the
+# products with the arm's structural zeros, which it leaves out. The answers are the same
+# floats, bit for bit (tests compare them), except where an intermediate is exactly zero
+# and the sign of that zero decides an atan2 on its branch cut (the angles then agree
+# modulo 2 pi; the joint values after the limits' whole-turn shifts to rounding).
+
+# the checks of check_transform_floats and check_q_floats on a float64 pose and a (7,)
+# seed; any failure leaves the decision (and the error message) to Robot.ik's general path
+# (keep them in step with pendant.kinematics.checks, as analytic._TRY_SOLVE_HEAD)
+_TRY_HEAD = """\
+def try_solve(T, seed_array):
+    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+        return None
+    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
+        return None
+    if seed_array.shape != (7,):
+        return None
+    flat = T.ravel().tolist()
+    R00, R01, R02, p0, R10, R11, R12, p1, R20, R21, R22, p2, l0, l1, l2, l3 = flat
+    if not (p0 - p0 == 0.0 and p1 - p1 == 0.0 and p2 - p2 == 0.0):
+        return None
+    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
+        return None
+    if not (
+        -1e-06 <= R00 * R00 + R10 * R10 + R20 * R20 - 1.0 <= 1e-06
+        and -1e-06 <= R01 * R01 + R11 * R11 + R21 * R21 - 1.0 <= 1e-06
+        and -1e-06 <= R02 * R02 + R12 * R12 + R22 * R22 - 1.0 <= 1e-06
+        and -1e-06 <= R00 * R01 + R10 * R11 + R20 * R21 <= 1e-06
+        and -1e-06 <= R01 * R02 + R11 * R12 + R21 * R22 <= 1e-06
+        and -1e-06 <= R02 * R00 + R12 * R10 + R22 * R20 <= 1e-06
+    ):
+        return None
+    if (
+        R00 * (R11 * R22 - R12 * R21)
+        - R01 * (R10 * R22 - R12 * R20)
+        + R02 * (R10 * R21 - R11 * R20)
+    ) < 0:
+        return None
+    seed = seed_array.tolist()
+    if not _hypot(*seed) < 1e150:
+        return None
+    s0, s1, s2, s3, s4, s5, s6 = seed
+    if _hypot(p0, p1, p2) > $FAR:
+        return None
+"""
+
+
+def _lit(x: float) -> str:
+    """Python source of the finite float `x` (repr reads back as the same float), in
+    parentheses when negative."""
+    x = float(x)
+    if not math.isfinite(x):
+        raise ValueError(f"not a finite constant: {x}")
+    return f"({x!r})" if math.copysign(1.0, x) < 0 else repr(x)
+
+
+class _E:
+    """An expression of the generated code, simplified where the value cannot change:
+    constant operands folded (what the interpreter computes), x * 1.0 = x, x * -1.0 = -x,
+    -(-x) = x, (-x) * y = -(x * y), x + (-y) = x - y, x - (-y) = x + y, all exact in IEEE
+    arithmetic; and the products with a structural 0.0 of the arm left out of their sums
+    (x * 0.0 is a zero for finite x, and a + (+-0.0) == a), which changes at most the sign
+    of an intermediate that is exactly zero (a third of the arithmetic for the Panda's
+    axis-aligned joints)."""
+
+    __slots__ = ("text", "value", "neg")
+
+    def __init__(self, text: str | None = None, value: float | None = None, neg=None):
+        self.text, self.value, self.neg = text, value, neg
+
+    def __str__(self) -> str:
+        if self.value is not None:
+            return _lit(self.value)
+        if self.neg is not None:
+            return f"(-{self.neg})"
+        return self.text
+
+    @staticmethod
+    def of(x) -> _E:
+        if isinstance(x, _E):
+            return x
+        if isinstance(x, str):
+            return _E(text=x)
+        return _E(value=float(x))
+
+    def _is(self, v: float) -> bool:
+        return (
+            self.value is not None
+            and self.value == v
+            and math.copysign(1.0, self.value) == math.copysign(1.0, v)
+        )
+
+    def _zero(self):
+        return self.value is not None and self.value == 0.0
+
+    def __neg__(self) -> _E:
+        if self.value is not None:
+            return _E(value=-self.value)
+        if self.neg is not None:
+            return self.neg
+        return _E(neg=self)
+
+    def __add__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value + b.value)
+        if b._zero():
+            return a
+        if a._zero():
+            return b
+        if b.neg is not None:
+            return a - b.neg
+        return _E(text=f"({a} + {b})")
+
+    def __radd__(self, other) -> _E:
+        return _E.of(other) + self
+
+    def __sub__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value - b.value)
+        if b._zero():
+            return a
+        if a._zero():
+            return -b
+        if b.neg is not None:
+            return a + b.neg
+        return _E(text=f"({a} - {b})")
+
+    def __rsub__(self, other) -> _E:
+        return _E.of(other) - self
+
+    def __mul__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value * b.value)
+        if a._zero() or b._zero():
+            return _E(value=0.0)
+        if a.neg is not None:
+            return -(a.neg * b)
+        if b.neg is not None:
+            return -(a * b.neg)
+        for x, y in ((a, b), (b, a)):
+            if x._is(1.0):
+                return y
+            if x._is(-1.0):
+                return -y
+        return _E(text=f"({a} * {b})")
+
+    def __rmul__(self, other) -> _E:
+        return _E.of(other) * self
+
+    def __truediv__(self, other) -> _E:
+        a, b = self, _E.of(other)
+        if a.value is not None and b.value is not None:
+            return _E(value=a.value / b.value)
+        return _E(text=f"({a} / {b})")
+
+
+def _consts(v) -> tuple[_E, _E, _E]:
+    return tuple(_E(value=float(x)) for x in v)
+
+
+class _Source:
+    """Lines of generated code and fresh local names."""
+
+    def __init__(self, indent: str = "    "):
+        self.lines: list[str] = []
+        self.indent = indent
+        self._n = 0
+        self.fail = "return None"
+        """The statement where the branch does not exist."""
+
+    def add(self, line) -> None:
+        self.lines.append(self.indent + str(line))
+
+    def let(self, expr, stem: str = "t") -> _E:
+        """`expr` as a local (a constant or a name stays as it is)."""
+        expr = _E.of(expr)
+        if expr.value is not None or (expr.neg is None and expr.text.isidentifier()):
+            return expr
+        if expr.neg is not None and expr.neg.text is not None and expr.neg.text.isidentifier():
+            return expr
+        self._n += 1
+        name = f"{stem}_{self._n}"
+        self.add(f"{name} = {expr}")
+        return _E(text=name)
+
+    def vec(self, exprs, stem: str = "v") -> tuple[_E, _E, _E]:
+        return tuple(self.let(e, stem) for e in exprs)
+
+    def rot(self, w, c, s, v) -> tuple[_E, _E, _E]:
+        """_rotator(w)(c, s, v) (or _rot) for the constant axis `w`."""
+        k = [i for i in range(3) if abs(w[i]) == 1.0]
+        v0, v1, v2 = v
+        c, s = _E.of(c), _E.of(s)
+        if k:
+            s = s * w[k[0]]
+            if k[0] == 0:
+                out = (v0, v1 * c - v2 * s, v2 * c + v1 * s)
+            elif k[0] == 1:
+                out = (v0 * c + v2 * s, v1, v2 * c - v0 * s)
+            else:
+                out = (v0 * c - v1 * s, v1 * c + v0 * s, v2)
+            return self.vec(out)
+        w0, w1, w2 = _consts(w)
+        kk = self.let((w0 * v0 + w1 * v1 + w2 * v2) * (1.0 - c), "k")
+        return self.vec(
+            (
+                v0 * c + (w1 * v2 - w2 * v1) * s + w0 * kk,
+                v1 * c + (w2 * v0 - w0 * v2) * s + w1 * kk,
+                v2 * c + (w0 * v1 - w1 * v0) * s + w2 * kk,
+            )
+        )
+
+    @staticmethod
+    def angle(w, u, v) -> _E:
+        """_angler(w)(u, v) (or _angle)."""
+        k = [i for i in range(3) if abs(w[i]) == 1.0]
+        if k:
+            i = k[0]
+            j, l = (i + 1) % 3, (i + 2) % 3
+            det = w[i] * (u[j] * v[l] - u[l] * v[j])
+            return _E(text=f"_atan2({det}, {u[j] * v[j] + u[l] * v[l]})")
+        w0, w1, w2 = _consts(w)
+        u0, u1, u2 = u
+        v0, v1, v2 = v
+        det = w0 * (u1 * v2 - u2 * v1) + w1 * (u2 * v0 - u0 * v2) + w2 * (u0 * v1 - u1 * v0)
+        dot = (
+            u0 * v0
+            + u1 * v1
+            + u2 * v2
+            - (w0 * u0 + w1 * u1 + w2 * u2) * (w0 * v0 + w1 * v1 + w2 * v2)
+        )
+        return _E(text=f"_atan2({det}, {dot})")
+
+    def mat(self, m, v) -> tuple[_E, _E, _E]:
+        """_mat(m, v) for nine expressions `m`."""
+        v0, v1, v2 = v
+        return self.vec(
+            tuple(m[3 * i] * v0 + m[3 * i + 1] * v1 + m[3 * i + 2] * v2 for i in range(3))
+        )
+
+    def toward(self, two: _TwoAxes, x, y, sb: str) -> tuple[_E, _E]:
+        """_TwoAxes.toward inline, returning None where no pair exists: (ta, tb)."""
+        a, b, n = _consts(two.a), _consts(two.b), _consts(two.n)
+        c = _E(value=two.c)
+        x0, x1, x2 = x
+        y0, y1, y2 = y
+        ay = self.let(a[0] * y0 + a[1] * y1 + a[2] * y2, "ay")
+        bx = self.let(b[0] * x0 + b[1] * x1 + b[2] * x2, "bx")
+        al = self.let((ay - c * bx) * two.inv, "al")
+        be = self.let((bx - c * ay) * two.inv, "be")
+        xx = self.let(x0 * x0 + x1 * x1 + x2 * x2, "xx")
+        g2 = (xx - al * al - be * be - 2.0 * al * be * c) * two.inv_n2
+        if g2.value is not None:
+            g2v = g2.value
+            if g2v < 0.0:
+                g = None if g2v < -_SLACK * (1.0 + abs(al.value) + abs(be.value)) else 0.0
+            else:
+                g = math.sqrt(g2v)
+            if g is None:
+                raise ValueError("a constant subproblem without a solution")
+            g = _E(value=g)
+            gname = None
+        else:
+            g2 = self.let(g2, "g2")
+            self.add(f"if {g2} < 0.0:")
+            self.add(f"    if {g2} < -{_lit(_SLACK)} * (1.0 + abs({al}) + abs({be})):")
+            self.add(f"        {self.fail}")
+            self.add(f"    {g2} = 0.0")
+            gname = self._fresh("g")
+            self.add(f"{gname} = _sqrt({g2})")
+        nx = n[0] * x0 + n[1] * x1 + n[2] * x2
+        nbx = (
+            n[0] * (b[1] * x2 - b[2] * x1)
+            + n[1] * (b[2] * x0 - b[0] * x2)
+            + n[2] * (b[0] * x1 - b[1] * x0)
+        )
+        side = self.let(_E(text=f"_cos({sb})") * nx + _E(text=f"_sin({sb})") * nbx, "side")
+        if gname is None:
+            gname = self._fresh("g")
+            self.add(f"{gname} = {g}")
+        self.add(f"if {side} < 0.0:")
+        self.add(f"    {gname} = -{gname}")
+        g = _E(text=gname)
+        z = self.vec(
+            (
+                al * a[0] + be * b[0] + g * n[0],
+                al * a[1] + be * b[1] + g * n[1],
+                al * a[2] + be * b[2] + g * n[2],
+            ),
+            "z",
+        )
+        ta = self.let(self.angle(two.a, z, y), "ta")
+        tb = self.let(self.angle(two.b, x, z), "tb")
+        return ta, tb
+
+    def _fresh(self, stem: str) -> str:
+        self._n += 1
+        return f"{stem}_{self._n}"
+
+
+def _try_solve_source(ik: ShoulderWristIK, lower, upper, far: float) -> str:
+    """The source of RedundantSolver.try_solve for the closed form `ik`, the joint limits
+    and the reach test `far` [m] (see the section's comment)."""
+    L = _lit
+    src = _Source()
+    add, let = src.add, src.let
+    X = _E.of
+    Rt = [[X(f"R{i}{j}") for j in range(3)] for i in range(3)]
+    p = [X("p0"), X("p1"), X("p2")]
+    # pose (ShoulderWristIK.pose)
+    S, r7, m = (
+        ik.S,
+        ik.r[6],
+        _consts(ik._RMinv[:3]) + _consts(ik._RMinv[3:6]) + _consts(ik._RMinv[6:]),
+    )
+    e = src.vec([S[i] - p[i] for i in range(3)], "e")
+    g = src.vec([Rt[0][i] * e[0] + Rt[1][i] * e[1] + Rt[2][i] * e[2] for i in range(3)], "g")
+    b, u1, u2 = _consts(ik._b7), _consts(ik._u1), _consts(ik._u2)
+    a = src.vec([b[i] - g[i] for i in range(3)], "a")
+    P = let(a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + ik._up7_2, "P")
+    Q = let(2.0 * (a[0] * u1[0] + a[1] * u1[1] + a[2] * u1[2]), "Q")
+    R = let(-2.0 * (a[0] * u2[0] + a[1] * u2[1] + a[2] * u2[2]), "R")
+    M_ = ik._RM
+    f = src.vec(
+        [
+            M_[3 * i] * g[0] + M_[3 * i + 1] * g[1] + M_[3 * i + 2] * g[2] + ik._pM[i] - r7[i]
+            for i in range(3)
+        ],
+        "f",
+    )
+    RG = src.vec(
+        [
+            Rt[i][0] * m[j] + Rt[i][1] * m[3 + j] + Rt[i][2] * m[6 + j]
+            for i in range(3)
+            for j in range(3)
+        ],
+        "rg",
+    )
+    # near (ShoulderWristIK.near), q7 the seed's clipped into its limits
+    add(f"q7 = min(max(s6, {L(lower[6])}), {L(upper[6])})")
+    add("c7 = _cos(q7)")
+    add("s7 = _sin(q7)")
+    c7, s7 = X("c7"), X("s7")
+    src.fail = (
+        f"return _decide(T, seed_array, seed, ({P}, {Q}, {R}, ({', '.join(map(str, f))}),"
+        f" ({', '.join(map(str, RG))})), q7, None, _INF, None)"
+    )
+    add(f"cos4 = {(ik._C0 - 0.5 * (P + Q * c7 + R * s7)) / ik._rho}")
+    add("if cos4 > 1.0 or cos4 < -1.0:")
+    add(f"    if abs(cos4) > {L(1.0 + _SLACK)}:")
+    add(f"        {src.fail}")
+    add("    cos4 = 1.0 if cos4 > 0.0 else -1.0")
+    add("a4 = _acos(cos4)")
+    phi, pi, tau = L(ik._phi), L(_PI), L(_TWO_PI)
+    add(f"q4 = {phi} + a4 if (s3 - {phi} + {pi}) % {tau} >= {pi} else {phi} - a4")
+    add(f"q4 = (q4 + {pi}) % {tau} - {pi}")
+    w = ik.w
+    ev = src.rot(w[6], c7, s7, f)
+    x = src.vec([ev[i] + ik._x_offset[i] for i in range(3)], "x")
+    add("c4 = _cos(q4)")
+    add("s4n = -_sin(q4)")
+    c4, s4n = X("c4"), X("s4n")
+    yv = src.rot(w[3], c4, s4n, _consts(ik._v4))
+    y = src.vec([yv[i] + ik._y_offset[i] for i in range(3)], "y")
+    q5, q6 = src.toward(ik._wrist, x, y, "s5")
+    add(f"c5 = _cos({q5})")
+    add(f"s5n = -_sin({q5})")
+    add(f"c6 = _cos({q6})")
+    add(f"s6n = -_sin({q6})")
+    c5, s5n, c6, s6n = X("c5"), X("s5n"), X("c6"), X("s6n")
+    axis3, across = ik._pair
+
+    def down(v):
+        v = src.rot(w[3], c4, s4n, _consts(v))
+        v = src.rot(w[4], c5, s5n, v)
+        v = src.rot(w[5], c6, s6n, v)
+        return src.mat(RG, src.rot(w[6], c7, -s7, v))
+
+    y3 = down(axis3)
+    ya = down(across)
+    q1, q2 = src.toward(ik._shoulder, _consts(axis3), y3, "s1")
+    add(f"c1 = _cos({q1})")
+    add(f"s1n = -_sin({q1})")
+    add(f"c2 = _cos({q2})")
+    add(f"s2n = -_sin({q2})")
+    v = src.rot(w[0], X("c1"), X("s1n"), ya)
+    v = src.rot(w[1], X("c2"), X("s2n"), v)
+    q3 = let(src.angle(ik._axis3, _consts(across), v), "q3")
+    # RedundantSolver._in_limits
+    add("step = abs(q7 - s6)")
+    for i, val in enumerate((q1, q2, q3, "q4", q5, q6)):
+        lo, hi, s = L(lower[i]), L(upper[i]), f"s{i}"
+        add(f"v = {val}")
+        add(f"if v - {s} > {pi} or {s} - v > {pi}:")
+        add(f"    v += {tau} * round(({s} - v) / {tau})")
+        add(f"if v > {hi}:")
+        add(f"    v -= {tau}")
+        add(f"elif v < {lo}:")
+        add(f"    v += {tau}")
+        add(f"if v < {L(lower[i] - 1e-9)} or v > {L(upper[i] + 1e-9)}:")
+        add(f"    {src.fail}")
+        add(f"v{i} = {lo} if v < {lo} else {hi} if v > {hi} else v")
+        add(f"d = v{i} - {s} if v{i} > {s} else {s} - v{i}")
+        add("if d > step:")
+        add("    step = d")
+    pose = f"({P}, {Q}, {R}, ({', '.join(map(str, f))}), ({', '.join(map(str, RG))}))"
+    head = string.Template(_TRY_HEAD).substitute(FAR=L(far))
+    tail = string.Template(_TRY_TAIL).substitute(POSE=pose)
+    return head + "\n".join(src.lines) + "\n" + tail
+
+
+# the tail: the seed's pose error where the step is beyond STEP_SLACK, the answer verified
+# by one Pinocchio FK; the other cases (a nearby seed whose answer is farther than
+# STEP_SLACK + STEP_GAIN e, a miss) go on to RedundantSolver._decide with what is known
+_TRY_TAIL = """\
+    data = _CHAIN.data
+    e = None
+    if step > _STEP_SLACK:
+        _forward_kinematics(_MODEL, data, seed_array)
+        h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
+        e = _dist(h.ravel().tolist(), flat)
+        if e < _NEAR and step > _STEP_SLACK + _STEP_GAIN * e:
+            row = [v0, v1, v2, v3, v4, v5, q7]
+            return _decide(T, seed_array, seed, $POSE, q7, row, step, e)
+    q = _np_array([v0, v1, v2, v3, v4, v5, q7])
+    _forward_kinematics(_MODEL, data, q)
+    h = _frame_placement(_MODEL, data, _FRAME_ID).homogeneous
+    if _dist(h.ravel().tolist(), flat) <= _POSITION_TOLERANCE:
+        return q
+    return _decide(T, seed_array, seed, $POSE, q7, [v0, v1, v2, v3, v4, v5, q7], step, e)
+"""
