@@ -21,6 +21,7 @@ from .checks import (
     limit_rate_findings,
     sample_kinematics,
     sigma_min_of,
+    sigma_min_screened,
     singularity_finding,
     singularity_findings,
     true_runs,
@@ -426,7 +427,7 @@ def _solve(m: CartesianMotion, *, keep: bool = True) -> Trajectory | MotionSumma
     chunk = SOLVE_CHUNK if keep else CHECK_CHUNK
     if N > chunk:
         return _solve_in_chunks(m, h, N, chunk, keep=keep)
-    traj = _solve_whole(m, h, N)
+    traj = _solve_whole(m, h, N, keep=keep)
     return traj if keep else traj.summary()
 
 
@@ -466,7 +467,10 @@ def _rates(robot, J, sigma, v_task):
     return qd, regular
 
 
-def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
+def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
+    """The trajectory of the motion's `N` samples `h` apart; not `keep`: for its summary
+    only (sigma_min computed only where the findings take it from, see
+    :func:`sigma_min_screened`)."""
     robot, opt, kind, path, q0 = m.robot, m.options, m.kind, m.path, m.q_start
     findings = list(m.findings)
     t, targets, twist = _path_samples(m, 0, N, h, N)
@@ -483,7 +487,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
         tcp = res.tcp
     else:
         tcp, J = robot.sample(q)
-    sigma = sigma_min_of(J)
+    sigma = sigma_min_of(J) if keep else sigma_min_screened(J, opt.singularity_threshold)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -536,7 +540,10 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            sigma = sigma_min_of(J)
+            if out is None:
+                sigma = sigma_min_screened(J, m.options.singularity_threshold)
+            else:
+                sigma = sigma_min_of(J)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)

@@ -13,6 +13,7 @@ from ..units import format_joint_value, joint_scale, joint_unit
 __all__ = [
     "sample_kinematics",
     "sigma_min_of",
+    "sigma_min_screened",
     "singularity_findings",
     "singularity_finding",
     "true_runs",
@@ -38,6 +39,54 @@ def sigma_min_of(J: np.ndarray) -> np.ndarray:
         return np.zeros(len(J))
     lam = np.linalg.eigvalsh(J @ J.transpose(0, 2, 1))[:, 0]
     return np.sqrt(np.maximum(lam, 0.0))
+
+
+SCREEN_STRIDE = 16
+"""Of :func:`sigma_min_screened`: one sample in this many has its sigma_min computed, the
+reference for its neighbours' bounds."""
+
+
+def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
+    """:func:`sigma_min_of` where it is under `threshold` (or 1e-9, the exactly singular),
+    elsewhere a value above both: for what only the stretches under the threshold, their
+    minima and the exactly singular samples are taken from (a check's summary).
+
+    Each sample's sigma_min is bounded from below by a nearby reference sample's (one in
+    :data:`SCREEN_STRIDE`, computed): by Weyl's inequality sigma_min(A) >= sigma_min(B) -
+    ||A - B||_2 >= sigma_min(B) - ||A - B||_F. Where that bound, less a margin far above the
+    rounding of either, is over the threshold, the value is not computed (nor needed: the
+    sample is in no stretch and not singular); elsewhere it is, as :func:`sigma_min_of` does
+    for each matrix on its own (the same numbers).
+    """
+    n = len(J)
+    if J.shape[2] < J.shape[1] or n <= SCREEN_STRIDE:
+        return sigma_min_of(J)
+    level = max(float(threshold), 1e-9)
+    S = SCREEN_STRIDE
+    ref = np.arange(0, n, S)
+    if ref[-1] != n - 1:
+        ref = np.append(ref, n - 1)
+    s_ref = sigma_min_of(J[ref])
+    flat = J.reshape(n, -1)
+    # the reference before each sample and the one after it
+    before = np.arange(n) // S
+    after = np.minimum(before + 1, len(ref) - 1)
+    d_before = flat - flat[ref[before]]
+    d_after = flat - flat[ref[after]]
+    scale = float(np.abs(flat[ref]).max())
+    # over the rounding of eigvalsh's sigma_min (~1e-8 sigma_max near zero) and the norms
+    margin = 1e-6 * (1.0 + scale) ** 2
+    sigma = np.maximum(
+        s_ref[before] - np.sqrt(np.einsum("ij,ij->i", d_before, d_before)),
+        s_ref[after] - np.sqrt(np.einsum("ij,ij->i", d_after, d_after)),
+    )
+    sigma -= margin  # over the level where it is not computed
+    sigma[ref] = s_ref
+    todo = sigma <= level
+    todo[ref] = False
+    if todo.any():
+        sigma[todo] = sigma_min_of(J[todo])
+    return sigma
 
 
 def sample_kinematics(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
