@@ -496,7 +496,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
     if len(q):
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
-    dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance)
+    dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance, exact=keep)
     return _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma)
 
 
@@ -684,7 +684,14 @@ class _StreamedChecks:
                     self.jump = (g0 + a + jump[0], jump[1], jump[2])
             self.deviation = max(
                 self.deviation,
-                _deviation(robot, q[a : c + 1], self.m.path, p[a : c + 1], opt.path_tolerance),
+                _deviation(
+                    robot,
+                    q[a : c + 1],
+                    self.m.path,
+                    p[a : c + 1],
+                    opt.path_tolerance,
+                    exact=out is not None,
+                ),
             )
             if opt.reduced_speed:
                 speed = np.linalg.norm(np.diff(p[a : c + 1], axis=0), axis=1) / h
@@ -761,7 +768,7 @@ class _StreamedChecks:
         return out
 
 
-def _deviation(robot, q, path, p, tolerance) -> float:
+def _deviation(robot, q, path, p, tolerance, *, exact: bool = True) -> float:
     """Largest distance from the path of the TCP at the joint-space midpoints between samples
     (where a controller interpolating joints linearly between IK points would put it).
 
@@ -769,15 +776,19 @@ def _deviation(robot, q, path, p, tolerance) -> float:
     the joint midpoint is within M/8 (sum |dq_i|)^2 of the midpoint of the chord between the
     two samples (Taylor, with |d2p/dqi dqj| <= M = :attr:`Robot.curvature_bound`), and the
     chord midpoint is within its own distance of the path.
+
+    Not `exact` (for the finding only, as a check's summary needs): FK only where the bound is
+    over the tolerance, a bound under it otherwise (the same finding: the largest distance,
+    when over the tolerance, is at a sample whose bound is over it too, from the same FK).
     """
     if len(q) < 2:
         return 0.0
     step = np.abs(np.diff(q, axis=0)).sum(axis=1)
     bound = path.distance(0.5 * (p[1:] + p[:-1])) + robot.curvature_bound / 8.0 * step**2
-    exact = bound > 0.1 * tolerance
-    worst = float(np.max(bound[~exact])) if (~exact).any() else 0.0
-    if exact.any():
-        mid = 0.5 * (q[1:][exact] + q[:-1][exact])
+    fk = bound > (0.1 if exact else 1.0) * tolerance
+    worst = float(np.max(bound[~fk])) if (~fk).any() else 0.0
+    if fk.any():
+        mid = 0.5 * (q[1:][fk] + q[:-1][fk])
         # never one configuration alone: the batch's numbers whatever the count (a motion
         # checked in chunks has the same worst)
         p_mid = robot.fk_positions(np.vstack([mid, mid[-1:]]))[:-1]

@@ -1,8 +1,12 @@
-"""sigma_min computed only where a check's findings take it from (issue #15): a bound from a
-neighbouring sample's value (Weyl: sigma_min moves by at most ||J1 - J2||_F) skips the samples
-far above the threshold; where it is under the threshold (or exactly singular), the numbers
-are sigma_min_of's, bit for bit, and a motion's summary finds what its trajectory finds, on
-every shipped robot, near its singularities."""
+"""What a check's summary of a LIN or CIRC computes only where its findings take it from (issue
+#15), with the trajectory's findings, bit for bit:
+
+* sigma_min: a bound from a neighbouring sample's value (Weyl: sigma_min moves by at most
+  ||J1 - J2||_F) skips the samples far above the threshold; where it is under the threshold
+  (or exactly singular), the numbers are sigma_min_of's, on every shipped robot, near its
+  singularities;
+* the deviation between samples: FK at the joint midpoints only where the bound is over the
+  tolerance (not a tenth of it)."""
 
 from __future__ import annotations
 
@@ -12,8 +16,9 @@ import numpy as np
 import pytest
 
 from pendant import Robot
-from pendant.motion import MotionOptions, cartesian, lin_motion
+from pendant.motion import MotionOptions, cartesian, circ_motion, lin_motion
 from pendant.motion.checks import SCREEN_STRIDE, sigma_min_of, sigma_min_screened
+from pendant.transforms import transform_from_xyz_abc
 
 ROOT = Path(__file__).resolve().parent.parent
 SHIPPED = sorted(p.parent.name for p in (ROOT / "robots").glob("*/robot.toml"))
@@ -107,3 +112,33 @@ def test_a_summary_finds_the_stretches_its_trajectory_finds(name, monkeypatch):
             found += sum(f.code == "singularity" for f in full.findings)
     if np.ptp(sigma) > 0:
         assert found > 0
+
+
+@pytest.mark.parametrize("chunk", [10**9, 97])
+@pytest.mark.parametrize("kind", ["LIN", "CIRC"])
+def test_a_summary_finds_the_deviation_its_trajectory_finds(ur5, kind, chunk, monkeypatch):
+    """Tolerances from far under the deviation between samples to far over it: the same
+    finding (and number) or none, whole and in chunks."""
+    monkeypatch.setattr(cartesian, "SOLVE_CHUNK", chunk)
+    monkeypatch.setattr(cartesian, "CHECK_CHUNK", chunk)
+    q0 = ur5.ik(
+        transform_from_xyz_abc(0.45, -0.5, 0.3, 0.0, 0.0, np.pi),
+        np.radians([-60, -90, 90, -90, -90, 0]),
+    )
+    T1 = transform_from_xyz_abc(0.45, 0.5, 0.3, 0.0, 0.0, np.pi)
+    Tv = transform_from_xyz_abc(0.6, 0.0, 0.3, 0.0, 0.0, np.pi)
+    codes = set()
+    for tol in np.geomspace(1e-9, 1e-3, 13):
+        opt = MotionOptions(path_tolerance=float(tol), dt=0.002)
+
+        def make(opt=opt):
+            if kind == "LIN":
+                return lin_motion(ur5, q0, T1, speed=1.0, acceleration=5.0, options=opt)
+            return circ_motion(ur5, q0, Tv, T1, speed=1.0, acceleration=5.0, options=opt)
+
+        full = make().trajectory()
+        light = make().summary()
+        assert light.findings == full.summary().findings
+        codes |= {(f.code, tol) for f in full.findings if f.code == "path-deviation"}
+    found = {tol for _, tol in codes}
+    assert 0 < len(found) < 13  # some tolerances over the deviation, some under
