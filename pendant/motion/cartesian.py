@@ -21,6 +21,7 @@ from .checks import (
     limit_rate_findings,
     sample_kinematics,
     sigma_min_of,
+    sigma_min_screened,
     singularity_finding,
     singularity_findings,
     true_runs,
@@ -426,7 +427,7 @@ def _solve(m: CartesianMotion, *, keep: bool = True) -> Trajectory | MotionSumma
     chunk = SOLVE_CHUNK if keep else CHECK_CHUNK
     if N > chunk:
         return _solve_in_chunks(m, h, N, chunk, keep=keep)
-    traj = _solve_whole(m, h, N)
+    traj = _solve_whole(m, h, N, keep=keep)
     return traj if keep else traj.summary()
 
 
@@ -466,7 +467,10 @@ def _rates(robot, J, sigma, v_task):
     return qd, regular
 
 
-def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
+def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
+    """The trajectory of the motion's `N` samples `h` apart; not `keep`: for its summary
+    only (sigma_min computed only where the findings take it from, see
+    :func:`sigma_min_screened`)."""
     robot, opt, kind, path, q0 = m.robot, m.options, m.kind, m.path, m.q_start
     findings = list(m.findings)
     t, targets, twist = _path_samples(m, 0, N, h, N)
@@ -483,7 +487,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
         tcp = res.tcp
     else:
         tcp, J = robot.sample(q)
-    sigma = sigma_min_of(J)
+    sigma = sigma_min_of(J) if keep else sigma_min_screened(J, opt.singularity_threshold)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -492,7 +496,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int) -> Trajectory:
     if len(q):
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
-    dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance)
+    dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance, exact=keep)
     return _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma)
 
 
@@ -536,7 +540,10 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            sigma = sigma_min_of(J)
+            if out is None:
+                sigma = sigma_min_screened(J, m.options.singularity_threshold)
+            else:
+                sigma = sigma_min_of(J)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)
@@ -677,7 +684,14 @@ class _StreamedChecks:
                     self.jump = (g0 + a + jump[0], jump[1], jump[2])
             self.deviation = max(
                 self.deviation,
-                _deviation(robot, q[a : c + 1], self.m.path, p[a : c + 1], opt.path_tolerance),
+                _deviation(
+                    robot,
+                    q[a : c + 1],
+                    self.m.path,
+                    p[a : c + 1],
+                    opt.path_tolerance,
+                    exact=out is not None,
+                ),
             )
             if opt.reduced_speed:
                 speed = np.linalg.norm(np.diff(p[a : c + 1], axis=0), axis=1) / h
@@ -754,7 +768,7 @@ class _StreamedChecks:
         return out
 
 
-def _deviation(robot, q, path, p, tolerance) -> float:
+def _deviation(robot, q, path, p, tolerance, *, exact: bool = True) -> float:
     """Largest distance from the path of the TCP at the joint-space midpoints between samples
     (where a controller interpolating joints linearly between IK points would put it).
 
@@ -762,15 +776,19 @@ def _deviation(robot, q, path, p, tolerance) -> float:
     the joint midpoint is within M/8 (sum |dq_i|)^2 of the midpoint of the chord between the
     two samples (Taylor, with |d2p/dqi dqj| <= M = :attr:`Robot.curvature_bound`), and the
     chord midpoint is within its own distance of the path.
+
+    Not `exact` (for the finding only, as a check's summary needs): FK only where the bound is
+    over the tolerance, a bound under it otherwise (the same finding: the largest distance,
+    when over the tolerance, is at a sample whose bound is over it too, from the same FK).
     """
     if len(q) < 2:
         return 0.0
     step = np.abs(np.diff(q, axis=0)).sum(axis=1)
     bound = path.distance(0.5 * (p[1:] + p[:-1])) + robot.curvature_bound / 8.0 * step**2
-    exact = bound > 0.1 * tolerance
-    worst = float(np.max(bound[~exact])) if (~exact).any() else 0.0
-    if exact.any():
-        mid = 0.5 * (q[1:][exact] + q[:-1][exact])
+    fk = bound > (0.1 if exact else 1.0) * tolerance
+    worst = float(np.max(bound[~fk])) if (~fk).any() else 0.0
+    if fk.any():
+        mid = 0.5 * (q[1:][fk] + q[:-1][fk])
         # never one configuration alone: the batch's numbers whatever the count (a motion
         # checked in chunks has the same worst)
         p_mid = robot.fk_positions(np.vstack([mid, mid[-1:]]))[:-1]
