@@ -10,8 +10,10 @@ and with the number of programs and of cores.
    (and CPU ms per instruction, which a busy machine changes less), and the Python heap's
    peak (tracemalloc) and the peak resident memory of a fresh ``pendant check`` process on
    it. Bar: the time per instruction flat from 10 to 10 000 (the largest within 1.5x of the
-   100-instruction one); memory in proportion to the text. (The programs move among ten
-   points, so a longer one repeats more of its motions, which a plan plans once.)
+   100-instruction one); memory in proportion to the text. The programs move among ten
+   points, so a longer one repeats more of its motions, which a plan plans once (its memo of
+   motions): the curve is printed as ``pendant check`` runs, and again with the memo off
+   (every motion planned), the work per instruction, which the bar is taken on.
 2. Memory against cycle time: the 300-instruction program, and the same with every speed
    divided by ten (the same text, about ten times the cycle time): the heap's peak and the
    process's peak resident memory. Bar: the slow one within 1.25x of the fast one.
@@ -49,6 +51,7 @@ from check_speed import make_program  # noqa: E402
 
 from pendant.check import ProgramReport, format_text, open_program  # noqa: E402
 from pendant.execution import PlanningLimits, plan_program  # noqa: E402
+from pendant.execution import planner as planner_module  # noqa: E402
 from pendant.motion import MotionOptions  # noqa: E402
 
 # a 10 000-instruction program of this mix has about 600 000 LIN and CIRC samples, twice what
@@ -135,7 +138,27 @@ def rss_peak(path: Path) -> int:
 
 
 def curve(tmp: Path, sizes: list[int]) -> bool:
-    print("1. the time per instruction, in-process after start-up (medians)")
+    print("1. the time per instruction, in-process after start-up (medians), as pendant runs")
+    curve_of(tmp, sizes)
+    print("   ... and with the plan's memo of motions off (every motion planned again)")
+    entries = planner_module._MEMO_ENTRIES
+    planner_module._MEMO_ENTRIES = 1  # one entry: the memo remembers nothing a program repeats
+    try:
+        per = curve_of(tmp, sizes)
+    finally:
+        planner_module._MEMO_ENTRIES = entries
+    base = per.get(100, per[min(per)])
+    worst = max(per.values()) / base
+    ok = worst <= FLAT_BAR
+    print(
+        f"bar: ms per instruction (memo off) within {FLAT_BAR}x of the 100-instruction "
+        f"program's at every size: worst {worst:.2f}x {'PASS' if ok else 'FAIL'}\n"
+    )
+    return ok
+
+
+def curve_of(tmp: Path, sizes: list[int]) -> dict[int, float]:
+    """Print the curve's rows; the seconds per instruction by size."""
     row = "{:>13} {:>10} {:>10} {:>9} {:>9} {:>12} {:>12} {:>9}"
     print(
         row.format(
@@ -172,14 +195,7 @@ def curve(tmp: Path, sizes: list[int]) -> bool:
                 f"{report.cycle_time_s:.0f} s",
             )
         )
-    base = per.get(100, per[min(per)])
-    worst = max(per.values()) / base
-    ok = worst <= FLAT_BAR
-    print(
-        f"bar: ms per instruction within {FLAT_BAR}x of the 100-instruction program's at every "
-        f"size: worst {worst:.2f}x {'PASS' if ok else 'FAIL'}\n"
-    )
-    return ok
+    return per
 
 
 def memory_vs_cycle_time(tmp: Path, n: int = 300) -> bool:
