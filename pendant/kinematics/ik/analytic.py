@@ -32,6 +32,7 @@ from .base import (
     IkPathResult,
     IkSolver,
     distinct_branches,
+    try_solve_head,
 )
 from .closed_form import ClosedFormIK
 
@@ -43,43 +44,8 @@ __all__ = ["ClosedFormSolver"]
 _TWO_PI = 2.0 * math.pi
 _dist = math.dist
 
-# The head of ClosedFormSolver.try_solve: the conditions of check_transform_floats and
-# check_q_floats on a float64 pose and seed, each failure leaving the decision (and the error
-# message) to Robot.ik's general path; keep them in step with pendant.kinematics.checks.
-_TRY_SOLVE_HEAD = """\
-def try_solve(T, seed_array):
-    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
-        return None
-    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
-        return None
-    if seed_array.shape != (6,):
-        return None
-    flat = T.ravel().tolist()
-    r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz, l0, l1, l2, l3 = flat
-    if not (px - px == 0.0 and py - py == 0.0 and pz - pz == 0.0):
-        return None
-    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
-        return None
-    if not (
-        -1e-06 <= r00 * r00 + r10 * r10 + r20 * r20 - 1.0 <= 1e-06
-        and -1e-06 <= r01 * r01 + r11 * r11 + r21 * r21 - 1.0 <= 1e-06
-        and -1e-06 <= r02 * r02 + r12 * r12 + r22 * r22 - 1.0 <= 1e-06
-        and -1e-06 <= r00 * r01 + r10 * r11 + r20 * r21 <= 1e-06
-        and -1e-06 <= r01 * r02 + r11 * r12 + r21 * r22 <= 1e-06
-        and -1e-06 <= r02 * r00 + r12 * r10 + r22 * r20 <= 1e-06
-    ):
-        return None
-    if (
-        r00 * (r11 * r22 - r12 * r21)
-        - r01 * (r10 * r22 - r12 * r20)
-        + r02 * (r10 * r21 - r11 * r20)
-    ) < 0:
-        return None
-    seed = seed_array.tolist()
-    if not _hypot(*seed) < 1e150:
-        return None
-    q1s, q2s, q3s, q4s, q5s, q6s = seed
-"""
+# The head of ClosedFormSolver.try_solve: the checks of the pose and the seed (base.py)
+_TRY_SOLVE_HEAD = try_solve_head(6, "r", ("px", "py", "pz"), "q1s, q2s, q3s, q4s, q5s, q6s")
 
 # its tail: the answer verified by one FK of the chain (Chain.pose_list or
 # SerialChain.pose_list), sqrt(|dp|^2 + |dR|_F^2) within 1e-6 (which bounds both errors);

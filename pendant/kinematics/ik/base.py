@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "try_solve_head",
     "IkSolver",
     "IkPathResult",
     "IK_TOLERANCE",
@@ -154,3 +155,55 @@ class IkSolver(ABC):
     def solve_path(self, T_path: np.ndarray, seed: np.ndarray) -> IkPathResult:
         """Solutions at every sample of (N, 4, 4) poses, each continuing from the one before
         (one branch, revolute joints unwrapped), stopping at the first sample without one."""
+
+
+def try_solve_head(dof: int, rotation: str, position: tuple[str, str, str], seed: str) -> str:
+    """The head of a generated ``try_solve(T, seed_array)`` (the closed forms' fast path of
+    Robot.ik): the conditions of :func:`~pendant.kinematics.checks.check_transform_floats`
+    and :func:`~pendant.kinematics.checks.check_q_floats` on a float64 (4, 4) pose and a
+    (`dof`,) seed in plain float arithmetic, every failure returning None (Robot.ik's general
+    path then decides, with its error message; keep the two in step). It binds ``flat`` (the
+    pose's 16 floats), the rotation entries ``<rotation>ij``, the position's three `position`
+    names, and unpacks the seed's floats into the comma-separated names `seed`."""
+    r = [[f"{rotation}{i}{j}" for j in range(3)] for i in range(3)]
+    x, y, z = position
+    pose = ", ".join([*r[0], x, *r[1], y, *r[2], z, "l0", "l1", "l2", "l3"])
+
+    def dot(a: int, b: int) -> str:
+        return " + ".join(f"{r[i][a]} * {r[i][b]}" for i in range(3))
+
+    (a, b, c), (d, e, f), (g, h, i) = r
+    return f"""\
+def try_solve(T, seed_array):
+    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
+        return None
+    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
+        return None
+    if seed_array.shape != ({dof},):
+        return None
+    flat = T.ravel().tolist()
+    {pose} = flat
+    if not ({x} - {x} == 0.0 and {y} - {y} == 0.0 and {z} - {z} == 0.0):
+        return None
+    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
+        return None
+    if not (
+        -1e-06 <= {dot(0, 0)} - 1.0 <= 1e-06
+        and -1e-06 <= {dot(1, 1)} - 1.0 <= 1e-06
+        and -1e-06 <= {dot(2, 2)} - 1.0 <= 1e-06
+        and -1e-06 <= {dot(0, 1)} <= 1e-06
+        and -1e-06 <= {dot(1, 2)} <= 1e-06
+        and -1e-06 <= {dot(2, 0)} <= 1e-06
+    ):
+        return None
+    if (
+        {a} * ({e} * {i} - {f} * {h})
+        - {b} * ({d} * {i} - {f} * {g})
+        + {c} * ({d} * {h} - {e} * {g})
+    ) < 0:
+        return None
+    seed = seed_array.tolist()
+    if not _hypot(*seed) < 1e150:
+        return None
+    {seed} = seed
+"""

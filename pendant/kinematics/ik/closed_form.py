@@ -90,7 +90,7 @@ import numpy as np
 
 from .base import POSITION_TOLERANCE
 
-__all__ = ["ClosedFormIK", "recognise", "recognise_screws"]
+__all__ = ["ClosedFormIK", "is_revolute_chain", "recognise", "recognise_screws"]
 
 _PI = math.pi
 _TAU = 2.0 * math.pi
@@ -1514,7 +1514,7 @@ def recognise(model, frame_id: int) -> ClosedFormIK | None:
         A :class:`ClosedFormIK`, or None when the arm is not of a recognised family.
     """
     try:
-        if not _is_6r_chain(model, frame_id):
+        if not is_revolute_chain(model, frame_id, 6):
             return None
         data = model.createData()
         for build in (_build_spherical, _build_ur):
@@ -1589,10 +1589,12 @@ def _sample_configurations() -> np.ndarray:
     return (0.5 + k * alpha) % 1.0 * _TAU - _PI
 
 
-def _is_6r_chain(model, frame_id) -> bool:
-    if model.njoints != 7 or model.nq != 6 or model.nv != 6:
+def is_revolute_chain(model, frame_id, n: int) -> bool:
+    """The Pinocchio `model` is a serial chain of `n` revolute joints, one coordinate each in
+    order, and frame `frame_id` is on its last joint (what the closed forms are made for)."""
+    if model.njoints != n + 1 or model.nq != n or model.nv != n:
         return False
-    for j in range(1, 7):
+    for j in range(1, n + 1):
         joint = model.joints[j]
         if joint.nq != 1 or joint.nv != 1 or joint.shortname() not in _REVOLUTE:
             return False
@@ -1600,7 +1602,7 @@ def _is_6r_chain(model, frame_id) -> bool:
             return False
     if not 0 <= int(frame_id) < model.nframes:
         return False
-    return model.frames[int(frame_id)].parentJoint == 6
+    return model.frames[int(frame_id)].parentJoint == n
 
 
 def _axes(model, data, frame_id, q):

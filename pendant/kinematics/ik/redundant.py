@@ -33,7 +33,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..joints import Joints
-from .base import POSITION_TOLERANCE, IkPathResult, IkSolver
+from .base import POSITION_TOLERANCE, IkPathResult, IkSolver, try_solve_head
+from .closed_form import is_revolute_chain
 from .numeric import NumericSolver
 
 __all__ = ["RedundantSolver", "ShoulderWristIK", "recognise_redundant"]
@@ -46,9 +47,6 @@ _TOL_GEOMETRY = 1e-8  # structural checks: parallel, intersections [m]
 _TOL_VERIFY = 1e-9  # pose agreement with Pinocchio [m, -]
 _N_VERIFY = 40  # random configurations checked by recognise_redundant
 _SLACK = 1e-12  # |cos| up to 1 + this is clipped (a pose on a branch boundary)
-_REVOLUTE = frozenset(
-    ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned")
-)
 _TWO_PI = 2.0 * math.pi
 _PI = math.pi
 _atan2, _acos, _sqrt = math.atan2, math.acos, math.sqrt
@@ -441,20 +439,6 @@ class ShoulderWristIK:
         return T @ self.M
 
 
-def _is_7r_chain(model, frame_id) -> bool:
-    if model.njoints != 8 or model.nq != 7 or model.nv != 7:
-        return False
-    for j in range(1, 8):
-        joint = model.joints[j]
-        if joint.nq != 1 or joint.nv != 1 or joint.shortname() not in _REVOLUTE:
-            return False
-        if model.parents[j] != j - 1 or joint.idx_q != j - 1 or joint.idx_v != j - 1:
-            return False
-    if not 0 <= int(frame_id) < model.nframes:
-        return False
-    return model.frames[int(frame_id)].parentJoint == 7
-
-
 def _axes(model, data, frame_id):
     """Joint axes at q = 0 in the base frame: unit directions (7, 3), points (7, 3), TCP."""
     q = np.zeros(7)
@@ -496,7 +480,7 @@ def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | No
     (every branch reproduces the pose within 1e-9, one of them is the sampled q); None for
     any other geometry. Never raises for an unknown geometry."""
     try:
-        if not _is_7r_chain(model, frame_id):
+        if not is_revolute_chain(model, frame_id, 7):
             return None
         data = model.createData()
         axes = _axes(model, data, frame_id)
@@ -901,45 +885,11 @@ class RedundantSolver(IkSolver):
 # and the sign of that zero decides an atan2 on its branch cut (the angles then agree
 # modulo 2 pi; the joint values after the limits' whole-turn shifts to rounding).
 
-# the checks of check_transform_floats and check_q_floats on a float64 pose and a (7,)
-# seed; any failure leaves the decision (and the error message) to Robot.ik's general path
-# (keep them in step with pendant.kinematics.checks, as analytic._TRY_SOLVE_HEAD)
-_TRY_HEAD = """\
-def try_solve(T, seed_array):
-    if type(T) is not _ndarray or T.dtype is not _F64 or T.shape != (4, 4):
-        return None
-    if type(seed_array) is not _ndarray or seed_array.dtype is not _F64:
-        return None
-    if seed_array.shape != (7,):
-        return None
-    flat = T.ravel().tolist()
-    R00, R01, R02, p0, R10, R11, R12, p1, R20, R21, R22, p2, l0, l1, l2, l3 = flat
-    if not (p0 - p0 == 0.0 and p1 - p1 == 0.0 and p2 - p2 == 0.0):
-        return None
-    if l0 != 0.0 or l1 != 0.0 or l2 != 0.0 or l3 != 1.0:
-        return None
-    if not (
-        -1e-06 <= R00 * R00 + R10 * R10 + R20 * R20 - 1.0 <= 1e-06
-        and -1e-06 <= R01 * R01 + R11 * R11 + R21 * R21 - 1.0 <= 1e-06
-        and -1e-06 <= R02 * R02 + R12 * R12 + R22 * R22 - 1.0 <= 1e-06
-        and -1e-06 <= R00 * R01 + R10 * R11 + R20 * R21 <= 1e-06
-        and -1e-06 <= R01 * R02 + R11 * R12 + R21 * R22 <= 1e-06
-        and -1e-06 <= R02 * R00 + R12 * R10 + R22 * R20 <= 1e-06
-    ):
-        return None
-    if (
-        R00 * (R11 * R22 - R12 * R21)
-        - R01 * (R10 * R22 - R12 * R20)
-        + R02 * (R10 * R21 - R11 * R20)
-    ) < 0:
-        return None
-    seed = seed_array.tolist()
-    if not _hypot(*seed) < 1e150:
-        return None
-    s0, s1, s2, s3, s4, s5, s6 = seed
-    if _hypot(p0, p1, p2) > $FAR:
-        return None
-"""
+# the checks of the pose and the seed (base.try_solve_head), and the reach
+_TRY_HEAD = (
+    try_solve_head(7, "R", ("p0", "p1", "p2"), "s0, s1, s2, s3, s4, s5, s6")
+    + "    if _hypot(p0, p1, p2) > $FAR:\n        return None\n"
+)
 
 
 def _lit(x: float) -> str:
