@@ -704,10 +704,6 @@ class _Budget:
     give the same motion. Hits cost no budget: they do no work. Each entry is (value, its
     samples); the least recently used go first when the memo is full."""
     memo_samples: int = 0
-    samples: bool = True
-    """The statement being planned keeps its samples (played, blended or swept through a
-    cell); else a LIN or CIRC is only checked (:meth:`~pendant.motion.CartesianMotion.summary`:
-    the same findings, in memory that does not grow with its duration)."""
     collision: CollisionModel | None = None
     """The robot in the program's cell, or None without one."""
     cell: CellSpec | None = None
@@ -721,8 +717,9 @@ class _Budget:
     samples: bool = True
     """Whether the samples of the statement being planned are used once it is planned (kept
     in the plan, swept through the cell, blended); False: only its summary is (a WAIT is then
-    made as its summary, without samples, and a LIN or CIRC is kept and remembered as its
-    summary once checked)."""
+    made as its summary, without samples, and a LIN or CIRC is only checked, kept and
+    remembered as its summary: :meth:`~pendant.motion.CartesianMotion.summary`, the same
+    findings in memory that does not grow with its duration)."""
     resolved: dict = field(default_factory=dict)
     """Written positions in SI that do not depend on where the arm is (J, and X but the
     three-value X of an arm without orientation), by the position's id: a program names its
@@ -967,7 +964,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
     traj = _at(traj, line, col)
     end_kind, end_value = targets[-1]
     solved_any = _has_samples(traj)
-    q_next = _last_q(traj) if solved_any else q
+    q_next = traj.q_end if solved_any else q
     if traj.ok and end_kind == "J" and st.params.get("angle") is None:
         changed = _taught_joints_mismatch(robot, st, q_next, end_value, traj.duration)
         if changed is not None:
@@ -989,7 +986,7 @@ def _plan_path(robot: Robot, program: Program, st: Motion, q, opt, budget):
             except PendantError:
                 solved = None
             if solved is None or isinstance(solved, PendantError):
-                solved = _last_q(traj) if solved_any else q
+                solved = traj.q_end if solved_any else q
             q_next = solved
     return traj, q_next
 
@@ -1288,10 +1285,6 @@ def _has_samples(traj) -> bool:
     if isinstance(traj, MotionSummary):
         return bool(np.isfinite(traj.q_end).all())
     return len(traj) > 0
-
-
-def _last_q(traj) -> np.ndarray:
-    return traj.q_end if isinstance(traj, MotionSummary) else traj.q[-1]
 
 
 def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):

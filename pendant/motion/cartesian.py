@@ -467,6 +467,23 @@ def _rates(robot, J, sigma, v_task):
     return qd, regular
 
 
+def _poses_and_jacobians(robot, res, q):
+    """(N, 4, 4) TCP poses and (N, m, n) task Jacobians at the `N` joint values `q` the IK
+    `res` solved: those it computed on the way (closed forms), else ``robot.sample``."""
+    J = res.jacobian
+    if J is not None and len(J) == len(q) and J.shape[1] == len(robot.task_rows):
+        return res.tcp, J
+    if not len(q):
+        return np.zeros((0, 4, 4)), np.zeros((0, len(robot.task_rows), robot.dof))
+    return robot.sample(q)
+
+
+def _sigma_min(J, opt, *, exact: bool):
+    """sigma_min of each Jacobian: all of them (`exact`, for the samples), else only where the
+    findings take it from (for a summary, :func:`sigma_min_screened`)."""
+    return sigma_min_of(J) if exact else sigma_min_screened(J, opt.singularity_threshold)
+
+
 def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
     """The trajectory of the motion's `N` samples `h` apart; not `keep`: for its summary
     only (sigma_min computed only where the findings take it from, see
@@ -481,13 +498,8 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         t, twist = t[:k], twist[:k]
         q = q[:k]
-    # the poses and Jacobians the IK computed on the way (closed forms), else robot.sample
-    J = res.jacobian
-    if J is not None and len(J) == len(q) and J.shape[1] == len(robot.task_rows):
-        tcp = res.tcp
-    else:
-        tcp, J = robot.sample(q)
-    sigma = sigma_min_of(J) if keep else sigma_min_screened(J, opt.singularity_threshold)
+    tcp, J = _poses_and_jacobians(robot, res, q)
+    sigma = _sigma_min(J, opt, exact=keep)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -526,13 +538,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
         res = robot.ik_path(targets, seed)
         k = len(targets) if res.failed_at is None else res.failed_at
         q = res.q[:k]
-        J = res.jacobian
-        if J is not None and len(J) == len(q) and J.shape[1] == len(rows):
-            tcp = res.tcp
-        else:
-            tcp, J = robot.sample(q) if len(q) else (np.zeros((0, 4, 4)), None)
-        if J is None:
-            J = np.zeros((0, len(rows), robot.dof))
+        tcp, J = _poses_and_jacobians(robot, res, q)
         skip = lo - first  # the sample before, already checked
         if res.failed_at is not None:
             k = max(k, skip)
@@ -540,10 +546,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            if out is None:
-                sigma = sigma_min_screened(J, m.options.singularity_threshold)
-            else:
-                sigma = sigma_min_of(J)
+            sigma = _sigma_min(J, m.options, exact=out is not None)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)
