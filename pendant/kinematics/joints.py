@@ -41,12 +41,10 @@ class Joints:
 
     revolute: np.ndarray = field(init=False, repr=False)
     """(n,) bool: True for revolute joints (values in rad), False for prismatic (m)."""
-    lower_list: list[float] = field(init=False, repr=False)
-    """The lower limits less 1e-9, as floats (the closed-form fast path)."""
-    upper_list: list[float] = field(init=False, repr=False)
-    """The upper limits plus 1e-9, as floats."""
     lower_exact: list[float] = field(init=False, repr=False)
+    """The lower limits as floats (the closed-form fast paths)."""
     upper_exact: list[float] = field(init=False, repr=False)
+    """The upper limits as floats."""
     seed_weights: list[float] = field(init=False, repr=False)
     """1 / velocity limit per joint: distances to a seed are time-like."""
 
@@ -56,9 +54,7 @@ class Joints:
         revolute = np.array([k == "revolute" for k in self.kinds])
         revolute.setflags(write=False)
         object.__setattr__(self, "revolute", revolute)
-        # the limits as plain floats, widened by 1e-9, for the closed-form fast path
-        object.__setattr__(self, "lower_list", (self.lower - 1e-9).tolist())
-        object.__setattr__(self, "upper_list", (self.upper + 1e-9).tolist())
+        # the limits as plain floats, for the closed-form fast paths
         object.__setattr__(self, "lower_exact", self.lower.tolist())
         object.__setattr__(self, "upper_exact", self.upper.tolist())
         object.__setattr__(self, "seed_weights", (1.0 / self.velocity).tolist())

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..transforms import rotation_from_abc, transform
 from .tool import Tool
 from .urdf import UrdfInfo
 
@@ -42,25 +43,10 @@ Pinocchio's) before the Pinocchio chain is built for them: 70 ms, about what imp
 Pinocchio and building the model cost (ski rental)."""
 
 
-def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
 def _placement(xyz, rpy) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = _rpy_matrix(*rpy)
-    T[:3, 3] = xyz
-    return T
+    """(4, 4) a URDF origin: R = Rz(yaw) Ry(pitch) Rx(roll), KUKA's A B C read backwards."""
+    roll, pitch, yaw = rpy
+    return transform(rotation_from_abc(yaw, pitch, roll), xyz)
 
 
 def _rotations(axis: np.ndarray, q: np.ndarray) -> np.ndarray:
