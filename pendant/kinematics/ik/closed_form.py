@@ -90,7 +90,15 @@ import numpy as np
 
 from .base import POSITION_TOLERANCE
 
-__all__ = ["ClosedFormIK", "is_revolute_chain", "recognise", "recognise_screws"]
+__all__ = [
+    "ClosedFormIK",
+    "is_revolute_chain",
+    "joint_screws",
+    "line_meet",
+    "on_line",
+    "recognise",
+    "recognise_screws",
+]
 
 _PI = math.pi
 _TAU = 2.0 * math.pi
@@ -1517,13 +1525,11 @@ def recognise(model, frame_id: int) -> ClosedFormIK | None:
         if not is_revolute_chain(model, frame_id, 6):
             return None
         data = model.createData()
-        for build in (_build_spherical, _build_ur):
-            try:
-                ik = build(lambda q: _axes(model, data, frame_id, q), frame_id)
-            except _Reject:
-                continue
-            return ik if _verify(model, data, frame_id, ik) else None
-        return None
+        return _recognised(
+            lambda q: _axes(model, data, frame_id, q),
+            frame_id,
+            lambda ik: _verify(model, data, frame_id, ik),
+        )
     except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
         return None
 
@@ -1544,15 +1550,23 @@ def recognise_screws(dirs, points, M0, reference, frame_id: int) -> ClosedFormIK
     """
     try:
         axes = _screw_axes(np.asarray(dirs, float), np.asarray(points, float), np.asarray(M0))
-        for build in (_build_spherical, _build_ur):
-            try:
-                ik = build(axes, frame_id)
-            except _Reject:
-                continue
-            return ik if _verify_against(ik, reference, _sample_configurations()) else None
-        return None
+        return _recognised(
+            axes, frame_id, lambda ik: _verify_against(ik, reference, _sample_configurations())
+        )
     except (ArithmeticError, ValueError, IndexError, RuntimeError, np.linalg.LinAlgError):
         return None
+
+
+def _recognised(axes, frame_id: int, verify) -> ClosedFormIK | None:
+    """The solver of the first family whose geometry `axes` (q -> directions, points, TCP
+    pose) has (``"spherical-wrist"``, then ``"ur"``) if `verify` accepts it, else None."""
+    for build in (_build_spherical, _build_ur):
+        try:
+            ik = build(axes, frame_id)
+        except _Reject:
+            continue
+        return ik if verify(ik) else None
+    return None
 
 
 def _screw_axes(dirs0, pts0, M0):
@@ -1605,26 +1619,39 @@ def is_revolute_chain(model, frame_id, n: int) -> bool:
     return model.frames[int(frame_id)].parentJoint == n
 
 
-def _axes(model, data, frame_id, q):
-    """Joint axes at q in the base frame: unit directions (6, 3), points (6, 3) [m], TCP."""
+def joint_screws(model, data, frame_id, q):
+    """The joint axes of the revolute chain `model` at `q` (n,) in the base frame, as
+    Pinocchio has them: unit directions (n, 3), their joint origins (n, 3) [m] and the TCP
+    frame `frame_id` (4, 4); None when a joint is not a pure rotation about an axis through
+    its origin (the recognisers of the 6R and the 7R closed forms read their geometry here)."""
     import pinocchio as pin
 
     q = np.asarray(q, dtype=float)
+    n = len(q)
     pin.computeJointJacobians(model, data, q)
     M = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
-    dirs = np.empty((6, 3))
-    pts = np.empty((6, 3))
-    for j in range(1, 7):
+    dirs = np.empty((n, 3))
+    pts = np.empty((n, 3))
+    for j in range(1, n + 1):
         col = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[:, j - 1]
         lin, ang = col[:3], col[3:]
         p = data.oMi[j].translation.copy()
         if abs(np.linalg.norm(ang) - 1.0) > 1e-12:
-            raise _Reject
+            return None
         if np.linalg.norm(lin - np.cross(p, ang)) > _TOL_GEOMETRY:
-            raise _Reject  # not a pure rotation about an axis through the joint origin
+            return None
         dirs[j - 1] = ang / np.linalg.norm(ang)
         pts[j - 1] = p
     return dirs, pts, M
+
+
+def _axes(model, data, frame_id, q):
+    """:func:`joint_screws` of the six joints, raising _Reject for a joint that is not a
+    pure rotation."""
+    axes = joint_screws(model, data, frame_id, q)
+    if axes is None:
+        raise _Reject
+    return axes
 
 
 def _parallel(a, b) -> bool:
@@ -1641,25 +1668,35 @@ def _line_distance_parallel(p1, d, p2) -> float:
     return float(np.linalg.norm(v - np.dot(v, d) * d))
 
 
-def _intersection(p1, d1, p2, d2):
-    """Common point [m] of two non-parallel lines; raises _Reject if they do not meet."""
+def line_meet(p1, d1, p2, d2) -> np.ndarray | None:
+    """The point [m] where the lines (p1, d1) and (p2, d2) meet (unit directions), or None
+    when they are parallel or miss each other by more than the geometry tolerance."""
     n = np.cross(d1, d2)
     nn = float(np.dot(n, n))
     if nn < _TOL_GEOMETRY**2:
-        raise _Reject
+        return None
     v = p2 - p1
     t1 = np.dot(np.cross(v, d2), n) / nn
     t2 = np.dot(np.cross(v, d1), n) / nn
     x1 = p1 + t1 * d1
     x2 = p2 + t2 * d2
     if np.linalg.norm(x1 - x2) > _TOL_GEOMETRY:
-        raise _Reject
+        return None
     return 0.5 * (x1 + x2)
 
 
-def _on_line(x, p, d) -> bool:
+def _intersection(p1, d1, p2, d2):
+    """Common point [m] of two non-parallel lines; raises _Reject if they do not meet."""
+    x = line_meet(p1, d1, p2, d2)
+    if x is None:
+        raise _Reject
+    return x
+
+
+def on_line(x, p, d) -> bool:
+    """The point `x` is on the line (p, d) (unit `d`) within the geometry tolerance [m]."""
     v = x - p
-    return np.linalg.norm(v - np.dot(v, d) * d) < _TOL_GEOMETRY
+    return bool(np.linalg.norm(v - np.dot(v, d) * d) < _TOL_GEOMETRY)
 
 
 def _base_frame(dirs, pts):
@@ -1705,7 +1742,7 @@ def _build_spherical(axes, frame_id) -> ClosedFormIK:
     if _line_distance_parallel(pts[1], d[1], pts[2]) < _TOL_GEOMETRY:
         raise _Reject
     c = _intersection(pts[3], d[3], pts[4], d[4])
-    if not _on_line(c, pts[5], d[5]):
+    if not on_line(c, pts[5], d[5]):
         raise _Reject
     sign3 = 1.0 if np.dot(d[2], RB[:, 1]) > 0 else -1.0
     # home: axis 4 along +x (joint 3), axis 5 along +y (joint 4), axis 6 along +x (joint 5)

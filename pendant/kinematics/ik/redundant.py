@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from ..joints import Joints
 from .base import POSITION_TOLERANCE, IkPathResult, IkSolver, try_solve_head
-from .closed_form import is_revolute_chain
+from .closed_form import is_revolute_chain, joint_screws, line_meet, on_line
 from .numeric import NumericSolver
 
 __all__ = ["RedundantSolver", "ShoulderWristIK", "recognise_redundant"]
@@ -43,7 +43,6 @@ _forward_kinematics = pin.forwardKinematics
 _frame_placement = pin.updateFramePlacement
 _dist = math.dist
 
-_TOL_GEOMETRY = 1e-8  # structural checks: parallel, intersections [m]
 _TOL_VERIFY = 1e-9  # pose agreement with Pinocchio [m, -]
 _N_VERIFY = 40  # random configurations checked by recognise_redundant
 _SLACK = 1e-12  # |cos| up to 1 + this is clipped (a pose on a branch boundary)
@@ -439,40 +438,6 @@ class ShoulderWristIK:
         return T @ self.M
 
 
-def _axes(model, data, frame_id):
-    """Joint axes at q = 0 in the base frame: unit directions (7, 3), points (7, 3), TCP."""
-    q = np.zeros(7)
-    pin.computeJointJacobians(model, data, q)
-    M = pin.updateFramePlacement(model, data, frame_id).homogeneous.copy()
-    dirs, pts = np.empty((7, 3)), np.empty((7, 3))
-    for j in range(1, 8):
-        col = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.WORLD)[:, j - 1]
-        lin, ang = col[:3], col[3:]
-        p = data.oMi[j].translation.copy()
-        if abs(np.linalg.norm(ang) - 1.0) > 1e-12 or np.linalg.norm(lin - np.cross(p, ang)) > 1e-9:
-            return None
-        dirs[j - 1] = ang / np.linalg.norm(ang)
-        pts[j - 1] = p
-    return dirs, pts, M
-
-
-def _meet(p1, d1, p2, d2):
-    """The point where the lines (p1, d1) and (p2, d2) meet, or None (parallel or skew)."""
-    n = np.cross(d1, d2)
-    nn = float(n @ n)
-    if nn < _TOL_GEOMETRY**2:
-        return None
-    t = float(np.cross(p2 - p1, d2) @ n) / nn
-    s = float(np.cross(p2 - p1, d1) @ n) / nn
-    a, b = p1 + t * d1, p2 + s * d2
-    return 0.5 * (a + b) if np.linalg.norm(a - b) < _TOL_GEOMETRY else None
-
-
-def _on_line(x, p, d) -> bool:
-    v = x - p
-    return float(np.linalg.norm(v - (v @ d) * d)) < _TOL_GEOMETRY
-
-
 def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | None:
     """The closed form of a 7R serial arm with axes 1-3 meeting in one point and axes 5, 6 in
     another (the seventh joint given), read from `model` at q = 0 for the TCP frame
@@ -483,7 +448,7 @@ def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | No
         if not is_revolute_chain(model, frame_id, 7):
             return None
         data = model.createData()
-        axes = _axes(model, data, frame_id)
+        axes = joint_screws(model, data, frame_id, np.zeros(7))
         if axes is None:
             return None
         w, r, M = axes
@@ -493,14 +458,14 @@ def recognise_redundant(model: pin.Model, frame_id: int) -> ShoulderWristIK | No
             k = int(np.argmax(np.abs(w[i])))
             if abs(abs(w[i][k]) - 1.0) < 1e-12:
                 w[i] = np.where(np.arange(3) == k, np.sign(w[i][k]), 0.0)
-        S = _meet(r[0], w[0], r[1], w[1])
-        W = _meet(r[4], w[4], r[5], w[5])
-        if S is None or W is None or not _on_line(S, r[2], w[2]):
+        S = line_meet(r[0], w[0], r[1], w[1])
+        W = line_meet(r[4], w[4], r[5], w[5])
+        if S is None or W is None or not on_line(S, r[2], w[2]):
             return None
         if np.linalg.norm(np.cross(w[1], w[2])) < 1e-6:
             return None
         # q4 is read from |W - S|: neither may lie on axis 4
-        if _on_line(S, r[3], w[3]) or _on_line(W, r[3], w[3]):
+        if on_line(S, r[3], w[3]) or on_line(W, r[3], w[3]):
             return None
         ik = ShoulderWristIK(w, r, M, S, W)
         return ik if _verify(model, data, frame_id, ik) else None
