@@ -293,22 +293,32 @@ PROBE = r"""
 import json, sys
 import viser
 from pendant import Robot
-from pendant.web.robot_meshes import RobotMeshes
-import pendant.web.app  # everything `pendant serve` imports
+from pendant.cell import ProgramStore
+from pendant.web import PendantApp
+# the whole start of `pendant serve` (icons, panels, scene), not only the robot's meshes
 server = viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
-meshes = RobotMeshes(server, Robot.load("ur5"), geometry="visual")
+app = PendantApp(
+    server, Robot.load("ur5"), ProgramStore(sys.argv[1]), "demo_ur5.pnd", geometry="visual",
+    run_loop=False,
+)
+app.settle()
+meshes = len(app.scene.meshes._meshes)
+app.close()
 server.stop()
 heavy = [m for m in ("trimesh", "yourdfpy", "scipy", "networkx") if m in sys.modules]
-print(json.dumps({"heavy": heavy, "meshes": len(meshes._meshes)}))
+print(json.dumps({"heavy": heavy, "meshes": meshes}))
 """
 
 
 def test_a_start_with_a_warm_cache_imports_neither_trimesh_nor_yourdfpy(tmp_path):
     env = dict(os.environ, **{CACHE_ENV: str(tmp_path / "cache")})
+    programs = tmp_path / "programs"
+    programs.mkdir()
+    shutil.copyfile(ROOT / "programs" / "demo_ur5.pnd", programs / "demo_ur5.pnd")
     runs = []
     for _ in range(2):  # the first fills the cache
         r = subprocess.run(
-            [sys.executable, "-c", PROBE],
+            [sys.executable, "-c", PROBE, str(programs)],
             capture_output=True,
             text=True,
             env=env,

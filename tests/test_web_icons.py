@@ -62,6 +62,11 @@ def test_a_bad_icon_cache_is_ignored_and_rewritten(tmp_path, content):
     file.write_bytes(content)
     reader = icons.icon_reader(archive, original, file)
     assert reader(viser.Icon.MAP_PIN) == original(viser.Icon.MAP_PIN)
-    assert icons.icon_reader(tmp_path / "no.zip", original, file)(viser.Icon.MAP_PIN) == (
+
+    def no_viser(name):
+        raise AssertionError(f"{name} not in the rewritten cache")
+
+    # no archive and no viser to fall back on: only the rewritten cache file can answer
+    assert icons.icon_reader(tmp_path / "no.zip", no_viser, file)(viser.Icon.MAP_PIN) == (
         original(viser.Icon.MAP_PIN)
     )

@@ -134,34 +134,24 @@ def load_drawing(urdf_path: Path, spec: str, geometry: str) -> RobotDrawing:
 
 
 # ------------------------------------------------------------------ the cache
-_BUILDERS = (("trimesh", "trimesh"), ("yourdfpy", "yourdfpy"), ("collada", "pycollada"))
-"""(module, distribution) of the libraries a drawing is built with."""
+_BUILDERS = ("trimesh", "yourdfpy", "pycollada")
+"""The distributions of the libraries a drawing is built with."""
 
 
 def _versions() -> str:
     """pendant's and viser's versions and the installed builders' (read from their
-    ``.dist-info`` folders: importing them is what the cache saves)."""
-    import importlib.util
+    metadata: importing them is what the cache saves; ``importlib.metadata`` itself is
+    imported by viser's dependencies already)."""
+    import importlib.metadata
 
     import viser
 
     out = [__version__, viser.__version__]
-    for module, dist in _BUILDERS:
-        spec = importlib.util.find_spec(module)
-        if spec is None or not spec.origin:
-            out.append(f"{dist}: none")
-            continue
-        folder = os.path.dirname(os.path.dirname(spec.origin))
-        prefix = dist.lower() + "-"
+    for dist in _BUILDERS:
         try:
-            names = sorted(
-                n
-                for n in os.listdir(folder)
-                if n.lower().startswith(prefix) and n.endswith(".dist-info")
-            )
-        except OSError:
-            names = []
-        out.append(",".join(names) or f"{dist}: {spec.origin}")
+            out.append(f"{dist}-{importlib.metadata.version(dist)}")
+        except importlib.metadata.PackageNotFoundError:
+            out.append(f"{dist}: none")
     return ";".join(out)
 
 
