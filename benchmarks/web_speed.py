@@ -5,8 +5,8 @@
 1. ``pendant serve`` ready: from starting the process to its "ready" line, and to the first
    HTTP answer (UR5 with its visual meshes, as an operator runs it). Bar: <= 1 s (issue #15).
    Timed with the robot's drawing cached (pendant/web/robot_drawing.py), as at every start
-   but the first; the first, with an empty cache (trimesh and yourdfpy loaded), is printed
-   beside. The bytecode of pendant must exist, as for an installed package: with
+   but the first; the first, with an empty cache (the UR5's COLLADA meshes read by
+   pendant/web/mesh_files.py), is printed beside. The bytecode of pendant must exist, as for an installed package: with
    ``PYTHONDONTWRITEBYTECODE`` set, every start compiles pendant again (about 0.3 s).
 2. Jog: a websocket client (tests.support.wire.RawClient, viser's own protocol) drags the
    first joint's slider at 20 values a second, as the browser does; measured: the robot

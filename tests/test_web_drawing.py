@@ -1,7 +1,7 @@
 """The robot's drawing and its cache on disk (pendant/web/robot_drawing.py): a hit equals a
 cold build, down to every message the scene sends; a miss, a corrupt file, an edited, removed
-or hostile mesh file and an unwritable folder behave; the folder stays bounded; and a start
-with a warm cache imports neither trimesh nor yourdfpy."""
+or hostile mesh file and an unwritable folder behave; the folder stays bounded; and a start,
+with a warm cache or an empty one, imports neither trimesh nor yourdfpy."""
 
 from __future__ import annotations
 
@@ -310,7 +310,7 @@ print(json.dumps({"heavy": heavy, "meshes": meshes}))
 """
 
 
-def test_a_start_with_a_warm_cache_imports_neither_trimesh_nor_yourdfpy(tmp_path):
+def test_a_start_imports_neither_trimesh_nor_yourdfpy(tmp_path):
     env = dict(os.environ, **{CACHE_ENV: str(tmp_path / "cache")})
     programs = tmp_path / "programs"
     programs.mkdir()
@@ -328,7 +328,7 @@ def test_a_start_with_a_warm_cache_imports_neither_trimesh_nor_yourdfpy(tmp_path
         )
         assert r.returncode == 0, r.stderr
         runs.append(json.loads(r.stdout.strip().splitlines()[-1]))
-    assert "trimesh" in runs[0]["heavy"]  # a miss builds with trimesh
+    assert runs[0]["heavy"] == []  # a miss reads the UR5's files itself (mesh_files.py)
     assert runs[1]["heavy"] == []
     assert runs[0]["meshes"] == runs[1]["meshes"] > 0
 

@@ -3,10 +3,12 @@
 A :class:`RobotDrawing` is the URDF's joints, the scene name of every joint's child frame and
 every mesh placed in its link's frame, as viser is sent it: the GLB of the mesh with its
 materials (the robot's own colours) and its vertices and faces (the tinted and translucent
-copies). Building one needs yourdfpy and trimesh (with pycollada for COLLADA meshes): their
-imports alone take 0.6 s (scipy, networkx) and the UR5's meshes 0.25 s more, most of
-``pendant serve``'s start. So a drawing is written to a cache file the first time and read
-back from it afterwards, with neither library imported.
+copies). It is what yourdfpy and trimesh (with pycollada for COLLADA meshes) make of the
+URDF, but their imports alone take 0.6 s (scipy, networkx) and the UR5's meshes 0.25 s more.
+So a URDF whose meshes are binary STL, plain COLLADA or boxes is read by pendant itself
+(:func:`_build_own`, :mod:`pendant.web.mesh_files`: 0.13 s for the UR5, the same drawing),
+anything else by yourdfpy and trimesh; and a drawing is written to a cache file the first
+time and read back from it afterwards (15 ms), with neither library imported.
 
 The cache file is named by a hash of the URDF's path and content, the geometry drawn and the
 versions of pendant, viser and the libraries that build a drawing, and records every mesh
@@ -30,6 +32,7 @@ import numpy as np
 from .. import __version__
 from ..errors import RobotLoadError
 from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
+from ..transforms import rotation_from_abc, transform
 from .cache import SUFFIX, cache_dir, touch, write_atomically
 
 __all__ = [
@@ -251,8 +254,183 @@ def _write(file: Path, drawing: RobotDrawing, files: list) -> None:
 
 # ------------------------------------------------------------------ building
 def _build(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, list]:
-    """The drawing, built with yourdfpy and trimesh, and the mesh files it was built from:
-    [uri, path, content hash or None when missing] each."""
+    """The drawing and the mesh files it was built from: [uri, path, content hash or None
+    when missing] each. Read by :mod:`pendant.web.mesh_files` where every mesh is a file it
+    reads, else built with yourdfpy and trimesh."""
+    own = _build_own(urdf_path, spec, geometry)
+    if own is not None:
+        return own
+    return _build_trimesh(urdf_path, spec, geometry)
+
+
+def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, list] | None:
+    """The drawing as :func:`_build_trimesh` builds it, read with the standard library's XML
+    parser and :mod:`pendant.web.mesh_files`; None when the URDF or a mesh uses what only
+    yourdfpy and trimesh read here (primitive shapes, scaled meshes, other formats, ...).
+
+    The URDF is read as yourdfpy reads it: the root link is the first link that no joint
+    has as its child; a link's visual meshes take the URDF material's colour (its own
+    ``<color>``, else the robot's material of that name) unless the mesh file gives its
+    own material; meshes are named by their element's name, else by their file's name,
+    made unique as trimesh does."""
+    import xml.etree.ElementTree as ET
+
+    from .mesh_files import box_mesh, glb_bytes, read_mesh_file, transform_points, unique_name
+
+    collision = geometry == "collision"
+    try:
+        root = ET.parse(urdf_path).getroot()
+        if root.tag != "robot":
+            return None
+        colors = {}
+        for m in root.findall("material"):
+            colors[m.get("name")] = _urdf_color(m)
+        links = [link.get("name") for link in root.findall("link")]
+        if None in links or len(set(links)) != len(links):
+            return None
+        joints, parents = [], {}
+        for j in root.findall("joint"):
+            parent, child = j.find("parent"), j.find("child")
+            if parent is None or child is None or j.get("name") is None:
+                return None
+            axis = j.find("axis")
+            mimic = j.find("mimic")
+            joints.append(
+                UrdfJoint(
+                    j.get("name"),
+                    j.get("type"),
+                    child.get("link"),
+                    _urdf_origin(j.find("origin")),
+                    np.array(
+                        [
+                            float(v)
+                            for v in (
+                                axis.get("xyz", "1 0 0") if axis is not None else "1 0 0"
+                            ).split()
+                        ]
+                    ),
+                    None
+                    if mimic is None
+                    else (
+                        mimic.get("joint"),
+                        float(mimic.get("multiplier", 1.0)),
+                        float(mimic.get("offset", 0.0)),
+                    ),
+                )
+            )
+            parents[child.get("link")] = parent.get("link")
+        roots = [name for name in links if name not in parents]
+        if not roots or any(c not in links or p not in links for c, p in parents.items()):
+            return None
+        base = roots[0]
+        for name in roots[1:]:
+            parents[name] = base  # yourdfpy: "not connected via joints", added to the base
+        nodes = set(links)
+
+        def path(node: str) -> str:
+            names, seen = [], set()
+            while node != base:
+                if node in seen:
+                    raise ValueError("a loop of joints")
+                seen.add(node)
+                names.append(node)
+                node = parents[node]
+            return "/".join(names[::-1])
+
+        frames = [path(j.child) for j in joints]
+        asked, meshes, names = [], [], set()
+        for link in root.findall("link"):
+            for element in link.findall("collision" if collision else "visual"):
+                shape = element.find("geometry")
+                if shape is None:
+                    continue
+                if shape.find("sphere") is not None or shape.find("cylinder") is not None:
+                    return None
+                box, mesh = shape.find("box"), shape.find("mesh")
+                if box is not None:  # yourdfpy: a box before a mesh
+                    parts, base_name = box_mesh(box.get("size", "")), None
+                elif mesh is not None:
+                    uri = mesh.get("filename")
+                    if uri is None or mesh.get("scale") is not None:
+                        return None
+                    asked.append(uri)
+                    file = _checked(uri, urdf_path, spec)
+                    if not os.path.isfile(file):
+                        continue  # left out, as yourdfpy does
+                    suffix = os.path.splitext(file)[1].lower()
+                    if collision and suffix != ".stl":
+                        return None  # trimesh skips a file's materials for collision geometry
+                    parts = read_mesh_file(file)
+                    if parts is None:
+                        return None
+                    base_name = os.path.basename(file)
+                else:
+                    continue
+                color = None
+                material = element.find("material")
+                if not collision and material is not None:
+                    color = _urdf_color(material)
+                    if color is None:
+                        color = colors.get(material.get("name"))
+                origin = _urdf_origin(element.find("origin"))
+                for part in parts:
+                    start = element.get("name") or base_name or f"geometry_{len(names)}"
+                    name = unique_name(start, names)
+                    if unique_name(name, nodes) != name:
+                        return None  # a mesh named as a link: trimesh names its node apart
+                    names.add(name)
+                    nodes.add(name)
+                    placement = origin @ part.transform
+                    if np.linalg.det(placement[:3, :3]) < 0:
+                        return None  # a mirroring placement: trimesh turns the faces over
+                    vertices = transform_points(part.vertices, placement)
+                    rgba = None
+                    if part.material is None and color is not None:
+                        rgba = tuple(int(255 * c) for c in color)
+                    placed = np.asarray(vertices, dtype=np.float32)
+                    faces = np.asarray(part.faces, dtype=np.uint32)
+                    glb = glb_bytes(placed, faces, color=rgba, material=part.material)
+                    lp = path(link.get("name"))
+                    meshes.append(
+                        DrawnMesh(
+                            f"{lp}/{name}" if lp else name, link.get("name"), glb, placed, faces
+                        )
+                    )
+    except (ET.ParseError, ValueError, KeyError, TypeError, AttributeError):
+        return None
+    files = []
+    for uri in dict.fromkeys(asked):
+        p = _checked(uri, urdf_path, spec)
+        files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
+    drawing = RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision)
+    return drawing, files
+
+
+def _urdf_origin(element) -> np.ndarray:
+    """(4, 4) a URDF ``<origin>`` (identity when there is none): R = Rz(yaw) Ry(pitch)
+    Rx(roll), as yourdfpy composes it."""
+    if element is None:
+        return np.eye(4)
+    xyz = [float(v) for v in element.get("xyz", "0 0 0").split()]
+    roll, pitch, yaw = (float(v) for v in element.get("rpy", "0 0 0").split())
+    if len(xyz) != 3:
+        raise ValueError("origin")
+    return transform(rotation_from_abc(yaw, pitch, roll), xyz)
+
+
+def _urdf_color(material) -> tuple[float, ...] | None:
+    """The RGBA of a URDF material's ``<color>``, None when it has none."""
+    color = material.find("color")
+    if color is None:
+        return None
+    rgba = tuple(float(v) for v in color.get("rgba", "1 1 1 1").split())
+    if len(rgba) != 4:
+        raise ValueError("rgba")
+    return rgba
+
+
+def _build_trimesh(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, list]:
+    """The drawing, built with yourdfpy and trimesh, and the mesh files it was built from."""
     import trimesh
 
     collision = geometry == "collision"
