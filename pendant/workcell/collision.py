@@ -860,6 +860,8 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
     supports = [[j for j in model.supports[o.parentJoint] if j > 0] for o in objects]
     idx_v = [model.joints[j].idx_v for j in range(model.njoints)]
     weights = np.zeros((len(geom.collisionPairs), model.nv))
+    axes = _revolute_axes(model)
+    radial: dict[tuple[int, int], float] = {}  # (mover, joint): _radial_reach, once
     for k, p in enumerate(geom.collisionPairs):
         a, b = p.first, p.second
         common = set(supports[a]) & set(supports[b])
@@ -874,5 +876,123 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
                     continue
                 own = sphere[mover] + root[jm] - root[j]  # from joint j's origin
                 theirs = sphere[other] + (root[jo] - root[c]) + (root[j] - root[c])
-                weights[k, idx_v[j]] += min(own, theirs)
+                term = min(own, theirs)
+                if jo == 0 and model.parents[j] == 0 and axes[j] is not None:
+                    # a fixed axis, a fixed geometry
+                    term = min(term, _slab_rate(model, geom, axes, mover, other, j, own, radial))
+                weights[k, idx_v[j]] += term
     return weights
+
+
+_ALIGNED = 1e-9
+"""[rad] A joint's axis this close to a box's axis counts as parallel to it."""
+
+
+def _revolute_axes(model: pin.Model) -> list[np.ndarray | None]:
+    """Per joint, its unit axis in its own frame when it turns about an axis through its
+    origin (one degree of freedom, no translation: revolute, continuous or unaligned);
+    else None (the universe, prismatic and other joints)."""
+    data = model.createData()
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    axes: list[np.ndarray | None] = [None]
+    for j in range(1, model.njoints):
+        axes.append(None)
+        if model.joints[j].nv != 1:
+            continue
+        J = pin.getJointJacobian(model, data, j, pin.ReferenceFrame.LOCAL)
+        v, w = J[:3, model.joints[j].idx_v], J[3:, model.joints[j].idx_v]
+        if np.linalg.norm(v) <= 1e-12 and abs(np.linalg.norm(w) - 1.0) <= 1e-12:
+            axes[j] = w / np.linalg.norm(w)
+    return axes
+
+
+def _hull_points(o: pin.GeometryObject) -> tuple[np.ndarray, float]:
+    """Points (k, 3) in the frame of `o`'s joint and a pad [m]: every point of the geometry
+    is within the pad of their convex hull (the vertices of a convex hull or a box, pad its
+    swept-sphere radius; else the bounding sphere's centre, pad its radius)."""
+    g = o.geometry
+    pad = float(g.getSweptSphereRadius())
+    if isinstance(g, coal.ConvexBase):
+        local = np.asarray(g.points(), float)
+    elif isinstance(g, coal.Box):
+        h = np.asarray(g.halfSide, float)
+        local = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
+    else:
+        c, radius = _bounding_sphere(g)
+        local, pad = c[None], pad + radius
+    R, t = o.placement.rotation, o.placement.translation
+    return local @ R.T + t, pad
+
+
+def _radial_reach(
+    model: pin.Model, axes: list[np.ndarray | None], o: pin.GeometryObject, j: int
+) -> float:
+    """[m] A bound, for every configuration, on the distance of the points of geometry `o`
+    from the axis of joint `j` (``axes[j]``, in its frame, through its origin): exact for a
+    geometry on joint `j` (the largest of its hull's vertices'); for one on a revolute child
+    of `j`, each vertex turns on a circle about the child's axis, ``C + a cos u + b sin u``
+    seen across j's axis, whose distance from it is at most ``sqrt(|C|^2 + 2 |(C.a, C.b)| +
+    s^2)`` (``s`` the largest singular value of ``[a b]``: each term at its largest); +inf
+    for any other."""
+    jo, axis = o.parentJoint, axes[j]
+    b = None if jo == j or model.parents[jo] != j else axes[jo]
+    if jo != j and b is None:
+        return float("inf")
+    points, pad = _hull_points(o)
+
+    def across(v):  # the components of (k, 3) vectors across j's axis
+        return v - np.outer(v @ axis, axis)
+
+    if jo == j:
+        return float(np.linalg.norm(across(points), axis=1).max()) + pad
+    along = points @ b
+    perp = points - np.outer(along, b)
+    e2 = np.cross(b, perp)  # perp turned a quarter about b: the same length
+    M = model.jointPlacements[jo]
+    C = across(np.outer(along, b) @ M.rotation.T + M.translation)
+    A, B = across(perp @ M.rotation.T), across(e2 @ M.rotation.T)
+    aa, bb, ab = (A * A).sum(1), (B * B).sum(1), (A * B).sum(1)
+    s2 = 0.5 * (aa + bb + np.sqrt((aa - bb) ** 2 + 4 * ab**2))
+    cross = 2 * np.hypot((C * A).sum(1), (C * B).sum(1))
+    reach = np.sqrt((C * C).sum(1) + cross + s2)
+    return float(reach.max()) * (1 + 1e-12) + pad + 1e-12
+
+
+def _slab_rate(
+    model: pin.Model,
+    geom: pin.GeometryModel,
+    axes: list[np.ndarray | None],
+    mover: int,
+    other: int,
+    j: int,
+    own: float,
+    radial: dict[tuple[int, int], float],
+) -> float:
+    """[m per rad] A bound on how fast joint `j`, turning about an axis fixed in the cell (its
+    parent is the universe), brings geometry `mover` closer to the fixed box `other`, when
+    the axis is parallel to one of the box's axes and the mover stays, in every
+    configuration, over the box's face across it (within the face's rectangle, seen along
+    the axis): then the point of the box closest to any point of the mover lies straight
+    along the axis from it, the distance's gradient is along the axis, and a turn about it
+    does not change the distance (0; the tilt of the axis times `own`, the mover's reach from
+    joint j's origin, for an axis parallel only to rounding). Else `own`. `radial` keeps the
+    movers' :func:`_radial_reach` from the axis."""
+    box = geom.geometryObjects[other]
+    if not isinstance(box.geometry, coal.Box) or box.geometry.getSweptSphereRadius() != 0:
+        return own
+    axis = axes[j]
+    P = model.jointPlacements[j]  # the parent is the universe: the axis stays where it is
+    w = P.rotation @ axis
+    R, t = box.placement.rotation, box.placement.translation
+    w_box = R.T @ w
+    k = int(np.argmax(np.abs(w_box)))
+    tilt = float(np.sqrt(max(0.0, 1.0 - w_box[k] ** 2)))
+    if tilt > _ALIGNED:
+        return own
+    if (mover, j) not in radial:
+        radial[mover, j] = _radial_reach(model, axes, geom.geometryObjects[mover], j)
+    origin = R.T @ (P.translation - t)  # the axis's origin in the box's frame
+    half = np.asarray(box.geometry.halfSide, float)
+    reach = radial[mover, j] + 2 * tilt * own + 1e-9
+    inside = all(abs(origin[i]) + reach <= half[i] for i in range(3) if i != k)
+    return tilt * own if inside else own
