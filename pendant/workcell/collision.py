@@ -876,11 +876,19 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
                     continue
                 own = sphere[mover] + root[jm] - root[j]  # from joint j's origin
                 theirs = sphere[other] + (root[jo] - root[c]) + (root[j] - root[c])
-                term = min(own, theirs)
-                if jo == 0 and model.parents[j] == 0 and axes[j] is not None:
-                    # a fixed axis, a fixed geometry
-                    term = min(term, _slab_rate(model, geom, axes, mover, other, j, own, radial))
-                weights[k, idx_v[j]] += term
+                if axes[j] is not None:
+                    # a point moves at its distance from the axis (times |dq_j|)
+                    if (mover, j) not in radial:
+                        radial[mover, j] = _radial_reach(model, axes, objects[mover], j)
+                    own = min(own, radial[mover, j])
+                if model.parents[j] == 0 and axes[j] is not None:
+                    # an axis fixed in the cell
+                    if jo == 0:  # and a fixed geometry, its distance from the axis exact
+                        if (other, j) not in radial:
+                            radial[other, j] = _fixed_radial(model, axes, objects[other], j)
+                        theirs = min(theirs, radial[other, j])
+                        own = min(own, _slab_rate(model, geom, axes, mover, other, j, own, radial))
+                weights[k, idx_v[j]] += min(own, theirs)
     return weights
 
 
@@ -958,6 +966,19 @@ def _radial_reach(
     return float(reach.max()) * (1 + 1e-12) + pad + 1e-12
 
 
+def _fixed_radial(
+    model: pin.Model, axes: list[np.ndarray | None], o: pin.GeometryObject, j: int
+) -> float:
+    """[m] The largest distance of the points of the fixed geometry `o` (on the universe)
+    from the axis of joint `j`, a child of the universe (its axis stays where it is)."""
+    points, pad = _hull_points(o)
+    P = model.jointPlacements[j]
+    w = P.rotation @ axes[j]
+    rel = points - P.translation
+    across = rel - np.outer(rel @ w, w)
+    return float(np.linalg.norm(across, axis=1).max()) * (1 + 1e-12) + pad + 1e-12
+
+
 def _slab_rate(
     model: pin.Model,
     geom: pin.GeometryModel,
@@ -975,8 +996,8 @@ def _slab_rate(
     the axis): then the point of the box closest to any point of the mover lies straight
     along the axis from it, the distance's gradient is along the axis, and a turn about it
     does not change the distance (0; the tilt of the axis times `own`, the mover's reach from
-    joint j's origin, for an axis parallel only to rounding). Else `own`. `radial` keeps the
-    movers' :func:`_radial_reach` from the axis."""
+    joint j's origin, for an axis parallel only to rounding). Else `own`. `radial` holds the
+    mover's :func:`_radial_reach` from the axis."""
     box = geom.geometryObjects[other]
     if not isinstance(box.geometry, coal.Box) or box.geometry.getSweptSphereRadius() != 0:
         return own
@@ -989,8 +1010,6 @@ def _slab_rate(
     tilt = float(np.sqrt(max(0.0, 1.0 - w_box[k] ** 2)))
     if tilt > _ALIGNED:
         return own
-    if (mover, j) not in radial:
-        radial[mover, j] = _radial_reach(model, axes, geom.geometryObjects[mover], j)
     origin = R.T @ (P.translation - t)  # the axis's origin in the box's frame
     half = np.asarray(box.geometry.halfSide, float)
     reach = radial[mover, j] + 2 * tilt * own + 1e-9
