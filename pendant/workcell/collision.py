@@ -81,6 +81,7 @@ import importlib
 import os
 import threading
 import xml.etree.ElementTree as ET
+from bisect import bisect_left
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
@@ -578,7 +579,8 @@ class CollisionModel:
         for r in np.argsort(gap0[followed]).tolist():
             # nearest first: the smallest clearance is found early
             k = int(followed[r])
-            row, end, objective, d_end = cum[r], float(total[k]), bool(with_object[k]), d1[k]
+            row = cum[r].tolist()  # bisected as a list: cheaper than numpy, one value at a time
+            end, objective, d_end = float(total[k]), bool(with_object[k]), d1[k]
             c, d, pos = 0.0, float(d0[k]), 0.0  # the last distance kept: [0, c + gap] clear
             closing = 0.0  # how fast the gap was seen to close, per unit of the bound
             missed = False  # whether the last step beyond the front fell short
@@ -605,9 +607,9 @@ class CollisionModel:
                 if ahead < 0.25 * gap or front + ahead >= end - max(end_gap, 0.0):
                     ahead = 0.0
                 x = front + ahead
-                j = int(row.searchsorted(x))  # row[j - 1] < x <= row[j]
-                lo = float(row[j - 1])
-                t = (x - lo) / (float(row[j]) - lo)
+                j = bisect_left(row, x)  # row[j - 1] < x <= row[j]
+                lo = row[j - 1]
+                t = (x - lo) / (row[j] - lo)
                 if j - 1 + t >= contact:
                     if not ahead:
                         break  # after a contact found already: it does not matter
@@ -952,7 +954,7 @@ def _radial_reach(
         return v - np.outer(v @ axis, axis)
 
     if jo == j:
-        return float(np.linalg.norm(across(points), axis=1).max()) + pad
+        return float(np.linalg.norm(across(points), axis=1).max()) * (1 + 1e-12) + pad + 1e-12
     along = points @ b
     perp = points - np.outer(along, b)
     e2 = np.cross(b, perp)  # perp turned a quarter about b: the same length
