@@ -921,15 +921,15 @@ def _hull_points(o: pin.GeometryObject) -> tuple[np.ndarray, float]:
     is within the pad of their convex hull (the vertices of a convex hull or a box, pad its
     swept-sphere radius; else the bounding sphere's centre, pad its radius)."""
     g = o.geometry
-    pad = float(g.getSweptSphereRadius())
     if isinstance(g, coal.ConvexBase):
-        local = np.asarray(g.points(), float)
+        local, pad = np.asarray(g.points(), float), float(g.getSweptSphereRadius())
     elif isinstance(g, coal.Box):
         h = np.asarray(g.halfSide, float)
         local = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * h
-    else:
+        pad = float(g.getSweptSphereRadius())
+    else:  # a mesh kept exact, a sphere, a cylinder: its bounding sphere
         c, radius = _bounding_sphere(g)
-        local, pad = c[None], pad + radius
+        local, pad = c[None], radius
     R, t = o.placement.rotation, o.placement.translation
     return local @ R.T + t, pad
 
