@@ -256,6 +256,29 @@ def test_a_check_remembers_every_motion_it_repeats(ur5, monkeypatch):
     assert slim.findings == full.findings and slim.cycle_time == full.cycle_time
 
 
+def test_the_plans_memo_forgets_the_least_recently_used_first(monkeypatch):
+    """The memo of one plan, by itself: full (by entries or by samples), it drops the motion
+    used longest ago, not everything and not the newest; a motion with more samples than it
+    keeps is not kept; recalling a motion makes it the newest."""
+    from pendant.execution import planner
+
+    monkeypatch.setattr(planner, "_MEMO_ENTRIES", 3)
+    monkeypatch.setattr(planner, "_MEMO_SAMPLES", 100)
+    budget = planner._Budget(PlanningLimits())
+    for key in "abc":
+        assert budget.remember(key, key.upper(), samples=20) == key.upper()
+    assert budget.recall("a") == "A"  # a is now the newest: b the oldest
+    budget.remember("d", "D", samples=20)  # 3 entries at most: b goes
+    assert budget.recall("b") is None
+    assert [budget.recall(k) for k in "acd"] == ["A", "C", "D"]
+    assert budget.memo_samples == 60
+    budget.remember("e", "E", samples=70)  # 130 > 100 samples: a and c go (the oldest)
+    assert list(budget.memo) == ["d", "e"] and budget.memo_samples == 90
+    assert budget.remember("huge", "H", samples=101) == "H"  # not kept
+    assert budget.recall("huge") is None and list(budget.memo) == ["d", "e"]
+    assert budget.recall("missing") is None
+
+
 def test_planning_without_samples_finds_the_same(ur5):
     """What ``pendant check`` keeps (summaries) says what the full plan says, for every
     example and broken program."""

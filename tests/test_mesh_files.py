@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -47,7 +48,9 @@ def decode_glb(glb: bytes) -> dict:
             np.asarray(material.baseColorFactor).tolist(),
             material.roughnessFactor,
             material.metallicFactor,
-            None if material.emissiveFactor is None else np.asarray(material.emissiveFactor).tolist(),
+            None
+            if material.emissiveFactor is None
+            else np.asarray(material.emissiveFactor).tolist(),
             material.doubleSided,
             material.alphaMode,
         )
@@ -120,9 +123,14 @@ def test_a_first_start_reads_the_ur5_without_trimesh(tmp_path):
         print(json.dumps({"meshes": n, "heavy": heavy}))
         """
     )
-    env = dict(__import__("os").environ, **{CACHE_ENV: str(tmp_path / "cache")})
+    env = dict(os.environ, **{CACHE_ENV: str(tmp_path / "cache")})
     r = subprocess.run(
-        [sys.executable, "-c", probe], capture_output=True, text=True, env=env, timeout=300
+        [sys.executable, "-c", probe],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+        check=False,
     )
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout.strip().splitlines()[-1])
@@ -156,11 +164,13 @@ def geometry(gid: str, positions, normals, primitives: str) -> str:
     nor = " ".join(f"{v:.9g}" for v in np.ravel(normals))
     return f"""
     <geometry id="{gid}"><mesh>
-      <source id="{gid}-pos"><float_array id="{gid}-pos-a" count="{np.size(positions)}">{pos}</float_array>
+      <source id="{gid}-pos">
+        <float_array id="{gid}-pos-a" count="{np.size(positions)}">{pos}</float_array>
         <technique_common><accessor source="#{gid}-pos-a" count="{len(positions)}" stride="3">
         <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
         </accessor></technique_common></source>
-      <source id="{gid}-nor"><float_array id="{gid}-nor-a" count="{np.size(normals)}">{nor}</float_array>
+      <source id="{gid}-nor">
+        <float_array id="{gid}-nor-a" count="{np.size(normals)}">{nor}</float_array>
         <technique_common><accessor source="#{gid}-nor-a" count="{len(normals)}" stride="3">
         <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
         </accessor></technique_common></source>
@@ -298,9 +308,7 @@ COLLISIONS = """
 
 
 @pytest.mark.parametrize("geometry", ["visual", "collision"])
-def test_files_using_everything_the_reader_reads_are_drawn_as_trimesh_draws_them(
-    parts, geometry
-):
+def test_files_using_everything_the_reader_reads_are_drawn_as_trimesh_draws_them(parts, geometry):
     urdf = urdf_file(parts, VISUALS, COLLISIONS)
     own, ref = builds(urdf, geometry)
     assert own is not None
@@ -367,7 +375,11 @@ def test_names_are_made_unique_as_trimesh_makes_them(start, taken):
 
 
 # ---------------------------------------------------------------- left to trimesh
-TEXTURED = '<triangles material="shiny" count="1"><input semantic="VERTEX" source="#gb-v" offset="0"/><input semantic="TEXCOORD" source="#gb-nor" offset="1"/><p>0 0 1 1 2 2</p></triangles>'
+TEXTURED = (
+    '<triangles material="shiny" count="1">'
+    '<input semantic="VERTEX" source="#gb-v" offset="0"/>'
+    '<input semantic="TEXCOORD" source="#gb-nor" offset="1"/><p>0 0 1 1 2 2</p></triangles>'
+)
 
 
 @pytest.mark.parametrize(
@@ -400,7 +412,7 @@ def test_what_the_reader_leaves_to_trimesh_is_still_drawn(parts, case):
     assert drawing.meshes
 
 
-@pytest.mark.parametrize("damage", ["truncated", "not xml", "bad numbers"])
+@pytest.mark.parametrize("damage", ["truncated", "not xml", "bad numbers", "nested deep"])
 def test_a_broken_collada_file_gets_trimeshs_clear_error(parts, damage, monkeypatch):
     monkeypatch.setenv(CACHE_ENV, "off")
     text = collada_file(parts / "part.dae").read_text()
@@ -408,8 +420,11 @@ def test_a_broken_collada_file_gets_trimeshs_clear_error(parts, damage, monkeypa
         text = text[: len(text) // 2]
     elif damage == "not xml":
         text = "this is not a mesh"
-    else:
+    elif damage == "bad numbers":
         text = text.replace("<vcount>4 5 4</vcount>", "<vcount>4 x 4</vcount>")
+    else:
+        deep = "<node>" * 5000 + "</node>" * 5000
+        text = text.replace('<node id="inner">', f'{deep}<node id="inner">')
     (parts / "part.dae").write_text(text)
     urdf = urdf_file(parts, '<visual><geometry><mesh filename="part.dae"/></geometry></visual>')
     assert robot_drawing._build_own(urdf, "test", "visual") is None

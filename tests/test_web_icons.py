@@ -5,6 +5,7 @@ in the cache folder, read back without opening the archive, a bad cache file ign
 from __future__ import annotations
 
 import importlib
+import os
 
 import pytest
 import viser
@@ -50,8 +51,10 @@ def test_icons_are_read_back_from_the_cache_without_the_archive(tmp_path):
         raise AssertionError(f"{name} read again")
 
     # a missing archive: only the cache can answer
+    os.utime(file, (1, 1))  # long unused
     again = icons.icon_reader(tmp_path / "no-such.zip", no_viser, file)
     assert [again(n) for n in names] == [original(n) for n in names]
+    assert file.stat().st_mtime > 1e9  # read: marked recently used, the last to be trimmed
 
 
 @pytest.mark.parametrize("content", [b"", b"not json", b"[1, 2]", b'{"map-pin": 3}'])

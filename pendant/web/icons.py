@@ -16,7 +16,7 @@ import zipfile
 from collections.abc import Callable
 from pathlib import Path
 
-from .cache import SUFFIX, cache_dir, write_atomically
+from .cache import SUFFIX, cache_dir, touch, write_atomically
 
 __all__ = ["icon_reader", "install"]
 
@@ -112,6 +112,7 @@ def _read_known(cache_file: Path | None) -> dict[str, str]:
         return {}
     if not isinstance(known, dict):
         return {}
+    touch(cache_file)  # recently used: the last file trimming removes
     return {
         k: v
         for k, v in known.items()

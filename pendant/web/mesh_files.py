@@ -183,6 +183,8 @@ def read_collada(path: str) -> list[MeshPart] | None:
         return _Collada(root).parts()
     except (_Unsupported, ET.ParseError, ValueError, KeyError, IndexError, TypeError):
         return None
+    except RecursionError:  # nodes nested thousands deep
+        return None
 
 
 class _Collada:
