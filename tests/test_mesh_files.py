@@ -384,7 +384,8 @@ TEXTURED = (
 
 @pytest.mark.parametrize(
     "case",
-    ["textured", "translate", "ascii stl", "obj", "scaled", "cylinder", "named like a link"],
+    ["textured", "translate", "ascii stl", "obj", "scaled", "cylinder", "named like a link"]
+    + ["colour out of range"],
 )
 def test_what_the_reader_leaves_to_trimesh_is_still_drawn(parts, case):
     mesh = '<mesh filename="part.dae"/>'
@@ -406,10 +407,18 @@ def test_what_the_reader_leaves_to_trimesh_is_still_drawn(parts, case):
         mesh = '<cylinder radius="0.1" length="0.2"/>'
     elif case == "named like a link":
         extra = ' name="arm"'
-    urdf = urdf_file(parts, f"<visual{extra}><geometry>{mesh}</geometry></visual>")
+    material = ""
+    if case == "colour out of range":
+        mesh = '<mesh filename="part.stl"/>'
+        material = '<material name="x"><color rgba="1.5 0 -0.2 1"/></material>'
+    urdf = urdf_file(parts, f"<visual{extra}><geometry>{mesh}</geometry>{material}</visual>")
     assert robot_drawing._build_own(urdf, "test", "visual") is None
-    drawing, _ = robot_drawing._build(urdf, "test", "visual")  # by trimesh
-    assert drawing.meshes
+    try:
+        drawing, _ = robot_drawing._build(urdf, "test", "visual")  # by trimesh
+    except RobotLoadError as exc:  # or its clear error
+        assert case == "colour out of range" and "parts.urdf" in str(exc)
+    else:
+        assert drawing.meshes
 
 
 @pytest.mark.parametrize("damage", ["truncated", "not xml", "bad numbers", "nested deep"])

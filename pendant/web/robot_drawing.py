@@ -387,6 +387,8 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                     rgba = None
                     if part.material is None and color is not None:
                         rgba = tuple(int(255 * c) for c in color)
+                        if not all(0 <= c <= 255 for c in rgba):
+                            return None  # left to yourdfpy, which says what is wrong
                     placed = np.asarray(vertices, dtype=np.float32)
                     faces = np.asarray(part.faces, dtype=np.uint32)
                     glb = glb_bytes(placed, faces, color=rgba, material=part.material)
@@ -396,14 +398,10 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                             f"{lp}/{name}" if lp else name, link.get("name"), glb, placed, faces
                         )
                     )
-    except (ET.ParseError, ValueError, KeyError, TypeError, AttributeError):
+    except (ET.ParseError, ValueError, KeyError, TypeError, AttributeError, OverflowError):
         return None
-    files = []
-    for uri in dict.fromkeys(asked):
-        p = _checked(uri, urdf_path, spec)
-        files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
     drawing = RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision)
-    return drawing, files
+    return drawing, _mesh_files(asked, urdf_path, spec)
 
 
 def _urdf_origin(element) -> np.ndarray:
@@ -505,11 +503,18 @@ def _build_trimesh(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDraw
                     np.asarray(placed.faces, dtype=np.uint32),
                 )
             )
+    drawing = RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision)
+    return drawing, _mesh_files(asked, urdf_path, spec)
+
+
+def _mesh_files(asked: list[str], urdf_path: Path, spec: str) -> list:
+    """[uri, path, content hash or None when missing] of every mesh URI in `asked`, once
+    each, in the order first asked for (what a cache file records)."""
     files = []
     for uri in dict.fromkeys(asked):
         p = _checked(uri, urdf_path, spec)
         files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
-    return RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision), files
+    return files
 
 
 def _load_urdf(path: Path, asked: list[str], spec: str, **options):
