@@ -20,7 +20,6 @@ from .checks import (
     jump_findings,
     limit_rate_findings,
     sample_kinematics,
-    sigma_min_of,
     sigma_min_screened,
     singularity_finding,
     singularity_findings,
@@ -30,7 +29,7 @@ from .checks import (
 )
 from .profile import Trapezoid
 from .protocol import Kinematics
-from .trajectory import MotionOptions, MotionSummary, Trajectory, sample_spacing
+from .trajectory import MotionOptions, MotionSummary, SigmaOnRead, Trajectory, sample_spacing
 
 __all__ = [
     "plan_lin",
@@ -478,16 +477,17 @@ def _poses_and_jacobians(robot, res, q):
     return robot.sample(q)
 
 
-def _sigma_min(J, opt, *, exact: bool):
-    """sigma_min of each Jacobian: all of them (`exact`, for the samples), else only where the
-    findings take it from (for a summary, :func:`sigma_min_screened`)."""
-    return sigma_min_of(J) if exact else sigma_min_screened(J, opt.singularity_threshold)
+def _sigma_min(J, opt):
+    """sigma_min of each Jacobian where the checks take it from, a value over the threshold
+    elsewhere (:func:`sigma_min_screened`: the findings of every value); the samples' own
+    values are computed when read (:class:`~.trajectory.SigmaOnRead`)."""
+    return sigma_min_screened(J, opt.singularity_threshold)
 
 
 def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
-    """The trajectory of the motion's `N` samples `h` apart; not `keep`: for its summary
-    only (sigma_min computed only where the findings take it from, see
-    :func:`sigma_min_screened`)."""
+    """The trajectory of the motion's `N` samples `h` apart (sigma_min computed only where
+    the findings take it from, see :func:`sigma_min_screened`; the samples' own when read);
+    not `keep`: for its summary only."""
     robot, opt, kind, path, q0 = m.robot, m.options, m.kind, m.path, m.q_start
     findings = list(m.findings)
     t, targets, twist = _path_samples(m, 0, N, h, N)
@@ -499,7 +499,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         t, twist = t[:k], twist[:k]
         q = q[:k]
     tcp, J = _poses_and_jacobians(robot, res, q)
-    sigma = _sigma_min(J, opt, exact=keep)
+    sigma = _sigma_min(J, opt)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -509,7 +509,9 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
     dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance, exact=keep)
-    return _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma)
+    return _result(
+        robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma, stored=keep
+    )
 
 
 def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: bool):
@@ -526,7 +528,6 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             "qd": np.empty((N, robot.dof)),
             "qdd": np.empty((N, robot.dof)),
             "tcp": np.empty((N, 4, 4)),
-            "sigma": np.empty(N),
         }
     seed, lo, count = q0, 0, N
     while lo < N:
@@ -546,7 +547,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            sigma = _sigma_min(J, m.options, exact=out is not None)
+            sigma = _sigma_min(J, m.options)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)
@@ -580,7 +581,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
         qd=out["qd"][:count],
         qdd=out["qdd"][:count],
         tcp=out["tcp"][:count],
-        sigma_min=out["sigma"][:count],
+        sigma_min=SigmaOnRead(robot),
         line=np.zeros(count, dtype=int),
         findings=tuple(findings),
         max_deviation=checks.deviation,
@@ -670,7 +671,6 @@ class _StreamedChecks:
         if out is not None:
             sl = slice(g0 + a, g0 + b)
             out["q"][sl], out["qd"][sl], out["qdd"][sl] = q[a:b], qd[a:b], qdd
-            out["sigma"][sl] = sigma[a:b]
         total_at_least_two = g1 >= 2
         if not total_at_least_two:
             self._singular(q, sigma, g0, a, b, last)
@@ -819,8 +819,10 @@ def _ik_failure_finding(robot, res, time, kind) -> Finding:
     )
 
 
-def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=None):
-    """The trajectory of samples `h` [s] apart, with every check."""
+def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=None, stored=False):
+    """The trajectory of samples `h` [s] apart, with every check. `sigma`: sigma_min where
+    the checks take it from (else computed at every sample); `stored`: the trajectory's own
+    values computed when read, not these."""
     if sigma is None:
         tcp, sigma = sample_kinematics(robot, q)
     qdd = np.gradient(qd, h, axis=0) if len(t) > 1 else np.zeros_like(qd)
@@ -845,7 +847,7 @@ def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=No
         qd=qd,
         qdd=qdd,
         tcp=tcp,
-        sigma_min=sigma,
+        sigma_min=SigmaOnRead(robot) if stored else sigma,
         line=np.zeros(len(t), dtype=int),
         findings=tuple(findings),
         max_deviation=dev,

@@ -9,9 +9,11 @@ import numpy as np
 
 from ..findings import Finding
 from ..units import T1_SPEED_LIMIT
+from .checks import sigma_min_of
 
 __all__ = [
     "Trajectory",
+    "SigmaOnRead",
     "MotionSummary",
     "MotionOptions",
     "DEFAULT_DT",
@@ -74,6 +76,102 @@ def sample_spacing(steps: int, options: MotionOptions) -> tuple[int, float]:
     return most, steps * options.dt / most
 
 
+class SigmaOnRead:
+    """A trajectory's sigma_min not computed yet: computed from its joint values when first
+    read (:attr:`Trajectory.sigma_min`), by :func:`~.checks.sigma_min_of` of
+    ``robot.sample``'s Jacobians, the numbers a planner that computed them at once has.
+
+    What a LIN or CIRC plan stores: its checks took sigma_min where they need it (see
+    :func:`~.checks.sigma_min_screened`: the same findings), the samples' own values wait for
+    a reader (a preview, a plot, an export). `known` (with its boolean `mask`): values
+    already there, kept (the parts of a concatenation that had theirs)."""
+
+    __slots__ = ("robot", "known", "mask")
+
+    CHUNK = 4096
+    """Samples whose Jacobians are held at once while computing."""
+
+    def __init__(self, robot, known: np.ndarray | None = None, mask: np.ndarray | None = None):
+        self.robot, self.known, self.mask = robot, known, mask
+
+    def take(self, k) -> SigmaOnRead:
+        """The values at sample indices (or slice) `k`, still to be computed."""
+        if self.mask is None:
+            return self
+        return SigmaOnRead(self.robot, self.known[k], self.mask[k])
+
+    def values(self, q: np.ndarray) -> np.ndarray:
+        """(N,) sigma_min at the (N, n) joint values `q` of the trajectory."""
+        n = len(q)
+        out = np.empty(n) if self.known is None else self.known.copy()
+        todo = np.arange(n) if self.mask is None else np.flatnonzero(~self.mask)
+        for a in range(0, len(todo), self.CHUNK):
+            idx = todo[a : a + self.CHUNK]
+            Q = q[idx]
+            if len(Q) == 1:  # never one configuration alone: a batch's numbers
+                Q = np.vstack([Q, Q])
+            out[idx] = sigma_min_of(self.robot.sample(Q)[1])[: len(idx)]
+        return out
+
+    @staticmethod
+    def concatenate(robot, parts: Sequence[tuple[object, np.ndarray]]) -> SigmaOnRead:
+        """The values of parts (an array, or a :class:`SigmaOnRead` of `robot`; with their
+        joint values) one after the other, those still to be computed left so."""
+        known, mask = [], []
+        for p, q in parts:
+            n = len(q)
+            if isinstance(p, SigmaOnRead):
+                known.append(np.zeros(n) if p.known is None else p.known)
+                mask.append(np.zeros(n, dtype=bool) if p.mask is None else p.mask)
+            else:
+                known.append(np.asarray(p, dtype=float))
+                mask.append(np.ones(n, dtype=bool))
+        return SigmaOnRead(robot, np.concatenate(known), np.concatenate(mask))
+
+
+class _SigmaField:
+    """The descriptor of :attr:`Trajectory.sigma_min`: an array, or a :class:`SigmaOnRead`
+    computed (once) when read."""
+
+    def __set_name__(self, owner, name):
+        self.slot = "_" + name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:  # no default value for the dataclass field
+            raise AttributeError(self.slot[1:])
+        v = obj.__dict__[self.slot]
+        if isinstance(v, SigmaOnRead):
+            v = v.values(obj.q)
+            obj.__dict__[self.slot] = v
+        return v
+
+    def __set__(self, obj, value):
+        if not isinstance(value, SigmaOnRead):
+            value = np.asarray(value)
+        obj.__dict__[self.slot] = value
+
+
+def _stored_sigma(traj: Trajectory):
+    """The trajectory's sigma_min as stored: an array or a :class:`SigmaOnRead`, not
+    computed by reading it."""
+    return traj.__dict__["_sigma_min"]
+
+
+def _sigma_at(traj: Trajectory, k):
+    """Of its sigma_min, the values at indices (or slice) `k`, as stored."""
+    v = _stored_sigma(traj)
+    return v.take(k) if isinstance(v, SigmaOnRead) else v[k]
+
+
+def _joined_sigma(parts):
+    """sigma_min of parts (values as stored, joint values) one after the other: still to be
+    computed where it was, when that is for one robot; else computed now."""
+    robots = {id(v.robot): v.robot for v, _ in parts if isinstance(v, SigmaOnRead)}
+    if len(robots) == 1:
+        return SigmaOnRead.concatenate(next(iter(robots.values())), parts)
+    return np.concatenate([v.values(q) if isinstance(v, SigmaOnRead) else v for v, q in parts])
+
+
 class WithFindings:
     """What a motion found, read the same way for every kind of motion: its error findings
     and whether there are none. Mixed into the dataclasses that have a ``findings`` field."""
@@ -110,8 +208,9 @@ class Trajectory(WithFindings):
     """(N, n) joint accelerations [rad/s^2 or m/s^2]."""
     tcp: np.ndarray
     """(N, 4, 4) TCP poses T_base_tcp [m]."""
-    sigma_min: np.ndarray
-    """(N,) smallest singular value of the task Jacobian at each sample."""
+    sigma_min: np.ndarray = _SigmaField()
+    """(N,) smallest singular value of the task Jacobian at each sample. A LIN or CIRC
+    stores it as a :class:`SigmaOnRead`, computed when first read."""
     line: np.ndarray
     """(N,) program line each sample comes from (0 when not from a program)."""
     findings: tuple[Finding, ...] = ()
@@ -167,7 +266,7 @@ class Trajectory(WithFindings):
             qd=self.qd[k],
             qdd=self.qdd[k],
             tcp=self.tcp[k],
-            sigma_min=self.sigma_min[k],
+            sigma_min=_sigma_at(self, k),
             line=self.line[k],
             segment_starts=tuple(int(i) for i in starts),
         )
@@ -188,13 +287,16 @@ class Trajectory(WithFindings):
         """The trajectory with every sample and finding attributed to program `line`."""
         return replace(
             self,
+            sigma_min=_stored_sigma(self),
             line=np.full(len(self.t), line, dtype=int),
             findings=tuple(f.at(line=line) for f in self.findings),
         )
 
     def with_findings(self, findings: Iterable[Finding]) -> Trajectory:
         """The trajectory with `findings` added after its own."""
-        return replace(self, findings=self.findings + tuple(findings))
+        return replace(
+            self, sigma_min=_stored_sigma(self), findings=self.findings + tuple(findings)
+        )
 
     def at(self, t: float) -> np.ndarray:
         """(n,) joint values at time `t` [s], interpolated linearly between samples (as a
@@ -224,7 +326,7 @@ class Trajectory(WithFindings):
             qd=self.qd[:k],
             qdd=self.qdd[:k],
             tcp=self.tcp[:k],
-            sigma_min=self.sigma_min[:k],
+            sigma_min=_sigma_at(self, slice(None, k)),
             line=self.line[:k],
             findings=tuple(f for f in self.findings if (f.time or 0.0) <= t_end),
             segment_starts=tuple(s for s in self.segment_starts if s < k),
@@ -249,10 +351,10 @@ class Trajectory(WithFindings):
                 (qds, p.qd),
                 (qdds, p.qdd),
                 (tcps, p.tcp),
-                (sig, p.sigma_min),
                 (lines, p.line),
             ):
                 acc.append(arr[sl])
+            sig.append((_sigma_at(p, sl), p.q[sl]))
             finds += [f.at(time_offset=offset) for f in p.findings]
             count += len(p.t[sl])
             offset += p.duration
@@ -262,7 +364,7 @@ class Trajectory(WithFindings):
             qd=np.concatenate(qds),
             qdd=np.concatenate(qdds),
             tcp=np.concatenate(tcps),
-            sigma_min=np.concatenate(sig),
+            sigma_min=_joined_sigma(sig),
             line=np.concatenate(lines),
             findings=tuple(finds),
             max_deviation=max(p.max_deviation for p in parts),
