@@ -1,6 +1,8 @@
 """LIN planning speed on UR5: a 1 m straight line sampled every 1 ms (about 1000 IK points),
-planned by pendant (IK at every sample, joint rates, sigma_min, all checks), beside the time of
-calling Robotics Toolbox's C++ ik_LM once per point of the same path, warm-started.
+planned by pendant (IK at every sample, joint rates, all checks: the singularity check on
+sigma_min where it can be under the threshold, the samples' own sigma_min computed when
+read), beside the time of calling Robotics Toolbox's C++ ik_LM once per point of the same
+path, warm-started. The plan with its sigma_min read at every sample is timed too.
 
     pip install -e ".[bench]"
     python benchmarks/lin_speed.py [--repeat 20]
@@ -46,7 +48,7 @@ def main(argv=None) -> int:
         except RuntimeError as exc:
             print(f"(Robotics Toolbox unavailable: {exc})")
     # pendant and the peer alternate, pass by pass, so that load hits both alike
-    times, per, out = [], [], None
+    times, read, per, out = [], [], [], None
     for _ in range(args.repeat):
         t0 = time.perf_counter()
         traj = plan_lin(robot, q0, T1, **kw)
@@ -54,7 +56,10 @@ def main(argv=None) -> int:
         if chain is not None:
             out = peer_rtb.solve_batch(chain, traj.tcp, q0, warm_start=True, slimit=1, warmup=0)
             per.append(out["times_s"].sum())
-    times = np.array(times)
+        t0 = time.perf_counter()
+        plan_lin(robot, q0, T1, **kw).sigma_min  # noqa: B018 - computed when read
+        read.append(time.perf_counter() - t0)
+    times, read = np.array(times), np.array(read)
     print(
         f"UR5 LIN 1 m, dt 1 ms: {len(traj)} samples, IK: {robot.closed_form_family}; "
         f"max deviation {traj.max_deviation * 1e3:.4f} mm; findings: "
@@ -62,8 +67,12 @@ def main(argv=None) -> int:
     )
     print(f"{'what':<48}{'median ms':>10}{'min ms':>9}")
     print(
-        f"{'pendant plan_lin (IK + rates + sigma + checks)':<48}"
+        f"{'pendant plan_lin (IK + rates + checks)':<48}"
         f"{np.median(times) * 1e3:>10.2f}{times.min() * 1e3:>9.2f}"
+    )
+    print(
+        f"{'  ... and its sigma_min read at every sample':<48}"
+        f"{np.median(read) * 1e3:>10.2f}{read.min() * 1e3:>9.2f}"
     )
     t0 = time.perf_counter()
     for _ in range(args.repeat):
@@ -78,6 +87,7 @@ def main(argv=None) -> int:
         print(
             f"ratio pendant / ik_LM per point (medians): {np.median(times) / np.median(per):.2f}"
             f" (min: {times.min() / min(per):.2f}); target <= 0.33"
+            f" (with sigma_min read: {np.median(read) / np.median(per):.2f})"
         )
     return 0
 

@@ -209,3 +209,25 @@ def _fields(traj: Trajectory) -> dict:
         "findings": traj.findings,
         "kinds": traj.kinds,
     }
+
+
+def test_a_planned_program_with_zones_leaves_its_lin_and_circ_unread(ur5):
+    """The blends cut the flown-by LINs and CIRCs into pieces and join them to the blends'
+    samples: still unread, and once read the values of their own joint values."""
+    from pendant.execution import plan_program
+    from pendant.language import parse_program
+
+    text = (ROOT / "programs" / "demo_ur5.pnd").read_text()
+    plan = plan_program(parse_program(text), Robot.load("ur5"))
+    assert plan.blends, "the demo flies by its corners"
+    cart = [s for s in plan.segments if s.kind in ("LIN", "CIRC")]
+    assert cart and all(_unread(s.motion) for s in cart)
+    for s in cart:
+        robot = Robot.load("ur5").with_tcp(tool=_demo_tool())
+        np.testing.assert_array_equal(s.motion.sigma_min, _exact(robot, s.motion.q))
+
+
+def _demo_tool():
+    from pendant.transforms import transform_from_xyz_abc
+
+    return transform_from_xyz_abc(0.0, 0.0, 0.1, 0.0, 0.0, 0.0)

@@ -323,7 +323,7 @@ def _slice(traj: Trajectory, k0: int, k1: int) -> Trajectory:
         qd=traj.qd[k0 : k1 + 1],
         qdd=traj.qdd[k0 : k1 + 1],
         tcp=traj.tcp[k0 : k1 + 1],
-        sigma_min=traj.sigma_min[k0 : k1 + 1],
+        sigma_min=traj.sigma_stored[k0 : k1 + 1],  # not computed here
         line=traj.line[k0 : k1 + 1],
         # a finding of the part flown through in the blend before stays, at the start
         findings=tuple(_shifted(f, t0) for f in traj.findings),
@@ -368,4 +368,6 @@ def _cut(
     tail = own.samples.with_line(st.line)
     tail = replace(tail, findings=tuple(f.at(line=st.line, col=st.col) for f in own.findings))
     joined = Trajectory.concatenate([body, tail])
-    return replace(joined, segment_starts=(0,), kinds=traj.kinds).with_findings(notes)
+    return replace(
+        joined, sigma_min=joined.sigma_stored, segment_starts=(0,), kinds=traj.kinds
+    ).with_findings(notes)

@@ -1294,7 +1294,12 @@ def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):
         return replace(traj, findings=findings)
     if isinstance(traj, PtpTrajectory):
         return replace(traj, line=line, findings=findings)
-    return replace(traj, line=np.full(len(traj.t), line, dtype=int), findings=findings)
+    return replace(
+        traj,
+        sigma_min=traj.sigma_stored,  # computed when read, not here
+        line=np.full(len(traj.t), line, dtype=int),
+        findings=findings,
+    )
 
 
 def _sorted(findings):

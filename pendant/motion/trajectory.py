@@ -100,6 +100,8 @@ class SigmaOnRead:
             return self
         return SigmaOnRead(self.robot, self.known[k], self.mask[k])
 
+    __getitem__ = take
+
     def values(self, q: np.ndarray) -> np.ndarray:
         """(N,) sigma_min at the (N, n) joint values `q` of the trajectory."""
         n = len(q)
@@ -152,15 +154,11 @@ class _SigmaField:
 
 
 def _stored_sigma(traj: Trajectory):
-    """The trajectory's sigma_min as stored: an array or a :class:`SigmaOnRead`, not
-    computed by reading it."""
     return traj.__dict__["_sigma_min"]
 
 
 def _sigma_at(traj: Trajectory, k):
-    """Of its sigma_min, the values at indices (or slice) `k`, as stored."""
-    v = _stored_sigma(traj)
-    return v.take(k) if isinstance(v, SigmaOnRead) else v[k]
+    return _stored_sigma(traj)[k]
 
 
 def _joined_sigma(parts):
@@ -224,6 +222,13 @@ class Trajectory(WithFindings):
 
     def __len__(self) -> int:
         return len(self.t)
+
+    @property
+    def sigma_stored(self) -> np.ndarray | SigmaOnRead:
+        """:attr:`sigma_min` as stored, not computed by reading it: an array or a
+        :class:`SigmaOnRead` (either sliced with ``[k]``), for ``dataclasses.replace`` to be
+        given (which reads every field it is not given)."""
+        return _stored_sigma(self)
 
     @property
     def duration(self) -> float:
