@@ -66,7 +66,7 @@ def _exact_plan(make, opt, monkeypatch):
     def exact(J, options):
         s = sigma_min_of(J)
         seen.append(s)
-        return s
+        return s, np.ones(len(s), dtype=bool)
 
     with monkeypatch.context() as m:
         m.setattr(cartesian, "_sigma_min", exact)

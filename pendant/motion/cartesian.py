@@ -20,7 +20,7 @@ from .checks import (
     jump_findings,
     limit_rate_findings,
     sample_kinematics,
-    sigma_min_screened,
+    screened_sigma_min,
     singularity_finding,
     singularity_findings,
     true_runs,
@@ -478,10 +478,11 @@ def _poses_and_jacobians(robot, res, q):
 
 
 def _sigma_min(J, opt):
-    """sigma_min of each Jacobian where the checks take it from, a value over the threshold
-    elsewhere (:func:`sigma_min_screened`: the findings of every value); the samples' own
-    values are computed when read (:class:`~.trajectory.SigmaOnRead`)."""
-    return sigma_min_screened(J, opt.singularity_threshold)
+    """(sigma, exact): sigma_min of each Jacobian where the checks take it from, a value over
+    the threshold elsewhere (:func:`~.checks.sigma_min_screened`: the findings of every
+    value), and which are exact. The samples' other values are computed when read
+    (:class:`~.trajectory.SigmaOnRead`)."""
+    return screened_sigma_min(J, opt.singularity_threshold)
 
 
 def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
@@ -499,7 +500,7 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         t, twist = t[:k], twist[:k]
         q = q[:k]
     tcp, J = _poses_and_jacobians(robot, res, q)
-    sigma = _sigma_min(J, opt)
+    sigma, exact = _sigma_min(J, opt)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -509,8 +510,9 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         qd[-1] = 0.0 if res.failed_at is None else qd[-1]
         qd[0] = 0.0
     dev = _deviation(robot, q, path, tcp[:, :3, 3], opt.path_tolerance, exact=keep)
+    stored = SigmaOnRead(robot, sigma, exact) if keep else None
     return _result(
-        robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma, stored=keep
+        robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, sigma=sigma, stored=stored
     )
 
 
@@ -528,6 +530,8 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             "qd": np.empty((N, robot.dof)),
             "qdd": np.empty((N, robot.dof)),
             "tcp": np.empty((N, 4, 4)),
+            "sigma": np.empty(N),
+            "exact": np.zeros(N, dtype=bool),
         }
     seed, lo, count = q0, 0, N
     while lo < N:
@@ -547,7 +551,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            sigma = _sigma_min(J, m.options)
+            sigma, exact = _sigma_min(J, m.options)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)
@@ -555,6 +559,8 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
         done = count <= hi
         if out is not None:
             out["tcp"][lo : lo + len(q)] = tcp
+            if len(q):
+                out["sigma"][lo : lo + len(q)], out["exact"][lo : lo + len(q)] = sigma, exact
         checks.feed(
             q,
             qd,
@@ -581,7 +587,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
         qd=out["qd"][:count],
         qdd=out["qdd"][:count],
         tcp=out["tcp"][:count],
-        sigma_min=SigmaOnRead(robot),
+        sigma_min=SigmaOnRead(robot, out["sigma"][:count], out["exact"][:count]),
         line=np.zeros(count, dtype=int),
         findings=tuple(findings),
         max_deviation=checks.deviation,
@@ -819,10 +825,10 @@ def _ik_failure_finding(robot, res, time, kind) -> Finding:
     )
 
 
-def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=None, stored=False):
+def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=None, stored=None):
     """The trajectory of samples `h` [s] apart, with every check. `sigma`: sigma_min where
     the checks take it from (else computed at every sample); `stored`: the trajectory's own
-    values computed when read, not these."""
+    (a :class:`~.trajectory.SigmaOnRead`), when not these."""
     if sigma is None:
         tcp, sigma = sample_kinematics(robot, q)
     qdd = np.gradient(qd, h, axis=0) if len(t) > 1 else np.zeros_like(qd)
@@ -847,7 +853,7 @@ def _result(robot, t, q, qd, tcp, findings, opt, h, kind, path, dev, *, sigma=No
         qd=qd,
         qdd=qdd,
         tcp=tcp,
-        sigma_min=SigmaOnRead(robot) if stored else sigma,
+        sigma_min=sigma if stored is None else stored,
         line=np.zeros(len(t), dtype=int),
         findings=tuple(findings),
         max_deviation=dev,

@@ -14,6 +14,7 @@ __all__ = [
     "sample_kinematics",
     "sigma_min_of",
     "sigma_min_screened",
+    "screened_sigma_min",
     "singularity_findings",
     "singularity_finding",
     "true_runs",
@@ -59,9 +60,15 @@ def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
     sample is in no stretch and not singular); elsewhere it is, as :func:`sigma_min_of` does
     for each matrix on its own (the same numbers).
     """
+    return screened_sigma_min(J, threshold)[0]
+
+
+def screened_sigma_min(J: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """(sigma, exact): :func:`sigma_min_screened`'s values and which of them are
+    :func:`sigma_min_of`'s (the others are bounds over the threshold)."""
     n = len(J)
     if J.shape[2] < J.shape[1] or n <= SCREEN_STRIDE:
-        return sigma_min_of(J)
+        return sigma_min_of(J), np.ones(n, dtype=bool)
     level = max(float(threshold), 1e-9)
     S = SCREEN_STRIDE
     ref = np.arange(0, n, S)
@@ -87,7 +94,8 @@ def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
     todo[ref] = False
     if todo.any():
         sigma[todo] = sigma_min_of(J[todo])
-    return sigma
+    todo[ref] = True
+    return sigma, todo
 
 
 def sample_kinematics(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
