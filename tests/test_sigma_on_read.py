@@ -78,13 +78,14 @@ def _exact_plan(make, opt, monkeypatch):
 def test_sigma_on_read_changes_no_finding_and_no_value(name, monkeypatch):
     robot = Robot.load(name)
     rng = np.random.default_rng(1500 + len(name))
-    stretches = reads = compared = 0
-    for k, make in enumerate(_motions(robot, rng, 8)):
+    stretches = reads = compared = chunked = 0
+    for k, make in enumerate(_motions(robot, rng, 12)):
         chunk = 97 if k % 3 == 2 else 10**9
         monkeypatch.setattr(cartesian, "SOLVE_CHUNK", chunk)
         base, _ = _exact_plan(make, MotionOptions(), monkeypatch)
         if len(base) < 3:
             continue
+        chunked += len(base) > chunk
         thresholds = {0.02, *np.quantile(base.sigma_min, [0.2, 0.6]).tolist()}
         for level in sorted(thresholds):
             opt = MotionOptions(singularity_threshold=float(level))
@@ -112,7 +113,8 @@ def test_sigma_on_read_changes_no_finding_and_no_value(name, monkeypatch):
             np.testing.assert_array_equal(exact.sigma_min, values)
             stretches += sum(f.code == "singularity" for f in traj.findings)
             compared += 1
-    assert compared >= 8
+    assert compared >= 12
+    assert chunked > 0, "some motions must be solved in chunks"
     assert stretches > 0, "the thresholds must give stretches near singularities"
     assert reads == compared
 

@@ -20,7 +20,7 @@ from .checks import (
     jump_findings,
     limit_rate_findings,
     sample_kinematics,
-    screened_sigma_min,
+    sigma_min_screened_with_mask,
     singularity_finding,
     singularity_findings,
     true_runs,
@@ -482,7 +482,7 @@ def _sigma_min(J, opt):
     the threshold elsewhere (:func:`~.checks.sigma_min_screened`: the findings of every
     value), and which are exact. The samples' other values are computed when read
     (:class:`~.trajectory.SigmaOnRead`)."""
-    return screened_sigma_min(J, opt.singularity_threshold)
+    return sigma_min_screened_with_mask(J, opt.singularity_threshold)
 
 
 def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:

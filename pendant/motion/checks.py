@@ -14,7 +14,7 @@ __all__ = [
     "sample_kinematics",
     "sigma_min_of",
     "sigma_min_screened",
-    "screened_sigma_min",
+    "sigma_min_screened_with_mask",
     "singularity_findings",
     "singularity_finding",
     "true_runs",
@@ -60,10 +60,10 @@ def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
     sample is in no stretch and not singular); elsewhere it is, as :func:`sigma_min_of` does
     for each matrix on its own (the same numbers).
     """
-    return screened_sigma_min(J, threshold)[0]
+    return sigma_min_screened_with_mask(J, threshold)[0]
 
 
-def screened_sigma_min(J: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+def sigma_min_screened_with_mask(J: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
     """(sigma, exact): :func:`sigma_min_screened`'s values and which of them are
     :func:`sigma_min_of`'s (the others are bounds over the threshold)."""
     n = len(J)

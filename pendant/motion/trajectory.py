@@ -84,7 +84,8 @@ class SigmaOnRead:
     What a LIN or CIRC plan stores: its checks took sigma_min where they need it (see
     :func:`~.checks.sigma_min_screened`: the same findings), the samples' own values wait for
     a reader (a preview, a plot, an export). `known` (with its boolean `mask`): values
-    already there, kept (the parts of a concatenation that had theirs)."""
+    already there, kept (those the screening computed, the parts of a concatenation that
+    had theirs)."""
 
     __slots__ = ("robot", "known", "mask")
 
@@ -151,14 +152,6 @@ class _SigmaField:
         if not isinstance(value, SigmaOnRead):
             value = np.asarray(value)
         obj.__dict__[self.slot] = value
-
-
-def _stored_sigma(traj: Trajectory):
-    return traj.__dict__["_sigma_min"]
-
-
-def _sigma_at(traj: Trajectory, k):
-    return _stored_sigma(traj)[k]
 
 
 def _joined_sigma(parts):
@@ -228,7 +221,7 @@ class Trajectory(WithFindings):
         """:attr:`sigma_min` as stored, not computed by reading it: an array or a
         :class:`SigmaOnRead` (either sliced with ``[k]``), for ``dataclasses.replace`` to be
         given (which reads every field it is not given)."""
-        return _stored_sigma(self)
+        return self.__dict__["_sigma_min"]
 
     @property
     def duration(self) -> float:
@@ -271,7 +264,7 @@ class Trajectory(WithFindings):
             qd=self.qd[k],
             qdd=self.qdd[k],
             tcp=self.tcp[k],
-            sigma_min=_sigma_at(self, k),
+            sigma_min=self.sigma_stored[k],
             line=self.line[k],
             segment_starts=tuple(int(i) for i in starts),
         )
@@ -292,16 +285,14 @@ class Trajectory(WithFindings):
         """The trajectory with every sample and finding attributed to program `line`."""
         return replace(
             self,
-            sigma_min=_stored_sigma(self),
+            sigma_min=self.sigma_stored,
             line=np.full(len(self.t), line, dtype=int),
             findings=tuple(f.at(line=line) for f in self.findings),
         )
 
     def with_findings(self, findings: Iterable[Finding]) -> Trajectory:
         """The trajectory with `findings` added after its own."""
-        return replace(
-            self, sigma_min=_stored_sigma(self), findings=self.findings + tuple(findings)
-        )
+        return replace(self, sigma_min=self.sigma_stored, findings=self.findings + tuple(findings))
 
     def at(self, t: float) -> np.ndarray:
         """(n,) joint values at time `t` [s], interpolated linearly between samples (as a
@@ -331,7 +322,7 @@ class Trajectory(WithFindings):
             qd=self.qd[:k],
             qdd=self.qdd[:k],
             tcp=self.tcp[:k],
-            sigma_min=_sigma_at(self, slice(None, k)),
+            sigma_min=self.sigma_stored[:k],
             line=self.line[:k],
             findings=tuple(f for f in self.findings if (f.time or 0.0) <= t_end),
             segment_starts=tuple(s for s in self.segment_starts if s < k),
@@ -359,7 +350,7 @@ class Trajectory(WithFindings):
                 (lines, p.line),
             ):
                 acc.append(arr[sl])
-            sig.append((_sigma_at(p, sl), p.q[sl]))
+            sig.append((p.sigma_stored[sl], p.q[sl]))
             finds += [f.at(time_offset=offset) for f in p.findings]
             count += len(p.t[sl])
             offset += p.duration
