@@ -14,6 +14,7 @@ __all__ = [
     "sample_kinematics",
     "sigma_min_of",
     "sigma_min_screened",
+    "sigma_min_screened_with_mask",
     "singularity_findings",
     "singularity_finding",
     "true_runs",
@@ -37,7 +38,8 @@ def sigma_min_of(J: np.ndarray) -> np.ndarray:
     """
     if J.shape[2] < J.shape[1]:
         return np.zeros(len(J))
-    lam = np.linalg.eigvalsh(J @ J.transpose(0, 2, 1))[:, 0]
+    # the transpose contiguous: twice as fast a product, the same numbers
+    lam = np.linalg.eigvalsh(J @ np.ascontiguousarray(J.transpose(0, 2, 1)))[:, 0]
     return np.sqrt(np.maximum(lam, 0.0))
 
 
@@ -58,9 +60,15 @@ def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
     sample is in no stretch and not singular); elsewhere it is, as :func:`sigma_min_of` does
     for each matrix on its own (the same numbers).
     """
+    return sigma_min_screened_with_mask(J, threshold)[0]
+
+
+def sigma_min_screened_with_mask(J: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """(sigma, exact): :func:`sigma_min_screened`'s values and which of them are
+    :func:`sigma_min_of`'s (the others are bounds over the threshold)."""
     n = len(J)
     if J.shape[2] < J.shape[1] or n <= SCREEN_STRIDE:
-        return sigma_min_of(J)
+        return sigma_min_of(J), np.ones(n, dtype=bool)
     level = max(float(threshold), 1e-9)
     S = SCREEN_STRIDE
     ref = np.arange(0, n, S)
@@ -86,7 +94,8 @@ def sigma_min_screened(J: np.ndarray, threshold: float) -> np.ndarray:
     todo[ref] = False
     if todo.any():
         sigma[todo] = sigma_min_of(J[todo])
-    return sigma
+    todo[ref] = True
+    return sigma, todo
 
 
 def sample_kinematics(robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
