@@ -81,7 +81,6 @@ import importlib
 import os
 import threading
 import xml.etree.ElementTree as ET
-from bisect import bisect_left
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
@@ -189,6 +188,9 @@ class _Scratch(threading.local):
     def __init__(self, model: pin.Model, geom: pin.GeometryModel):
         self.data = model.createData()
         self.geom = pin.GeometryData(geom)
+        self.results = list(self.geom.distanceResults)
+        """The distance results of the pairs, one Python object each, bound once (they see
+        every computation: references into the vector, which never changes size)."""
         self.last: tuple[np.ndarray, np.ndarray] | None = None
         """The configuration where the thread's last sweep ended, and every pair's distance
         there (a program's next motion starts there)."""
@@ -209,6 +211,8 @@ class CollisionModel:
         n_robot: int,
         tool_index: int | None,
         skipped: list[str],
+        *,
+        slabs: dict[int, tuple[int, np.ndarray]] | None = None,
     ):
         self._robot = robot
         self._model = robot.model
@@ -226,6 +230,9 @@ class CollisionModel:
         self._excluded = excluded
         self._skipped = tuple(skipped)
         self._scratch = _Scratch(self._model, geom)
+        # per pair index: (the joint's index in q, its lower bounds per cell of a turn, the
+        # same twice over: a range of cells is one slice) (_slab_table)
+        self._slabs = {k: (i, np.concatenate([lb, lb])) for k, (i, lb) in (slabs or {}).items()}
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -369,8 +376,8 @@ class CollisionModel:
             p = geom.collisionPairs[k]
             excluded.setdefault((names[p.first], names[p.second]), "touching at home")
             geom.removeCollisionPair(p)
-        weights = _speed_weights(model, geom)
-        return cls(robot, geom, names, weights, excluded, n_robot, tool_index, skipped)
+        weights, slabs = _speed_weights(model, geom)
+        return cls(robot, geom, names, weights, excluded, n_robot, tool_index, skipped, slabs=slabs)
 
     # ------------------------------------------------------------------ what it holds
     @property
@@ -541,7 +548,7 @@ class CollisionModel:
                     return d_last - self._weights @ step
             update(model, data, geom, gdata, q)
             pin.computeDistances(geom, gdata)
-            d = np.array([r.min_distance for r in gdata.distanceResults])
+            d = np.array([r.min_distance for r in s.results])
             s.last = (q.copy(), d)
             return d
 
@@ -579,8 +586,17 @@ class CollisionModel:
         for r in np.argsort(gap0[followed]).tolist():
             # nearest first: the smallest clearance is found early
             k = int(followed[r])
-            row = cum[r].tolist()  # bisected as a list: cheaper than numpy, one value at a time
-            end, objective, d_end = float(total[k]), bool(with_object[k]), d1[k]
+            objective = bool(with_object[k])
+            if k in self._slabs:
+                # a pair whose distance is a function of one joint's angle, bounded below per
+                # cell of a turn: when that bound over the angles of the motion is above
+                # both the margin and the smallest distance so far (with room for GJK's
+                # tolerance), the pair is clear and can lower neither: nothing to follow
+                need = max(margin, floor) if objective else 0.0
+                if self._slab_bound(k, Q) >= need + _SLAB_ROOM:
+                    continue
+            row = cum[r]
+            end, d_end = float(total[k]), float(d1[k])
             c, d, pos = 0.0, float(d0[k]), 0.0  # the last distance kept: [0, c + gap] clear
             closing = 0.0  # how fast the gap was seen to close, per unit of the bound
             missed = False  # whether the last step beyond the front fell short
@@ -607,9 +623,9 @@ class CollisionModel:
                 if ahead < 0.25 * gap or front + ahead >= end - max(end_gap, 0.0):
                     ahead = 0.0
                 x = front + ahead
-                j = bisect_left(row, x)  # row[j - 1] < x <= row[j]
-                lo = row[j - 1]
-                t = (x - lo) / (row[j] - lo)
+                j = int(row.searchsorted(x))  # row[j - 1] < x <= row[j]
+                lo = float(row[j - 1])
+                t = (x - lo) / (float(row[j]) - lo)
                 if j - 1 + t >= contact:
                     if not ahead:
                         break  # after a contact found already: it does not matter
@@ -632,6 +648,28 @@ class CollisionModel:
             return Sweep(False, float(contact), best, pair, best_at)
         return Sweep(True, None, best, pair, best_at)
 
+    def _slab_bound(self, k: int, Q: np.ndarray) -> float:
+        """[m] A lower bound on pair `k`'s distance along the polyline `Q`, from its slab
+        table: the least bound of the cells of the angles its joint passes (the range of
+        its samples: each interval is a straight line in joint space; a cell more on each
+        side for the rounding of the cell's index)."""
+        i, lb = self._slabs[k]
+        angles = Q[:, i]
+        lo, hi = float(angles.min()), float(angles.max())
+        n = len(lb) // 2
+        width = 2 * np.pi / n
+        if hi - lo >= 2 * np.pi - 3 * width:
+            return float(lb[:n].min())
+        g0 = int(np.floor(lo / width)) % n - 1  # from -1: the cell before, wrapped below
+        g1 = g0 + int(np.floor((hi - lo) / width)) + 4  # to a cell past the last
+        if g0 < 0:
+            return min(float(lb[n - 1]), float(lb[0:g1].min()))
+        return float(lb[g0:g1].min())
+
+
+_SLAB_ROOM = 2e-5
+"""[m] How far a slab table's bound must be above what it is compared with: GJK's distances
+differ from the true ones by up to a few micrometres."""
 
 MODEL_CACHE_SIZE = 8
 """How many collision models :meth:`CollisionModel.for_cell` keeps."""
@@ -836,7 +874,9 @@ def _stroke(model: pin.Model, j: int) -> float:
     return float(max(abs(lo), abs(hi)))
 
 
-def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
+def _speed_weights(
+    model: pin.Model, geom: pin.GeometryModel
+) -> tuple[np.ndarray, dict[int, tuple[int, np.ndarray]]]:
     """(npairs, nv): for each pair, the bound on how fast its two geometries approach each
     other per unit |Δq_j| of each joint (the module's docstring): for a joint moving one of
     them and not the other, 1 (prismatic) or the smaller of the two geometries' distances
@@ -847,7 +887,9 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
     chain: ``root[j]``, the lengths of the joint placements from the root to joint j (plus
     the stroke of the prismatic joints among them), bounds the distance between the origins
     of joint j and of any ancestor a by ``root[j] - root[a]``; a geometry is within its
-    bounding sphere's reach of its own joint's origin."""
+    bounding sphere's reach of its own joint's origin.
+
+    With them, per pair index, the :func:`_slab_table` of the pairs that have one."""
     objects = geom.geometryObjects
     root = np.zeros(model.njoints)  # [m]
     prismatic = [False] * model.njoints
@@ -864,6 +906,7 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
     weights = np.zeros((len(geom.collisionPairs), model.nv))
     axes = _revolute_axes(model)
     radial: dict[tuple[int, int], float] = {}  # (mover, joint): _radial_reach, once
+    slabs: dict[int, tuple[int, np.ndarray]] = {}
     for k, p in enumerate(geom.collisionPairs):
         a, b = p.first, p.second
         common = set(supports[a]) & set(supports[b])
@@ -889,9 +932,13 @@ def _speed_weights(model: pin.Model, geom: pin.GeometryModel) -> np.ndarray:
                         if (other, j) not in radial:
                             radial[other, j] = _fixed_radial(model, axes, objects[other], j)
                         theirs = min(theirs, radial[other, j])
+                        if k not in slabs:
+                            table = _slab_table(model, geom, axes, mover, other, j, own, radial)
+                            if table is not None:
+                                slabs[k] = table
                         own = min(own, _slab_rate(model, geom, axes, mover, other, j, own, radial))
                 weights[k, idx_v[j]] += min(own, theirs)
-    return weights
+    return weights, slabs
 
 
 _ALIGNED = 1e-9
@@ -981,6 +1028,40 @@ def _fixed_radial(
     return float(np.linalg.norm(across, axis=1).max()) * (1 + 1e-12) + pad + 1e-12
 
 
+def _over_face(
+    model: pin.Model,
+    geom: pin.GeometryModel,
+    axes: list[np.ndarray | None],
+    mover: int,
+    other: int,
+    j: int,
+    own: float,
+    radial: dict[tuple[int, int], float],
+) -> tuple[int, float] | None:
+    """``(k, tilt)`` when joint `j` (a child of the universe: its axis stays where it is)
+    turns about an axis parallel to the axis k of the fixed box `other` (to within `tilt`
+    [rad], at most :data:`_ALIGNED`) and geometry `mover` stays, in every configuration,
+    over the box's faces across that axis (within their rectangle, seen along the axis:
+    its distance from j's axis, ``radial[mover, j]``, with the tilt's share of `own`, its
+    reach from j's origin); else None."""
+    box = geom.geometryObjects[other]
+    if not isinstance(box.geometry, coal.Box) or box.geometry.getSweptSphereRadius() != 0:
+        return None
+    P = model.jointPlacements[j]
+    R, t = box.placement.rotation, box.placement.translation
+    w_box = R.T @ (P.rotation @ axes[j])
+    k = int(np.argmax(np.abs(w_box)))
+    tilt = float(np.sqrt(max(0.0, 1.0 - w_box[k] ** 2)))
+    if tilt > _ALIGNED:
+        return None
+    origin = R.T @ (P.translation - t)  # the axis's origin in the box's frame
+    half = np.asarray(box.geometry.halfSide, float)
+    reach = radial[mover, j] + 2 * tilt * own + 1e-9
+    if all(abs(origin[i]) + reach <= half[i] for i in range(3) if i != k):
+        return k, tilt
+    return None
+
+
 def _slab_rate(
     model: pin.Model,
     geom: pin.GeometryModel,
@@ -991,29 +1072,72 @@ def _slab_rate(
     own: float,
     radial: dict[tuple[int, int], float],
 ) -> float:
-    """[m per rad] A bound on how fast joint `j`, turning about an axis fixed in the cell (its
-    parent is the universe), brings geometry `mover` closer to the fixed box `other`, when
-    the axis is parallel to one of the box's axes and the mover stays, in every
-    configuration, over the box's face across it (within the face's rectangle, seen along
-    the axis): then the point of the box closest to any point of the mover lies straight
-    along the axis from it, the distance's gradient is along the axis, and a turn about it
-    does not change the distance (0; the tilt of the axis times `own`, the mover's reach from
-    joint j's origin, for an axis parallel only to rounding). Else `own`. `radial` holds the
-    mover's :func:`_radial_reach` from the axis."""
-    box = geom.geometryObjects[other]
-    if not isinstance(box.geometry, coal.Box) or box.geometry.getSweptSphereRadius() != 0:
-        return own
-    axis = axes[j]
-    P = model.jointPlacements[j]  # the parent is the universe: the axis stays where it is
-    w = P.rotation @ axis
-    R, t = box.placement.rotation, box.placement.translation
-    w_box = R.T @ w
-    k = int(np.argmax(np.abs(w_box)))
-    tilt = float(np.sqrt(max(0.0, 1.0 - w_box[k] ** 2)))
-    if tilt > _ALIGNED:
-        return own
-    origin = R.T @ (P.translation - t)  # the axis's origin in the box's frame
-    half = np.asarray(box.geometry.halfSide, float)
-    reach = radial[mover, j] + 2 * tilt * own + 1e-9
-    inside = all(abs(origin[i]) + reach <= half[i] for i in range(3) if i != k)
-    return tilt * own if inside else own
+    """[m per rad] A bound on how fast joint `j`, turning about an axis fixed in the cell,
+    brings geometry `mover` closer to the fixed box `other` when the mover stays over the
+    box's face across the axis (:func:`_over_face`): then the point of the box closest to
+    any point of the mover lies straight along the axis from it, the distance's gradient is
+    along the axis, and a turn about it does not change the distance (0; the tilt of the
+    axis times `own`, the mover's reach from joint j's origin, for an axis parallel only to
+    rounding). Else `own`."""
+    face = _over_face(model, geom, axes, mover, other, j, own, radial)
+    return own if face is None else face[1] * own
+
+
+_SLAB_CELLS = 512
+"""Cells of a turn of the joint in a :func:`_slab_table`."""
+
+
+def _slab_table(
+    model: pin.Model,
+    geom: pin.GeometryModel,
+    axes: list[np.ndarray | None],
+    mover: int,
+    other: int,
+    j: int,
+    own: float,
+    radial: dict[tuple[int, int], float],
+) -> tuple[int, np.ndarray] | None:
+    """For a geometry `mover` on a revolute child c of joint `j`, over the face of the box
+    `other` across j's axis (:func:`_over_face`): the distance between them is that of the
+    mover's lowest vertex from the face (seen along the axis), which j does not change: a
+    function of c's angle alone. ``(c's index in q, lb)``: ``lb[g]`` [m] a lower bound on the
+    distance while c's angle is in the g-th of :data:`_SLAB_CELLS` cells of a turn (the
+    vertices' heights at the cells' ends, less the most a vertex moves within half a cell;
+    -inf where the mover may reach into the box's slab). Else None."""
+    c = geom.geometryObjects[mover].parentJoint
+    b = axes[c]
+    if model.parents[c] != j or b is None or model.joints[c].nq != 1:
+        return None
+    face = _over_face(model, geom, axes, mover, other, j, own, radial)
+    if face is None:
+        return None
+    k, tilt = face
+    points, pad = _hull_points(geom.geometryObjects[mover])  # in c's frame
+    along = points @ b
+    perp = points - np.outer(along, b)
+    rho = float(np.linalg.norm(perp, axis=1).max())
+    turn = np.cross(b, perp)
+    u = np.linspace(0.0, 2 * np.pi, _SLAB_CELLS, endpoint=False)
+    # each vertex turned by u about c's axis (Rodrigues), in c's parent j's frame at q_j = 0,
+    # then its coordinate along the box's axis k
+    M, P, box = model.jointPlacements[c], model.jointPlacements[j], geom.geometryObjects[other]
+    R_box_j = box.placement.rotation.T @ P.rotation
+    e = (R_box_j @ M.rotation)[k]  # the box's axis k in c's frame, as a row
+    base = float(
+        R_box_j[k] @ M.translation
+        + (box.placement.rotation.T @ (P.translation - box.placement.translation))[k]
+    )
+    heights = (
+        base
+        + (along * float(e @ b))[:, None]
+        + np.outer(perp @ e, np.cos(u))
+        + np.outer(turn @ e, np.sin(u))
+    )
+    low, high = heights.min(axis=0), heights.max(axis=0)
+    # within a cell a vertex moves at most rho * half the cell; the tilt, the pad
+    slack = rho * np.pi / _SLAB_CELLS + pad + 2 * tilt * own + 1e-9
+    low = np.minimum(low, np.roll(low, -1)) - slack
+    high = np.maximum(high, np.roll(high, -1)) + slack
+    half = float(np.asarray(box.geometry.halfSide, float)[k])
+    lb = np.where(low > half, low - half, np.where(high < -half, -half - high, -np.inf))
+    return model.joints[c].idx_q, lb
