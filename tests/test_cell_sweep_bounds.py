@@ -8,6 +8,8 @@ its tolerance."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -177,3 +179,102 @@ def test_sweeps_in_random_cells_agree_with_every_configuration_checked(name, rob
                 c.distance <= CONTACT_TOLERANCE + GJK
             )
     assert clear >= 5 and stopped >= 3, (clear, stopped)
+
+
+def test_a_slab_table_bounds_its_pair_from_below(ur5):
+    """The upper arm over the table: its distance is a function of joint 2 alone, and the
+    slab table's bound over a motion's angles is below every distance on the motion (and
+    within two centimetres of the smallest: a cell more on either side, 0.7 degrees each,
+    where the arm may dip 6 mm per cell)."""
+    cell = CellSpec(objects=(box("table", (1.6, 1.6, 0.04), (0.2, 0, -0.02)),), margin=0.01)
+    model = CollisionModel.build(ur5, cell)
+    k = model.pairs.index(("upper_arm_link", "table"))
+    assert model.slab_bounded == (k,)
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        q0 = ur5.home + rng.uniform(-2.5, 2.5, 6)
+        q1 = q0 + rng.uniform(-0.8, 0.8, 6)
+        Q = np.array([q0, q1])
+        bound = model.slab_bound(k, Q)
+        d = [model.closest_of(q0 + s * (q1 - q0), [k])[0] for s in np.linspace(0, 1, 81)]
+        assert bound <= min(d) + 1e-9
+        if np.isfinite(bound):
+            assert bound >= min(d) - 0.02
+
+
+def _dense_findings(model, plan, margin):
+    """Per line, the smallest distance to an object over every configuration of its motion
+    densely sampled (a PTP's chord at 65 points, a LIN's or CIRC's every sample), and the
+    smallest of the arm's own pairs: the plain check, sample by sample."""
+    from pendant.motion import PtpTrajectory, Trajectory
+
+    out = {}
+    for seg in plan.segments:
+        m = seg.motion
+        if isinstance(m, PtpTrajectory):
+            Q = [m.q_start + s * (m.q_target - m.q_start) for s in np.linspace(0, 1, 65)]
+        elif isinstance(m, Trajectory):
+            Q = list(m.q)
+        else:
+            continue
+        cs = [model.distances(q) for q in Q]
+        out[seg.line] = (min(c.cell_distance for c in cs), min(c.distance for c in cs))
+    return out
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_programs_in_random_cells_find_what_every_sample_checked_finds(seed, ur5, tmp_path):
+    """Generated programs (benchmarks/check_speed.py's kind: PTP, LIN, CIRC, WAIT) in random
+    cells: a line whose samples come within the margin has a 'clearance' or 'collision'
+    finding, a line with a 'collision' has a sample within the contact tolerance of its
+    first contact (or deeper), a line without either keeps every sample clear; the
+    program's smallest clearance is within its tolerance of the samples' smallest."""
+    import importlib.util
+
+    from pendant.execution import plan_program
+    from pendant.language import load_program
+
+    spec = importlib.util.spec_from_file_location(
+        "check_speed", Path(__file__).resolve().parent.parent / "benchmarks" / "check_speed.py"
+    )
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    rng = np.random.default_rng(100 + seed)
+    # a table under the arm, at a random height (some programs graze or cross it), boxes
+    objects = [box("table", (1.6, 1.6, 0.04), (0.2, 0.0, rng.uniform(-0.05, 0.012) - 0.02))]
+    for k in range(4):
+        a = rng.uniform(-np.pi, np.pi)
+        r = rng.uniform(0.45, 0.8)
+        objects.append(
+            box(f"box{k}", (0.2, 0.2, 0.2), (r * np.cos(a), r * np.sin(a), rng.uniform(0.1, 0.6)))
+        )
+    lines = ["margin = 10"]
+    for o in objects:
+        T = o.pose
+        lines += [
+            "[[object]]",
+            f'name = "{o.name}"',
+            'shape = "box"',
+            f"size = [{', '.join(f'{v * 1e3:.3f}' for v in o.shape.size)}]",
+            f"pose = [{T[0, 3] * 1e3:.3f}, {T[1, 3] * 1e3:.3f}, {T[2, 3] * 1e3:.3f}, 0, 0, 0]",
+        ]
+    (tmp_path / "cell.toml").write_text("\n".join(lines) + "\n")
+    text = bench.make_program(seed, 30).replace("ROBOT ur5\n", "ROBOT ur5\nCELL cell.toml\n", 1)
+    path = tmp_path / "p.pnd"
+    path.write_text(text)
+    plan = plan_program(load_program(path), ur5)
+    model = CollisionModel.for_cell(ur5, plan.cell)
+    margin = plan.cell.margin
+    dense = _dense_findings(model, plan, margin)
+    codes: dict[int, set[str]] = {}
+    for f in plan.findings:
+        codes.setdefault(f.line, set()).add(f.code)
+    for line, (cell_d, own_d) in dense.items():
+        found = codes.get(line, set())
+        if cell_d <= margin - GJK or own_d <= -GJK:
+            assert found & {"clearance", "collision"}, (line, cell_d, own_d, found)
+        if not found & {"clearance", "collision"}:
+            assert cell_d > margin - GJK and own_d > -GJK, (line, cell_d, own_d)
+    clear = [d for line, (d, _) in dense.items() if not codes.get(line, set()) & {"collision"}]
+    if plan.clearance is not None and plan.clearance.distance > 0 and clear:
+        assert plan.clearance.distance - CLEARANCE_TOLERANCE <= min(clear) + GJK

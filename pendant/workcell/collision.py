@@ -402,6 +402,13 @@ class CollisionModel:
         return self._weights
 
     @property
+    def slab_bounded(self) -> tuple[int, ...]:
+        """The pairs (indices into :attr:`pairs`) whose distance is a function of one joint's
+        angle, bounded below per cell of a turn (a link on a child of a fixed vertical axis
+        over a table; :meth:`slab_bound`)."""
+        return tuple(sorted(self._slabs))
+
+    @property
     def excluded(self) -> dict[tuple[str, str], str]:
         """Pairs of names not checked, and why ('adjacent', 'touching at home', 'allowed')."""
         return dict(self._excluded)
@@ -593,7 +600,7 @@ class CollisionModel:
                 # both the margin and the smallest distance so far (with room for GJK's
                 # tolerance), the pair is clear and can lower neither: nothing to follow
                 need = max(margin, floor) if objective else 0.0
-                if self._slab_bound(k, Q) >= need + _SLAB_ROOM:
+                if self.slab_bound(k, Q) >= need + _SLAB_ROOM:
                     continue
             row = cum[r]
             end, d_end = float(total[k]), float(d1[k])
@@ -648,13 +655,13 @@ class CollisionModel:
             return Sweep(False, float(contact), best, pair, best_at)
         return Sweep(True, None, best, pair, best_at)
 
-    def _slab_bound(self, k: int, Q: np.ndarray) -> float:
-        """[m] A lower bound on pair `k`'s distance along the polyline `Q`, from its slab
-        table: the least bound of the cells of the angles its joint passes (the range of
-        its samples: each interval is a straight line in joint space; a cell more on each
-        side for the rounding of the cell's index)."""
+    def slab_bound(self, k: int, Q) -> float:
+        """[m] A lower bound on the distance of pair `k` (one of :attr:`slab_bounded`) along
+        the polyline `Q` (m, n), from its slab table: the least bound of the cells of the
+        angles its joint passes (the range of its samples: each interval is a straight line
+        in joint space; a cell more on each side for the rounding of the cell's index)."""
         i, lb = self._slabs[k]
-        angles = Q[:, i]
+        angles = np.asarray(Q, float)[:, i]
         lo, hi = float(angles.min()), float(angles.max())
         n = len(lb) // 2
         width = 2 * np.pi / n
