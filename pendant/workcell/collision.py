@@ -771,7 +771,7 @@ def _robot_geometry(robot: Robot) -> tuple[pin.GeometryModel, list[str]]:
         for vis in link.findall("visual"):
             link.remove(vis)
     dirs = [str(p) for p in package_search_path(robot.urdf_path)]
-    plain = ET.tostring(root, encoding="unicode")
+    replaced = []  # (geometry element, its mesh, the placeholder put in its place)
     # binary STL meshes: their hulls made here from the vertices, a placeholder for
     # Pinocchio to place (it would load the mesh and build a BVH of it only to be replaced)
     hulls = {}
@@ -786,7 +786,7 @@ def _robot_geometry(robot: Robot) -> tuple[pin.GeometryModel, list[str]]:
                 name = f"{link.get('name')}_{i}"  # as Pinocchio names it
                 hulls[name] = (hull, mesh.get("filename"))
                 shape.remove(mesh)
-                ET.SubElement(shape, "sphere", radius="0.01")
+                replaced.append((shape, mesh, ET.SubElement(shape, "sphere", radius="0.01")))
     geom = None
     if hulls:
         geom = pin.buildGeomFromUrdfString(
@@ -800,6 +800,10 @@ def _robot_geometry(robot: Robot) -> tuple[pin.GeometryModel, list[str]]:
         else:
             geom = None  # not named as expected: every mesh loaded by Pinocchio
     if geom is None:
+        for shape, mesh, placeholder in replaced:  # the meshes back, for Pinocchio to load
+            shape.remove(placeholder)
+            shape.append(mesh)
+        plain = ET.tostring(root, encoding="unicode")
         geom = pin.buildGeomFromUrdfString(robot.model, plain, pin.COLLISION, None, dirs)
     for o in geom.geometryObjects:
         g = o.geometry
@@ -939,11 +943,14 @@ def _speed_weights(
                         if (other, j) not in radial:
                             radial[other, j] = _fixed_radial(model, axes, objects[other], j)
                         theirs = min(theirs, radial[other, j])
-                        if k not in slabs:
-                            table = _slab_table(model, geom, axes, mover, other, j, own, radial)
+                        face = _over_face(model, geom, axes, mover, other, j, own, radial)
+                        if face is not None:
+                            table = _slab_table(model, geom, axes, mover, other, j, own, face)
                             if table is not None:
                                 slabs[k] = table
-                        own = min(own, _slab_rate(model, geom, axes, mover, other, j, own, radial))
+                            # a turn about the axis does not change the distance (the
+                            # tilt's share for an axis parallel only to rounding)
+                            own = min(own, face[1] * own)
                 weights[k, idx_v[j]] += min(own, theirs)
     return weights, slabs
 
@@ -1050,7 +1057,12 @@ def _over_face(
     [rad], at most :data:`_ALIGNED`) and geometry `mover` stays, in every configuration,
     over the box's faces across that axis (within their rectangle, seen along the axis:
     its distance from j's axis, ``radial[mover, j]``, with the tilt's share of `own`, its
-    reach from j's origin); else None."""
+    reach from j's origin); else None.
+
+    Then the point of the box closest to any point of the mover lies straight along the axis
+    from it, the distance's gradient is along the axis, and a turn about it does not change
+    the distance: joint j's speed weight for the pair is 0 (the tilt times `own` for an
+    axis parallel only to rounding)."""
     box = geom.geometryObjects[other]
     if not isinstance(box.geometry, coal.Box) or box.geometry.getSweptSphereRadius() != 0:
         return None
@@ -1069,27 +1081,6 @@ def _over_face(
     return None
 
 
-def _slab_rate(
-    model: pin.Model,
-    geom: pin.GeometryModel,
-    axes: list[np.ndarray | None],
-    mover: int,
-    other: int,
-    j: int,
-    own: float,
-    radial: dict[tuple[int, int], float],
-) -> float:
-    """[m per rad] A bound on how fast joint `j`, turning about an axis fixed in the cell,
-    brings geometry `mover` closer to the fixed box `other` when the mover stays over the
-    box's face across the axis (:func:`_over_face`): then the point of the box closest to
-    any point of the mover lies straight along the axis from it, the distance's gradient is
-    along the axis, and a turn about it does not change the distance (0; the tilt of the
-    axis times `own`, the mover's reach from joint j's origin, for an axis parallel only to
-    rounding). Else `own`."""
-    face = _over_face(model, geom, axes, mover, other, j, own, radial)
-    return own if face is None else face[1] * own
-
-
 _SLAB_CELLS = 512
 """Cells of a turn of the joint in a :func:`_slab_table`."""
 
@@ -1102,21 +1093,19 @@ def _slab_table(
     other: int,
     j: int,
     own: float,
-    radial: dict[tuple[int, int], float],
+    face: tuple[int, float],
 ) -> tuple[int, np.ndarray] | None:
     """For a geometry `mover` on a revolute child c of joint `j`, over the face of the box
-    `other` across j's axis (:func:`_over_face`): the distance between them is that of the
-    mover's lowest vertex from the face (seen along the axis), which j does not change: a
-    function of c's angle alone. ``(c's index in q, lb)``: ``lb[g]`` [m] a lower bound on the
-    distance while c's angle is in the g-th of :data:`_SLAB_CELLS` cells of a turn (the
-    vertices' heights at the cells' ends, less the most a vertex moves within half a cell;
-    -inf where the mover may reach into the box's slab). Else None."""
+    `other` across j's axis (`face`, from :func:`_over_face`; `own` the mover's reach from
+    j's origin): the distance between them is that of the mover's lowest vertex from the
+    face (seen along the axis), which j does not change: a function of c's angle alone.
+    ``(c's index in q, lb)``: ``lb[g]`` [m] a lower bound on the distance while c's angle is
+    in the g-th of :data:`_SLAB_CELLS` cells of a turn (the vertices' heights at the cells'
+    ends, less the most a vertex moves within half a cell; -inf where the mover may reach
+    into the box's slab). Else None."""
     c = geom.geometryObjects[mover].parentJoint
     b = axes[c]
     if model.parents[c] != j or b is None or model.joints[c].nq != 1:
-        return None
-    face = _over_face(model, geom, axes, mover, other, j, own, radial)
-    if face is None:
         return None
     k, tilt = face
     points, pad = _hull_points(geom.geometryObjects[mover])  # in c's frame
