@@ -24,7 +24,9 @@ Bars (issue #4): start-up < 1 s; the 100-instruction check <= 200 ms beyond star
 Bar (issue #12): in the 10-object cell, the model built, at most twice the check without it.
 Measured on the 2-core development machine (--repeat 5, medians): 129 ms alone, 197 ms in
 the cell with the model built (1.53x; 2.12x before the sweep was made cheaper), 184 ms with it
-kept (1.43x); 1.55-1.62x built when the machine is busy.
+kept (1.43x); 1.55-1.62x built when the machine is busy. After issue #15 made the check
+without a cell faster (80 ms), 2.0x; with the sweep's tighter speed bounds (--repeat 7,
+medians of four runs alternated with main's): 76 ms alone, 132 ms built (1.74x), 1.53x kept.
 """
 
 from __future__ import annotations

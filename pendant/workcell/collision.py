@@ -29,6 +29,19 @@ triangle inequality along the chain: the lengths of the joint placements from jo
 link's joint (plus the stroke of any prismatic joint among them), plus the distance from the
 link's joint of the centre of each of its geometries' bounding spheres, plus their radius.
 So ``|p(t) - p(s)| <= |t - s| Σ_j |Δq_j| r_j`` for every point: a safe over-approximation.
+Tighter where it can be shown: the speed of a point about a revolute axis is its distance
+from the axis, so for a geometry on the joint itself (rigid in its frame) ``r_j`` is the
+largest distance of its hull's vertices from the axis, and for one on a revolute child of
+it the largest over every turn of the child (each vertex on a circle: a closed-form bound);
+for a fixed geometry (an object) and an axis fixed in the cell, the same of its vertices.
+A joint whose axis is fixed in the cell and parallel to an axis of a fixed box, turning a
+geometry that stays (in every configuration, by the bound above) over the box's face across
+the axis, does not change their distance (the closest point of the box is straight along
+the axis from every point of the geometry): its weight for the pair is 0 (a robot turning on
+its table). Such a pair's distance is then a function of the child joint's angle alone (the
+lowest vertex's height): a table of lower bounds per :data:`_SLAB_CELLS`-th of a turn lets
+the sweep leave it unfollowed over a motion whose angles keep it above the margin and the
+smallest distance so far (it can then neither touch nor lower the smallest clearance).
 For a link-link pair only the joints that move one link and not the other count (the others
 move both rigidly together). A pair at distance ``d`` at time s with bound rate ``B`` cannot
 come within ``margin`` before ``s + (d - margin) / B``: conservative advancement steps each
