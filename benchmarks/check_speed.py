@@ -26,7 +26,7 @@ Measured on the 2-core development machine (--repeat 5, medians): 129 ms alone, 
 the cell with the model built (1.53x; 2.12x before the sweep was made cheaper), 184 ms with it
 kept (1.43x); 1.55-1.62x built when the machine is busy. After issue #15 made the check
 without a cell faster (80 ms), 2.0x; with the sweep's tighter speed bounds (--repeat 7,
-medians of four runs alternated with main's): 76 ms alone, 132 ms built (1.74x), 1.53x kept.
+medians of seven runs alternated with main's): 74 ms alone, 131 ms built (1.75x), 1.53x kept.
 """
 
 from __future__ import annotations
