@@ -178,7 +178,9 @@ def curve_of(tmp: Path, sizes: list[int]) -> dict[int, float]:
         path = tmp / f"curve_{n}.pnd"
         path.write_text(make_program(4, n))
         check_program(path)  # warm: caches, first-call costs
-        repeat = 7 if n <= 100 else 3 if n <= 1000 else 1
+        # a short program takes a few ms: more runs, or one slow run (a collection, the
+        # machine's other work) moves its median
+        repeat = 21 if n <= 10 else 7 if n <= 100 else 3 if n <= 1000 else 1
         seconds, report, cpu = timed_check(path, repeat)
         assert report.ok, [f for f in report.findings if f.severity == "error"][:3]
         per[n] = seconds / n
