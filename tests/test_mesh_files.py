@@ -421,6 +421,71 @@ def test_what_the_reader_leaves_to_trimesh_is_still_drawn(parts, case):
         assert drawing.meshes
 
 
+ODD_COLLADA = {
+    "shininess -2": ("<float>50</float>", "<float>-2</float>"),
+    "emission below 0": ("0.1 0 0.05 1", "-0.1 0 0.05 1"),
+    "matrix not finite": ("1 0 0 0 0 0 -1 0.03", "nan 0 0 0 0 0 -1 0.03"),
+    "primitive without p": ("<p>1 0 3 0 5 0  0 1 2 1 4 1</p>", ""),
+    "normals of another mesh": ('source="#gb-nor"', 'source="#ga-nor"'),
+    "uv without a material": ("</triangles>", "</triangles>" + TEXTURED.replace("shiny", "x")),
+}
+ODD_URDF = {
+    "axis of two numbers": ('<axis xyz="0 0 1"/>', '<axis xyz="0 1"/>'),
+    "a link with two parents": (
+        '<link name="tip"/>',
+        '<link name="tip"/><joint name="j3" type="fixed"><parent link="tip"/>'
+        '<child link="arm"/></joint>',
+    ),
+    "two joints of one name": ('<joint name="j2"', '<joint name="j1"'),
+    "two root links": ('<link name="tip"/>', '<link name="tip"/><link name="loose"/>'),
+}
+
+
+@pytest.mark.parametrize("case", [*ODD_COLLADA, *ODD_URDF])
+def test_odd_files_are_left_to_trimesh_without_a_traceback(parts, case, monkeypatch):
+    """What pycollada, trimesh or yourdfpy make of these is theirs to say (they drop a
+    geometry, raise, or draw it their way): the reader does not guess, and the drawing is
+    built by them or refused with a RobotLoadError, never a traceback."""
+    monkeypatch.setenv(CACHE_ENV, "off")
+    urdf = urdf_file(parts, VISUALS)
+    if case in ODD_COLLADA:
+        old, new = ODD_COLLADA[case]
+        path = parts / "part.dae"
+        assert old in path.read_text()
+        path.write_text(path.read_text().replace(old, new, 1))
+    else:
+        old, new = ODD_URDF[case]
+        assert old in urdf.read_text()
+        urdf.write_text(urdf.read_text().replace(old, new, 1))
+    assert robot_drawing._build_own(urdf, "test", "visual") is None
+    try:
+        load_drawing(urdf, "test", "visual")
+    except RobotLoadError as exc:
+        assert "parts.urdf" in str(exc)
+
+
+SAME_AS_TRIMESH = {
+    "a visual named empty": ('<visual name="named">', '<visual name="">'),
+    "a binding outside technique_common": (
+        "</technique_common></bind_material>",
+        '</technique_common><technique profile="other">'
+        '<instance_material symbol="shiny" target="#glass-m"/></technique></bind_material>',
+    ),
+}
+
+
+@pytest.mark.parametrize("case", list(SAME_AS_TRIMESH))
+def test_what_trimesh_reads_its_way_is_read_its_way(parts, case):
+    urdf = urdf_file(parts, VISUALS)
+    old, new = SAME_AS_TRIMESH[case]
+    target = urdf if old in urdf.read_text() else parts / "part.dae"
+    assert old in target.read_text()
+    target.write_text(target.read_text().replace(old, new, 1))
+    own, ref = builds(urdf, "visual")
+    assert own is not None
+    assert_draws_the_same(own, ref)
+
+
 @pytest.mark.parametrize("damage", ["truncated", "not xml", "bad numbers", "nested deep"])
 def test_a_broken_collada_file_gets_trimeshs_clear_error(parts, damage, monkeypatch):
     monkeypatch.setenv(CACHE_ENV, "off")

@@ -7,10 +7,10 @@ and the standard library's XML parser. It reads what robot descriptions use:
 
 * binary STL;
 * COLLADA 1.4/1.5 geometry made of ``<triangles>`` and ``<polylist>`` (fanned into
-  triangles), placed by ``<matrix>`` nodes, with ``profile_COMMON`` colours (diffuse,
-  emission, shininess, the alpha of ``transparent``).
+  triangles) of positions and normals, placed by ``<matrix>`` nodes, with
+  ``profile_COMMON`` colours (diffuse, emission, shininess, the alpha of ``transparent``).
 
-Anything else (ASCII STL, OBJ, textures, per-vertex colours, ``<translate>``-style node
+Anything else (ASCII STL, OBJ, texture coordinates, per-vertex colours, ``<translate>``-style node
 transforms, instanced nodes, units other than metres, a file this reader cannot parse) is
 reported as not read here (None), and the drawing is built by trimesh as before.
 
@@ -149,8 +149,9 @@ _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("vertices", "<f4", (3, 3)), ("
 
 
 def read_stl(path: str) -> list[MeshPart] | None:
-    """The mesh of a binary STL file; None for an ASCII STL or a file whose length does not
-    match its triangle count (left to trimesh, which says what is wrong)."""
+    """The mesh of a binary STL file; None for an ASCII STL, a file without triangles or one
+    whose length does not match its triangle count (left to trimesh, which says what is
+    wrong)."""
     with open(path, "rb") as f:
         data = f.read()
     if len(data) < 84:
@@ -181,9 +182,16 @@ def read_collada(path: str) -> list[MeshPart] | None:
     try:
         root = ET.parse(path).getroot()
         return _Collada(root).parts()
-    except (_Unsupported, ET.ParseError, ValueError, KeyError, IndexError, TypeError):
-        return None
-    except RecursionError:  # nodes nested thousands deep
+    except (
+        _Unsupported,
+        ET.ParseError,
+        ValueError,
+        KeyError,
+        IndexError,
+        TypeError,
+        ArithmeticError,
+        RecursionError,  # nodes nested thousands deep
+    ):
         return None
 
 
@@ -236,6 +244,8 @@ class _Collada:
             tag = child.tag[len(self.ns) :]
             if tag == "matrix":
                 matrix = np.fromstring(child.text or "", dtype=np.float32, sep=" ").reshape(4, 4)
+                if not np.isfinite(matrix).all():
+                    raise _Unsupported
             elif tag in ("translate", "rotate", "scale", "lookat", "skew"):
                 raise _Unsupported
             elif tag in ("instance_node", "instance_controller"):
@@ -250,8 +260,10 @@ class _Collada:
 
     def _geometry(self, instance: ET.Element, matrix: np.ndarray, out: list[MeshPart]) -> None:
         bound: dict[str, Material] = {}
-        for im in self.ns_iter(instance, "instance_material"):
-            bound[im.get("symbol")] = self._material(im.get("target"))
+        bind = self._find(instance, "bind_material")
+        common = self._find(bind, "technique_common") if bind is not None else None
+        for im in self._findall(common, "instance_material") if common is not None else []:
+            bound[im.get("symbol")] = self._material(im.get("target"))  # pycollada's only
         geometry = self._ref(instance.get("url"))
         mesh = self._find(geometry, "mesh")
         if mesh is None:
@@ -266,19 +278,18 @@ class _Collada:
         if vertices_el is not None:
             for inp in self._findall(vertices_el, "input"):
                 if inp.get("semantic") == "POSITION":
-                    positions = self._floats(self._ref(inp.get("source")))
+                    positions = self._floats(_local(sources, inp.get("source")))
         for primitive in mesh:
             tag = primitive.tag[len(self.ns) :]
             if tag in ("lines", "linestrips", "source", "vertices", "extra"):
                 continue
             if tag not in ("triangles", "polylist"):
                 raise _Unsupported  # polygons, tristrips, trifans
-            self._primitive(primitive, tag, vertices_el, positions, bound, matrix, out)
+            self._primitive(primitive, tag, sources, vertices_el, positions, bound, matrix, out)
 
-    def ns_iter(self, e: ET.Element, tag: str):
-        return e.iter(self.ns + tag)
-
-    def _primitive(self, primitive, tag, vertices_el, positions, bound, matrix, out) -> None:
+    def _primitive(
+        self, primitive, tag, sources, vertices_el, positions, bound, matrix, out
+    ) -> None:
         inputs = self._findall(primitive, "input")
         if not inputs:
             raise _Unsupported
@@ -298,18 +309,17 @@ class _Collada:
                 vertex_offset = offset
             elif semantic == "NORMAL":
                 normal_offset = offset
-                normals_src = self._floats(self._ref(inp.get("source")))
+                normals_src = self._floats(_local(sources, inp.get("source")))
             elif semantic == "COLOR":
                 raise _Unsupported
-            elif semantic in ("TEXCOORD", "TEXTANGENT", "TEXBINORMAL"):
-                if material is not None and semantic == "TEXCOORD":
-                    raise _Unsupported  # textured: uv changes merging and the glTF
-            else:
+            else:  # TEXCOORD (uv changes merging and the glTF), TEXTANGENT, ...
                 raise _Unsupported
         if vertex_offset is None or positions is None:
             return  # pycollada: no vertex, trimesh skips it
-        p = self._find(primitive, "p")
-        index = np.fromstring(p.text or "" if p is not None else "", dtype=np.int64, sep=" ")
+        p = self._findall(primitive, "p")
+        if len(p) != 1:
+            raise _Unsupported  # none (pycollada drops the geometry) or one per polygon
+        index = np.fromstring(p[0].text or "", dtype=np.int64, sep=" ")
         if tag == "polylist":
             vcount = self._find(primitive, "vcount")
             text = vcount.text or "" if vcount is not None else ""
@@ -360,8 +370,6 @@ class _Collada:
         profile = self._find(effect, "profile_COMMON")
         if profile is None:
             raise _Unsupported
-        if profile.find(f".//{self.ns}extra//{self.ns}texture") is not None:
-            raise _Unsupported  # a bump map
         technique = self._find(profile, "technique")
         shader = None
         for name in _SHADERS:
@@ -371,7 +379,7 @@ class _Collada:
         if shader is None:
             raise _Unsupported
         if effect.find(f".//{self.ns}extra//{self.ns}texture") is not None:
-            raise _Unsupported
+            raise _Unsupported  # a bump map
         diffuse = self._param(shader, "diffuse")
         emission = self._param(shader, "emission")
         shininess = self._param(shader, "shininess")
@@ -379,11 +387,17 @@ class _Collada:
         base = (1.0, 1.0, 1.0, 1.0) if diffuse is None else tuple(diffuse)
         if transparent is not None:
             base = (*base[:3], float(transparent[3]))
-        if len(base) != 4:
-            raise _Unsupported
-        rgba = tuple(int(v) for v in np.round(np.clip(base, 0.0, 1.0) * 255.0))
-        roughness = 1.0 if shininess is None else math.sqrt(2.0 / (2.0 + float(shininess)))
         emissive = (0.0, 0.0, 0.0) if emission is None else tuple(float(v) for v in emission[:3])
+        if (
+            len(base) != 4
+            or len(emissive) != 3
+            or not all(0.0 <= v <= 1.0 for v in base + emissive)
+        ):
+            raise _Unsupported  # what trimesh makes of colours out of range is its own
+        if shininess is not None and not 0.0 <= float(shininess) < math.inf:
+            raise _Unsupported
+        rgba = tuple(int(v) for v in np.round(np.asarray(base) * 255.0))
+        roughness = 1.0 if shininess is None else math.sqrt(2.0 / (2.0 + float(shininess)))
         out = Material(rgba, roughness, emissive)
         self.materials[url] = out
         return out
@@ -402,6 +416,13 @@ class _Collada:
         if tag == "float":
             return float(value.text)
         raise _Unsupported  # texture, param
+
+
+def _local(sources: dict[str, ET.Element], url: str | None) -> ET.Element:
+    """The `<source>` of this mesh that `url` (``#id``) names (pycollada looks no further)."""
+    if not url or not url.startswith("#") or url[1:] not in sources:
+        raise _Unsupported
+    return sources[url[1:]]
 
 
 def _fan(index: np.ndarray, counts: np.ndarray) -> np.ndarray:

@@ -266,7 +266,8 @@ def _build(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, lis
 def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing, list] | None:
     """The drawing as :func:`_build_trimesh` builds it, read with the standard library's XML
     parser and :mod:`pendant.web.mesh_files`; None when the URDF or a mesh uses what only
-    yourdfpy and trimesh read here (primitive shapes, scaled meshes, other formats, ...).
+    yourdfpy and trimesh read here (cylinders, spheres, scaled meshes, other formats, links
+    that are not one tree, ...).
 
     The URDF is read as yourdfpy reads it: the root link is the first link that no joint
     has as its child; a link's visual meshes take the URDF material's colour (its own
@@ -318,13 +319,15 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                     ),
                 )
             )
+            if child.get("link") in parents or len(joints[-1].axis) != 3:
+                return None  # a link with two parents, an axis of other than 3 numbers
             parents[child.get("link")] = parent.get("link")
         roots = [name for name in links if name not in parents]
-        if not roots or any(c not in links or p not in links for c, p in parents.items()):
+        if len(roots) != 1 or any(c not in links or p not in links for c, p in parents.items()):
+            return None  # not one tree of links: yourdfpy and trimesh decide what it means
+        if len({j.name for j in joints}) != len(joints):
             return None
         base = roots[0]
-        for name in roots[1:]:
-            parents[name] = base  # yourdfpy: "not connected via joints", added to the base
         nodes = set(links)
 
         def path(node: str) -> str:
@@ -374,7 +377,9 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                         color = colors.get(material.get("name"))
                 origin = _urdf_origin(element.find("origin"))
                 for part in parts:
-                    start = element.get("name") or base_name or f"geometry_{len(names)}"
+                    start = element.get("name")  # "" too: trimesh then names it geometry_N
+                    if start is None:
+                        start = base_name or f"geometry_{len(names)}"
                     name = unique_name(start, names)
                     if unique_name(name, nodes) != name:
                         return None  # a mesh named as a link: trimesh names its node apart
@@ -398,7 +403,9 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                             f"{lp}/{name}" if lp else name, link.get("name"), glb, placed, faces
                         )
                     )
-    except (ET.ParseError, ValueError, KeyError, TypeError, AttributeError, OverflowError):
+    except (ET.ParseError, ValueError, KeyError, TypeError, AttributeError, ArithmeticError):
+        return None
+    except OSError:  # a mesh file that cannot be read: trimesh says why
         return None
     drawing = RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision)
     return drawing, _mesh_files(asked, urdf_path, spec)
@@ -485,7 +492,9 @@ def _build_trimesh(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDraw
             return "/".join(names[::-1])
 
         frames = [path(j.child) for j in joints]
-        for node, mesh in scene.geometry.items():
+        node_data = scene.graph.transforms.node_data
+        for node in scene.graph.nodes_geometry:  # its node, named apart from a link's
+            mesh = scene.geometry[node_data[node]["geometry"]]
             if not isinstance(mesh, trimesh.Trimesh):
                 continue
             parent = parents[node]
