@@ -200,6 +200,19 @@ def test_a_slab_table_bounds_its_pair_from_below(ur5):
         assert bound <= min(d) + 1e-9
         if np.isfinite(bound):
             assert bound >= min(d) - 0.02
+    # motions of joint 2 across 0 and across a whole turn's multiples: the table's cells
+    # wrapped around its ends
+    j2 = 1
+    for start in (-0.004, 0.0, 0.003, 2 * np.pi - 0.002, -2 * np.pi + 0.001, 4 * np.pi):
+        for span in (0.001, 0.02, 0.3):
+            q0 = ur5.home.copy()
+            q0[j2] = start
+            q1 = q0.copy()
+            q1[j2] = start + span
+            Q = np.array([q0, q1])
+            bound = model.slab_bound(k, Q)
+            d = [model.closest_of(q0 + s * (q1 - q0), [k])[0] for s in np.linspace(0, 1, 41)]
+            assert bound <= min(d) + 1e-9, (start, span)
 
 
 def _dense_findings(model, plan, margin):
