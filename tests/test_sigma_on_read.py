@@ -232,3 +232,24 @@ def _demo_tool():
     from pendant.transforms import transform_from_xyz_abc
 
     return transform_from_xyz_abc(0.0, 0.0, 0.1, 0.0, 0.0, 0.0)
+
+
+def test_a_cut_trajectory_computes_only_the_part_it_keeps(monkeypatch):
+    """An UNTIL CONTACT stop cut between two samples (the planner's fallback): sigma_min of
+    the samples kept and of the stop, as computed at once, without the rest of the motion's."""
+    from pendant.execution import planner
+
+    robot = Robot.load("ur5")
+    q0 = robot.home + np.array([0.1, 0.2, -0.3, 0.1, 0.2, 0.0])
+    T1 = robot.fk(q0 + np.array([0.3, -0.2, 0.2, 0.1, -0.1, 0.2]))
+    traj = plan_lin(robot, q0, T1, speed=0.3, acceleration=2.0)
+    assert isinstance(traj.sigma_stored, SigmaOnRead)
+    seen = []
+    real = SigmaOnRead.values
+    monkeypatch.setattr(SigmaOnRead, "values", lambda self, q: seen.append(len(q)) or real(self, q))
+    s = 40.4
+    q_stop = traj.q[40] + 0.4 * (traj.q[41] - traj.q[40])
+    cut = planner._cut(robot, traj, s, q_stop)
+    assert seen == [41] and len(cut) == 42 < len(traj)
+    expected = sigma_min_of(robot.sample(np.vstack([traj.q[:41], q_stop]))[1])
+    np.testing.assert_allclose(cut.sigma_min, expected, rtol=1e-12, atol=1e-15)

@@ -43,6 +43,7 @@ from ..motion import (
     ptp_trajectory,
 )
 from ..motion.checks import sample_kinematics
+from ..motion.trajectory import SigmaOnRead
 from ..units import MM, format_joint_value, pose_from_mm_deg
 from ..workcell import CellSpec
 from ..workcell.collision import CollisionModel
@@ -1135,7 +1136,10 @@ def _cut(robot: Robot, traj: Trajectory, s: float, q_stop) -> Trajectory:
     abrupt: the fallback when the LIN re-planned to the stop does not end at the contact)."""
     k = int(s) + 1
     t, q, qd, qdd = traj.t[:k], traj.q[:k], traj.qd[:k].copy(), traj.qdd[:k].copy()
-    tcp, sigma, line = traj.tcp[:k], traj.sigma_min[:k], traj.line[:k]
+    tcp, line = traj.tcp[:k], traj.line[:k]
+    sigma = traj.sigma_stored[:k]  # of the part kept only, when computed on read
+    if isinstance(sigma, SigmaOnRead):
+        sigma = sigma.values(q)
     if s > k - 1:
         t_stop = float(np.interp(s, np.arange(len(traj.t)), traj.t))
         tcp_stop, sigma_stop = sample_kinematics(robot, np.asarray(q_stop)[None])
