@@ -441,6 +441,7 @@ ODD_URDF = {
 }
 
 
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")  # trimesh's NaN
 @pytest.mark.parametrize("case", [*ODD_COLLADA, *ODD_URDF])
 def test_odd_files_are_left_to_trimesh_without_a_traceback(parts, case, monkeypatch):
     """What pycollada, trimesh or yourdfpy make of these is theirs to say (they drop a
