@@ -22,6 +22,7 @@ __all__ = [
     "rotation_from_abc",
     "abc_from_rotation",
     "transform",
+    "transform_from_urdf_origin",
     "transform_from_xyz_abc",
     "quaternion_from_rotation",
     "rotation_from_quaternion",
@@ -84,6 +85,13 @@ def transform(R: np.ndarray | None = None, p=None) -> np.ndarray:
 def transform_from_xyz_abc(x, y, z, a=0.0, b=0.0, c=0.0) -> np.ndarray:
     """4x4 transform from a position [m] and A, B, C angles [rad]."""
     return transform(rotation_from_abc(a, b, c), (x, y, z))
+
+
+def transform_from_urdf_origin(xyz, rpy) -> np.ndarray:
+    """4x4 transform of a URDF ``<origin xyz rpy>`` [m, rad]: R = Rz(yaw) Ry(pitch) Rx(roll),
+    KUKA's A B C read backwards."""
+    roll, pitch, yaw = rpy
+    return transform(rotation_from_abc(yaw, pitch, roll), xyz)
 
 
 def quaternion_from_rotation(R: np.ndarray) -> np.ndarray:

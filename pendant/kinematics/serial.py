@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..transforms import rotation_from_abc, transform
+from ..transforms import transform_from_urdf_origin
 from .tool import Tool
 from .urdf import UrdfInfo
 
@@ -41,12 +41,6 @@ _RENT = 8000
 """Single-pose verifications by the product of exponentials (8.5 us more each than
 Pinocchio's) before the Pinocchio chain is built for them: 70 ms, about what importing
 Pinocchio and building the model cost (ski rental)."""
-
-
-def _placement(xyz, rpy) -> np.ndarray:
-    """(4, 4) a URDF origin: R = Rz(yaw) Ry(pitch) Rx(roll), KUKA's A B C read backwards."""
-    roll, pitch, yaw = rpy
-    return transform(rotation_from_abc(yaw, pitch, roll), xyz)
 
 
 def _rotations(axis: np.ndarray, q: np.ndarray) -> np.ndarray:
@@ -154,7 +148,7 @@ def serial_model(info: UrdfInfo) -> SerialModel | None:
         # Pinocchio's order: depth first, a joint's frame and its child link's, then below
         nonlocal deepest
         for j in children.get(link, []):
-            placed = offset @ _placement(j.xyz, j.rpy)
+            placed = offset @ transform_from_urdf_origin(j.xyz, j.rpy)
             if j.type == "revolute":
                 placements[j.name] = placed
                 path_j, own = [*path, j], eye

@@ -148,12 +148,10 @@ def merge_vertices(
 _STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("vertices", "<f4", (3, 3)), ("attr", "<u2")])
 
 
-def read_stl(path: str) -> list[MeshPart] | None:
-    """The mesh of a binary STL file; None for an ASCII STL, a file without triangles or one
-    whose length does not match its triangle count (left to trimesh, which says what is
-    wrong)."""
-    with open(path, "rb") as f:
-        data = f.read()
+def read_stl(data: bytes) -> list[MeshPart] | None:
+    """The mesh of a binary STL file's content; None for an ASCII STL, a file without
+    triangles or one whose length does not match its triangle count (left to trimesh, which
+    says what is wrong)."""
     if len(data) < 84:
         return None
     (count,) = struct.unpack_from("<I", data, 80)
@@ -176,11 +174,11 @@ class _Unsupported(Exception):
 _SHADERS = ("phong", "lambert", "blinn", "constant")  # the order pycollada looks for them
 
 
-def read_collada(path: str) -> list[MeshPart] | None:
+def read_collada(data: bytes) -> list[MeshPart] | None:
     """The triangle meshes of a COLLADA file in the order trimesh loads them, each with its
     placement and material; None when the file uses what this reader leaves to trimesh."""
     try:
-        root = ET.parse(path).getroot()
+        root = ET.fromstring(data)
         return _Collada(root).parts()
     except (
         _Unsupported,
@@ -571,12 +569,12 @@ def box_mesh(size) -> list[MeshPart]:
     return [MeshPart(_BOX_CORNERS * (extents / 2.0), _BOX_FACES.copy(), np.eye(4), None)]
 
 
-def read_mesh_file(path: str) -> list[MeshPart] | None:
-    """The meshes of the STL or COLLADA file at `path` (by its suffix), or None when it is
-    another format or uses what only trimesh reads here."""
+def read_mesh_file(path: str, data: bytes) -> list[MeshPart] | None:
+    """The meshes in `data`, the content of the STL or COLLADA file `path` (by its suffix),
+    or None when it is another format or uses what only trimesh reads here."""
     suffix = os.path.splitext(path)[1].lower()
     if suffix == ".stl":
-        return read_stl(path)
+        return read_stl(data)
     if suffix == ".dae":
-        return read_collada(path)
+        return read_collada(data)
     return None

@@ -32,7 +32,7 @@ import numpy as np
 from .. import __version__
 from ..errors import RobotLoadError
 from ..kinematics.catalog import MESH_RULE, mesh_file_problem, resolve_package_uri
-from ..transforms import rotation_from_abc, transform
+from ..transforms import transform_from_urdf_origin
 from .cache import SUFFIX, cache_dir, touch, write_atomically
 
 __all__ = [
@@ -342,6 +342,8 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
 
         frames = [path(j.child) for j in joints]
         asked, meshes, names = [], [], set()
+        read: dict[str, list | None] = {}  # mesh file: its parts
+        digests: dict[str, str] = {}  # mesh file: its content's hash
         for link in root.findall("link"):
             for element in link.findall("collision" if collision else "visual"):
                 shape = element.find("geometry")
@@ -363,7 +365,12 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
                     suffix = os.path.splitext(file)[1].lower()
                     if collision and suffix != ".stl":
                         return None  # trimesh skips a file's materials for collision geometry
-                    parts = read_mesh_file(file)
+                    if file not in read:  # each file read, hashed and parsed once
+                        with open(file, "rb") as f:
+                            data = f.read()
+                        digests[file] = hashlib.sha256(data).hexdigest()
+                        read[file] = read_mesh_file(file, data)
+                    parts = read[file]
                     if parts is None:
                         return None
                     base_name = os.path.basename(file)
@@ -408,7 +415,7 @@ def _build_own(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDrawing,
     except OSError:  # a mesh file that cannot be read: trimesh says why
         return None
     drawing = RobotDrawing(tuple(joints), tuple(frames), tuple(meshes), collision)
-    return drawing, _mesh_files(asked, urdf_path, spec)
+    return drawing, _mesh_files(asked, urdf_path, spec, digests)
 
 
 def _urdf_origin(element) -> np.ndarray:
@@ -417,10 +424,10 @@ def _urdf_origin(element) -> np.ndarray:
     if element is None:
         return np.eye(4)
     xyz = [float(v) for v in element.get("xyz", "0 0 0").split()]
-    roll, pitch, yaw = (float(v) for v in element.get("rpy", "0 0 0").split())
-    if len(xyz) != 3:
+    rpy = [float(v) for v in element.get("rpy", "0 0 0").split()]
+    if len(xyz) != 3 or len(rpy) != 3:
         raise ValueError("origin")
-    return transform(rotation_from_abc(yaw, pitch, roll), xyz)
+    return transform_from_urdf_origin(xyz, rpy)
 
 
 def _urdf_color(material) -> tuple[float, ...] | None:
@@ -516,13 +523,17 @@ def _build_trimesh(urdf_path: Path, spec: str, geometry: str) -> tuple[RobotDraw
     return drawing, _mesh_files(asked, urdf_path, spec)
 
 
-def _mesh_files(asked: list[str], urdf_path: Path, spec: str) -> list:
+def _mesh_files(asked: list[str], urdf_path: Path, spec: str, digests=None) -> list:
     """[uri, path, content hash or None when missing] of every mesh URI in `asked`, once
-    each, in the order first asked for (what a cache file records)."""
+    each, in the order first asked for (what a cache file records); `digests`: the hashes of
+    files already read, by path."""
     files = []
     for uri in dict.fromkeys(asked):
         p = _checked(uri, urdf_path, spec)
-        files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
+        if digests and p in digests:
+            files.append([uri, p, digests[p]])
+        else:
+            files.append([uri, p, _file_hash(p) if os.path.isfile(p) else None])
     return files
 
 
