@@ -441,6 +441,10 @@ ODD_URDF = {
 }
 
 
+REFUSED = {"shininess -2", "emission below 0", "axis of two numbers", "a link with two parents"}
+"""The odd files trimesh or yourdfpy refuse (the others they draw their way)."""
+
+
 @pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")  # trimesh's NaN
 @pytest.mark.parametrize("case", [*ODD_COLLADA, *ODD_URDF])
 def test_odd_files_are_left_to_trimesh_without_a_traceback(parts, case, monkeypatch):
@@ -459,10 +463,11 @@ def test_odd_files_are_left_to_trimesh_without_a_traceback(parts, case, monkeypa
         assert old in urdf.read_text()
         urdf.write_text(urdf.read_text().replace(old, new, 1))
     assert robot_drawing._build_own(urdf, "test", "visual") is None
-    try:
-        load_drawing(urdf, "test", "visual")
-    except RobotLoadError as exc:
-        assert "parts.urdf" in str(exc)
+    if case in REFUSED:
+        with pytest.raises(RobotLoadError, match="parts.urdf"):
+            load_drawing(urdf, "test", "visual")
+    else:
+        assert load_drawing(urdf, "test", "visual").meshes
 
 
 SAME_AS_TRIMESH = {
@@ -503,10 +508,12 @@ def test_a_broken_collada_file_gets_trimeshs_clear_error(parts, damage, monkeypa
     (parts / "part.dae").write_text(text)
     urdf = urdf_file(parts, '<visual><geometry><mesh filename="part.dae"/></geometry></visual>')
     assert robot_drawing._build_own(urdf, "test", "visual") is None
-    try:  # trimesh's loader says what is wrong, or skips what it cannot read
-        load_drawing(urdf, "test", "visual")
-    except RobotLoadError as exc:
-        assert "part.dae" in str(exc)
+    if damage == "bad numbers":  # pycollada skips the polylist it cannot read
+        names = [m.name for m in load_drawing(urdf, "test", "visual").meshes]
+        assert "part.dae" in names and len(names) == 3  # the other geometry's two and the STL
+    else:  # trimesh's loader says what is wrong
+        with pytest.raises(RobotLoadError, match="mesh part.dae cannot be read"):
+            load_drawing(urdf, "test", "visual")
 
 
 def test_a_missing_mesh_file_is_left_out_as_before(parts):

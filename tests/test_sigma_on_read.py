@@ -63,13 +63,13 @@ def _exact_plan(make, opt, monkeypatch):
     took before), and those values in sample order."""
     seen = []
 
-    def exact(J, options):
+    def exact(J, threshold):
         s = sigma_min_of(J)
         seen.append(s)
         return s, np.ones(len(s), dtype=bool)
 
     with monkeypatch.context() as m:
-        m.setattr(cartesian, "_sigma_min", exact)
+        m.setattr(cartesian, "sigma_min_screened_with_mask", exact)
         traj = make(opt).trajectory()
     return traj, (np.concatenate(seen) if seen else np.zeros(0))
 
@@ -135,7 +135,7 @@ def two_lins(ur5):
 
 
 def _unread(traj: Trajectory) -> bool:
-    return isinstance(traj.__dict__["_sigma_min"], SigmaOnRead)
+    return isinstance(traj.sigma_stored, SigmaOnRead)
 
 
 def _exact(robot, q):

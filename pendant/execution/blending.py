@@ -316,8 +316,7 @@ def _ramps(robot, motions: list, fly: Fly, ok: list[bool]) -> list[tuple[float, 
 def _slice(traj: Trajectory, k0: int, k1: int) -> Trajectory:
     """Samples k0..k1 of `traj`, times from 0, findings shifted (none before 0)."""
     t0 = float(traj.t[k0])
-    return replace(
-        traj,
+    return traj.replaced(
         t=traj.t[k0 : k1 + 1] - t0,
         q=traj.q[k0 : k1 + 1],
         qd=traj.qd[k0 : k1 + 1],
@@ -366,8 +365,6 @@ def _cut(
     if own is None:
         return body.with_findings(notes)
     tail = own.samples.with_line(st.line)
-    tail = replace(tail, findings=tuple(f.at(line=st.line, col=st.col) for f in own.findings))
+    tail = tail.replaced(findings=tuple(f.at(line=st.line, col=st.col) for f in own.findings))
     joined = Trajectory.concatenate([body, tail])
-    return replace(
-        joined, sigma_min=joined.sigma_stored, segment_starts=(0,), kinds=traj.kinds
-    ).with_findings(notes)
+    return joined.replaced(segment_starts=(0,), kinds=traj.kinds).with_findings(notes)

@@ -558,7 +558,7 @@ def _checked_in_cell(
     )
     found = [f.at(line=st.line, col=st.col) for f in found]
     if found:
-        seg = replace(seg, findings=seg.findings + tuple(found))
+        seg = seg.with_findings(found)
     if closest is not None and closest.distance < known - _SAME_CLEARANCE:
         clearance = replace(closest, line=st.line, col=st.col)  # the first of equals
     return seg, clearance
@@ -843,9 +843,9 @@ def _plan_wait(
 
 def _plan_ptp(robot: Robot, program: Program, st: Motion, q, opt, budget):
     line, col = st.line, st.col
-    kind, value = _resolved(robot, program, target_position(program, st.targets[0]), q, budget)
+    pos = target_position(program, st.targets[0])
+    kind, value = _resolved(robot, program, pos, q, budget)
     if kind == "X":
-        pos = target_position(program, st.targets[0])
         config = stated_configuration(robot, pos)
         solved = _ik(robot, value, q, st, budget, "the PTP target", config)
         if solved is None:
@@ -1298,12 +1298,7 @@ def _at(traj: Trajectory | PtpTrajectory | MotionSummary, line: int, col: int):
         return replace(traj, findings=findings)
     if isinstance(traj, PtpTrajectory):
         return replace(traj, line=line, findings=findings)
-    return replace(
-        traj,
-        sigma_min=traj.sigma_stored,  # computed when read, not here
-        line=np.full(len(traj.t), line, dtype=int),
-        findings=findings,
-    )
+    return traj.replaced(line=np.full(len(traj.t), line, dtype=int), findings=findings)
 
 
 def _sorted(findings):

@@ -238,9 +238,9 @@ def _from_spec(rs: RobotSpec, *, tcp_frame, tool) -> RobotDefinition:
         np.array(model.upperPositionLimit, dtype=float),
         np.array(model.velocityLimit, dtype=float),
     )
-    if rs.controller is not None:
-        _check_controller(rs, _frame_names(model), _parent_joint(model), model.njoints - 1)
     frame_names = tuple(f.name for f in model.frames)
+    if rs.controller is not None:
+        _check_controller(rs, list(frame_names), _parent_joint(model), model.njoints - 1)
     definition = RobotDefinition(
         name=rs.name,
         description=rs.description,
@@ -342,10 +342,6 @@ def _without_pinocchio(rs: RobotSpec, info: UrdfInfo, *, tcp_frame, tool) -> Rob
         industrial_6r=bool(np.linalg.norm(np.cross(serial.axes0[1], serial.axes0[2])) <= 1e-6),
     )
     return definition
-
-
-def _frame_names(model) -> list[str]:
-    return [f.name for f in model.frames]
 
 
 def _parent_joint(model) -> Callable[[str], int]:

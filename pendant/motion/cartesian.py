@@ -477,14 +477,6 @@ def _poses_and_jacobians(robot, res, q):
     return robot.sample(q)
 
 
-def _sigma_min(J, opt):
-    """(sigma, exact): sigma_min of each Jacobian where the checks take it from, a value over
-    the threshold elsewhere (:func:`~.checks.sigma_min_screened`: the findings of every
-    value), and which are exact. The samples' other values are computed when read
-    (:class:`~.trajectory.SigmaOnRead`)."""
-    return sigma_min_screened_with_mask(J, opt.singularity_threshold)
-
-
 def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> Trajectory:
     """The trajectory of the motion's `N` samples `h` apart (sigma_min computed only where
     the findings take it from, see :func:`sigma_min_screened`; the samples' own when read);
@@ -500,7 +492,8 @@ def _solve_whole(m: CartesianMotion, h: float, N: int, *, keep: bool = True) -> 
         t, twist = t[:k], twist[:k]
         q = q[:k]
     tcp, J = _poses_and_jacobians(robot, res, q)
-    sigma, exact = _sigma_min(J, opt)
+    # exact where the checks need it; the samples' own values when read (SigmaOnRead)
+    sigma, exact = sigma_min_screened_with_mask(J, opt.singularity_threshold)
     # joint rates: the chapter's inverse velocity (3.12), q_dot = J^+ v, at every sample
     qd, regular = _rates(robot, J, sigma, twist[:, list(robot.task_rows)])
     if not regular.all():  # exactly singular samples: finite differences instead
@@ -551,7 +544,7 @@ def _solve_in_chunks(m: CartesianMotion, h: float, N: int, chunk: int, *, keep: 
             findings.append(_ik_failure_finding(robot, res, float(t[k]), kind))
         q, tcp, J, twist = q[skip:k], tcp[skip:k], J[skip:k], twist[skip:k]
         if len(q):
-            sigma, exact = _sigma_min(J, m.options)
+            sigma, exact = sigma_min_screened_with_mask(J, m.options.singularity_threshold)
             qd, regular = _rates(robot, J, sigma, twist[:, rows])
         else:
             sigma, regular = np.zeros(0), np.zeros(0, dtype=bool)

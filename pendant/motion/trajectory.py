@@ -223,6 +223,12 @@ class Trajectory(WithFindings):
         given (which reads every field it is not given)."""
         return self.__dict__["_sigma_min"]
 
+    def replaced(self, **changes) -> Trajectory:
+        """``dataclasses.replace`` with `changes`, sigma_min kept as stored unless changed:
+        ``replace`` reads every field it is not given, which would compute it."""
+        changes.setdefault("sigma_min", self.sigma_stored)
+        return replace(self, **changes)
+
     @property
     def duration(self) -> float:
         """Time of the last sample [s]."""
@@ -257,8 +263,7 @@ class Trajectory(WithFindings):
     def _take(self, k: np.ndarray) -> Trajectory:
         """The samples at indices `k` (sorted, first and last included)."""
         starts = np.searchsorted(k, np.asarray(self.segment_starts))
-        return replace(
-            self,
+        return self.replaced(
             t=self.t[k],
             q=self.q[k],
             qd=self.qd[k],
@@ -283,16 +288,14 @@ class Trajectory(WithFindings):
 
     def with_line(self, line: int) -> Trajectory:
         """The trajectory with every sample and finding attributed to program `line`."""
-        return replace(
-            self,
-            sigma_min=self.sigma_stored,
+        return self.replaced(
             line=np.full(len(self.t), line, dtype=int),
             findings=tuple(f.at(line=line) for f in self.findings),
         )
 
     def with_findings(self, findings: Iterable[Finding]) -> Trajectory:
         """The trajectory with `findings` added after its own."""
-        return replace(self, sigma_min=self.sigma_stored, findings=self.findings + tuple(findings))
+        return self.replaced(findings=self.findings + tuple(findings))
 
     def at(self, t: float) -> np.ndarray:
         """(n,) joint values at time `t` [s], interpolated linearly between samples (as a
@@ -315,8 +318,7 @@ class Trajectory(WithFindings):
         findings and segments that start by then."""
         k = int(np.searchsorted(self.t, t_end + 1e-9, side="right"))
         k = max(min(2, len(self)), min(k, len(self)))
-        return replace(
-            self,
+        return self.replaced(
             t=self.t[:k],
             q=self.q[:k],
             qd=self.qd[:k],

@@ -32,7 +32,6 @@ TINT_COLORS = {"warning": (255, 176, 0), "danger": (230, 30, 30)}
 @dataclass(frozen=True)
 class _Joint:
     name: str
-    child: str
     kind: str
     """'revolute', 'prismatic' or 'fixed'."""
     origin_wxyz: tuple[float, float, float, float]
@@ -97,7 +96,7 @@ class RobotMeshes:
         path = Path(robot.urdf_path)
         drawing = load_drawing(path, robot.name, geometry)
         if geometry == "collision" and not drawing.meshes:
-            drawing = load_drawing(path, robot.name, "visual")
+            self._light = drawing = load_drawing(path, robot.name, "visual")
         self._joints = _joints(drawing.joints, robot)
         self._drawing = drawing  # for ghost copies (:meth:`ghost`)
         self._frames.append(self._build(drawing, root, color=None))
@@ -324,7 +323,6 @@ def _joints(joints: tuple[UrdfJoint, ...], robot: Robot) -> list[_Joint]:
         out.append(
             _Joint(
                 j.name,
-                j.child,
                 kind,
                 tuple(quaternion_from_rotation(R)),
                 origin[:3, 3].copy(),

@@ -243,9 +243,9 @@ class CollisionModel:
         self._excluded = excluded
         self._skipped = tuple(skipped)
         self._scratch = _Scratch(self._model, geom)
-        # per pair index: (the joint's index in q, its lower bounds per cell of a turn, the
-        # same twice over: a range of cells is one slice) (_slab_table)
-        self._slabs = {k: (i, np.concatenate([lb, lb])) for k, (i, lb) in (slabs or {}).items()}
+        # per pair index: (the joint's index in q, its lower bounds per cell of a turn)
+        # (_slab_table)
+        self._slabs = dict(slabs or {})
 
     # ------------------------------------------------------------------ building
     @classmethod
@@ -676,15 +676,13 @@ class CollisionModel:
         i, lb = self._slabs[k]
         angles = np.asarray(Q, float)[:, i]
         lo, hi = float(angles.min()), float(angles.max())
-        n = len(lb) // 2
+        n = len(lb)
         width = 2 * np.pi / n
         if hi - lo >= 2 * np.pi - 3 * width:
-            return float(lb[:n].min())
-        g0 = int(np.floor(lo / width)) % n - 1  # from -1: the cell before, wrapped below
+            return float(lb.min())
+        g0 = int(np.floor(lo / width)) % n - 1  # the cell before
         g1 = g0 + int(np.floor((hi - lo) / width)) + 4  # to a cell past the last
-        if g0 < 0:
-            return min(float(lb[n - 1]), float(lb[0:g1].min()))
-        return float(lb[g0:g1].min())
+        return float(lb[np.arange(g0, g1) % n].min())  # cells wrapped around a turn
 
 
 _SLAB_ROOM = 2e-5

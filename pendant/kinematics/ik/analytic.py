@@ -29,6 +29,7 @@ from ..joints import Joints
 from .base import (
     ORIENTATION_TOLERANCE,
     POSITION_TOLERANCE,
+    TRY_SOLVE_NAMES,
     IkPathResult,
     IkSolver,
     distinct_branches,
@@ -109,9 +110,7 @@ class ClosedFormSolver(IkSolver):
         does not spend): it replaces this method."""
         body, namespace = self.closed_form.nearest_source(self._limits)
         extra = {
-            "_ndarray": np.ndarray,
-            "_F64": np.dtype(np.float64),
-            "_hypot": math.hypot,
+            **TRY_SOLVE_NAMES,
             "_dist": _dist,
             "_POSE_LIST": self._chain.pose_list,
             "_POSITION_TOLERANCE": POSITION_TOLERANCE,

@@ -157,6 +157,10 @@ class IkSolver(ABC):
         (one branch, revolute joints unwrapped), stopping at the first sample without one."""
 
 
+TRY_SOLVE_NAMES = {"_ndarray": np.ndarray, "_F64": np.dtype(np.float64), "_hypot": math.hypot}
+"""The names :func:`try_solve_head`'s source uses, for the namespace it is compiled in."""
+
+
 def try_solve_head(dof: int, rotation: str, position: tuple[str, str, str], seed: str) -> str:
     """The head of a generated ``try_solve(T, seed_array)`` (the closed forms' fast path of
     Robot.ik): the conditions of :func:`~pendant.kinematics.checks.check_transform_floats`

@@ -33,7 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..joints import Joints
-from .base import POSITION_TOLERANCE, IkPathResult, IkSolver, try_solve_head
+from .base import POSITION_TOLERANCE, TRY_SOLVE_NAMES, IkPathResult, IkSolver, try_solve_head
 from .closed_form import is_revolute_chain, joint_screws, line_meet, on_line
 from .numeric import NumericSolver
 
@@ -633,9 +633,7 @@ class RedundantSolver(IkSolver):
             self.redundant, self._lower, self._upper, self.reach + POSITION_TOLERANCE
         )
         namespace = {
-            "_ndarray": np.ndarray,
-            "_F64": np.dtype(np.float64),
-            "_hypot": math.hypot,
+            **TRY_SOLVE_NAMES,
             "_dist": _dist,
             "_cos": math.cos,
             "_sin": math.sin,
